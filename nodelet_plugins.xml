@@ -14,4 +14,15 @@
     <description>Operator arm torque controller (Eq. 1) for one arm, with force feedback from the
       avatar and the predictive avatar model.</description>
   </class>
+  <class name="avatar_telemanip/AvatarHand" type="avatar_telemanip::nodelets::AvatarHandNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Avatar hand controller for one hand: maps the operator's glove readings onto the
+      Schunk SVH / SIH channels, answers each hand state, and sends per-finger glove brakes from
+      the motor currents.</description>
+  </class>
+  <class name="avatar_telemanip/OperatorHand" type="avatar_telemanip::nodelets::OperatorHandNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Operator side of one hand: forwards the glove readings to the avatar station and
+      applies its brake states to the glove (released when they go stale).</description>
+  </class>
 </library>

@@ -154,8 +154,10 @@ void AvatarArmParameters::validate() const {
   requireRange("nullspace_damping_ratio", nullspace_damping_ratio, 0.0, 2.0, "");
   requireRange("velocity_feedforward", velocity_feedforward, 0.0, 1.0, "");
   requireRange("acceleration_feedforward", acceleration_feedforward, 0.0, 1.0, "");
-  requireRange("goal_derivative_cutoff_hz", goal_derivative_cutoff_hz, 1.0, 200.0, "Hz");
-  requireRange("feedforward_hold_s", feedforward_hold_s, 0.0, 0.1, "s");
+  requireRange("goal_velocity_cutoff_hz", goal_velocity_cutoff_hz, 1.0, 200.0, "Hz");
+  requireRange("goal_acceleration_cutoff_hz", goal_acceleration_cutoff_hz, 1.0, 200.0, "Hz");
+  requireRange("extrapolation_time_constant_s", extrapolation_time_constant_s, 0.002, 0.1, "s");
+  requireRange("extrapolation_coast_s", extrapolation_coast_s, 0.0, 0.05, "s");
   requireRange("cartesian_mass_regularisation", cartesian_mass_regularisation, 0.0, 1e-2, "");
   requireRange("tuning_time_constant_s", tuning_time_constant_s, 0.0, 5.0, "s");
   requireRange("max_torque_step_nm", max_torque_step_nm, 0.01, 10.0, "Nm per tick");
@@ -177,10 +179,10 @@ AvatarArmController::AvatarArmController(const plant::ArmModel& model,
       tuning_(parameters.tuning_time_constant_s,
               parameters.control_period_s,
               toVector(parameters.tuning)),
-      command_twist_filter_(parameters.goal_derivative_cutoff_hz, parameters.control_period_s),
-      command_acceleration_filter_(parameters.goal_derivative_cutoff_hz,
+      command_twist_filter_(parameters.goal_velocity_cutoff_hz, parameters.control_period_s),
+      command_acceleration_filter_(parameters.goal_acceleration_cutoff_hz,
                                    parameters.control_period_s),
-      derivative_lag_s_(1.0 / (2.0 * M_PI * parameters.goal_derivative_cutoff_hz)) {
+      derivative_lag_s_(1.0 / (2.0 * M_PI * parameters.goal_velocity_cutoff_hz)) {
   if (model_->dof() != kArmDof) {
     throw std::invalid_argument("AvatarArmController: the model has " +
                                 std::to_string(model_->dof()) + " joints, expected " +
@@ -301,6 +303,9 @@ const AvatarArmOutput& AvatarArmController::update(const AvatarArmRobotState& st
 
   applyTuningStep();
   takeCommand(now_ns);
+  if (has_command_ && !command_new_) {
+    extrapolateCommand(dt_s);
+  }
   takeSensorSample();
 
   if (state.mode == plant::ArmMode::kReflex) {
@@ -390,11 +395,6 @@ void AvatarArmController::takeCommand(std::int64_t now_ns) {
   command_jumped_ = false;
   command_new_ = false;
   if (!command_buffer_.read(command_scratch_)) {
-    if (now_ns - command_arrival_ns_ > toNs(parameters_.feedforward_hold_s)) {
-      // The stream paused or stopped: the goal rests, and so does its feed-forward.
-      command_twist_filter_.update(Vector6d::Zero());
-      command_acceleration_filter_.update(Vector6d::Zero());
-    }
     return;
   }
   const CommandStatus status = validator_.check(command_scratch_, now_ns);
@@ -420,8 +420,11 @@ void AvatarArmController::takeCommand(std::int64_t now_ns) {
   }
   command_new_ = true;
   has_command_ = true;
+  extrapolating_ = false;
   command_position_m_ = position_m;
   command_orientation_ = orientation;
+  target_position_m_ = position_m;
+  target_orientation_ = orientation;
   command_stamp_ns_ = command_scratch_.stamp_ns;
   command_sequence_ = command_scratch_.sequence;
   command_arrival_ns_ = now_ns;
@@ -460,6 +463,7 @@ void AvatarArmController::takeSensorSample() {
 void AvatarArmController::enterHolding(const Eigen::Vector3d& position_m,
                                        const Eigen::Quaterniond& orientation) {
   state_ = AvatarArmState::kHolding;
+  hold_feedforward_scale_ = 0.0;
   goal_position_m_ = position_m;
   goal_orientation_ = orientation;
 }
@@ -490,10 +494,17 @@ void AvatarArmController::updateGoal(std::int64_t now_ns, double dt_s) {
           ++diagnostics_.command_timeouts;
         }
         enterHolding(law_input_.position_m, law_input_.orientation);
+        hold_feedforward_scale_ = feedforward_scale_;
+        break;
+      }
+      if (command_jumped_) {
+        // A jump during a fade would move the goal by s times the jump: start again from here.
+        ++diagnostics_.goal_jumps;
+        enterFade(goal_position_m_, goal_orientation_);
         break;
       }
       fade_.advance(dt_s, tuning.fade_time_s);
-      fade_.interpolate(command_position_m_, command_orientation_, goal_position_m_,
+      fade_.interpolate(target_position_m_, target_orientation_, goal_position_m_,
                         goal_orientation_);
       if (fade_.finished()) {
         state_ = AvatarArmState::kFollowing;
@@ -505,6 +516,7 @@ void AvatarArmController::updateGoal(std::int64_t now_ns, double dt_s) {
           ++diagnostics_.command_timeouts;
         }
         enterHolding(law_input_.position_m, law_input_.orientation);
+        hold_feedforward_scale_ = feedforward_scale_;
         break;
       }
       if (command_jumped_) {
@@ -512,8 +524,8 @@ void AvatarArmController::updateGoal(std::int64_t now_ns, double dt_s) {
         enterFade(goal_position_m_, goal_orientation_);  // from the goal of the last tick
         break;
       }
-      goal_position_m_ = command_position_m_;
-      goal_orientation_ = command_orientation_;
+      goal_position_m_ = target_position_m_;
+      goal_orientation_ = target_orientation_;
       break;
     case AvatarArmState::kStopped:
       break;
@@ -543,14 +555,64 @@ void AvatarArmController::differentiateCommand(const Eigen::Vector3d& position_m
   raw_twist.head<3>() = (position_m - command_position_m_) / dt_s;
   raw_twist.tail<3>() =
       CartesianImpedance::orientationError(orientation, command_orientation_) / dt_s;
+  // The filters are discretised for one control period: a sample that stands for n periods (the
+  // commands in between were late or dropped) is applied n times, which is the exact first-order
+  // response over n periods to an input held for that long.
+  const int periods = std::max(
+      1, std::min(100, static_cast<int>(std::lround(dt_s / parameters_.control_period_s))));
   const Vector6d previous_twist = command_twist_filter_.value();
-  const Vector6d& twist = command_twist_filter_.update(raw_twist);
-  command_acceleration_filter_.update((twist - previous_twist) / dt_s);
+  for (int i = 0; i < periods; ++i) {
+    command_twist_filter_.update(raw_twist);
+  }
+  const Vector6d raw_acceleration = (command_twist_filter_.value() - previous_twist) / dt_s;
+  for (int i = 0; i < periods; ++i) {
+    command_acceleration_filter_.update(raw_acceleration);
+  }
 }
 
 void AvatarArmController::resetCommandDerivatives() {
   command_twist_filter_.reset(Vector6d::Zero());
   command_acceleration_filter_.reset(Vector6d::Zero());
+}
+
+void AvatarArmController::extrapolateCommand(double dt_s) {
+  if (!extrapolating_) {
+    extrapolating_ = true;
+    extrapolated_twist_ =
+        command_twist_filter_.value() + derivative_lag_s_ * command_acceleration_filter_.value();
+    extrapolated_acceleration_ = command_acceleration_filter_.value();
+    extrapolated_jerk_.setZero();
+    extrapolated_offset_m_.setZero();
+    extrapolated_rotation_.setIdentity();
+    extrapolated_for_s_ = 0.0;
+  }
+  // First coasting (at the last command's acceleration, so a command that is only late takes
+  // over without a change in the feed-forward), then (d/dt + 1 / T)^3 v = 0,
+  // critically damped with the jerk starting at zero. Semi-implicit Euler in steps of at most
+  // 1 ms (a longer gap between robot states is split).
+  const double t = parameters_.extrapolation_time_constant_s;
+  const int steps = std::max(1, static_cast<int>(std::ceil(dt_s / 1e-3 - 1e-9)));
+  const double h = dt_s / steps;
+  for (int i = 0; i < steps; ++i) {
+    extrapolated_for_s_ += h;
+    if (extrapolated_for_s_ > parameters_.extrapolation_coast_s + 1e-9) {
+      extrapolated_jerk_ +=
+          h * (-(3.0 / t) * extrapolated_jerk_ - (3.0 / (t * t)) * extrapolated_acceleration_ -
+               extrapolated_twist_ / (t * t * t));
+      extrapolated_acceleration_ += h * extrapolated_jerk_;
+    }
+    extrapolated_twist_ += h * extrapolated_acceleration_;
+    extrapolated_offset_m_ += h * extrapolated_twist_.head<3>();
+    const Eigen::Vector3d rotation = h * extrapolated_twist_.tail<3>();
+    const double angle = rotation.norm();
+    if (angle > 1e-12) {
+      extrapolated_rotation_ =
+          Eigen::Quaterniond(Eigen::AngleAxisd(angle, rotation / angle)) * extrapolated_rotation_;
+    }
+  }
+  extrapolated_rotation_.normalize();
+  target_position_m_ = command_position_m_ + extrapolated_offset_m_;
+  target_orientation_ = extrapolated_rotation_ * command_orientation_;
 }
 
 void AvatarArmController::fillFeedForward(double dt_s) {
@@ -561,16 +623,27 @@ void AvatarArmController::fillFeedForward(double dt_s) {
     case AvatarArmState::kFadingIn:
       feedforward_scale_ = fade_.progress();
       break;
+    case AvatarArmState::kHolding:
+      // Held after a timeout: the stopping goal's twist, nearly at rest by now, decays to zero
+      // instead of vanishing in one tick.
+      feedforward_scale_ = extrapolating_ ? hold_feedforward_scale_ : 0.0;
+      break;
     default:
       feedforward_scale_ = 0.0;
       break;
   }
-  const Vector6d& twist = command_twist_filter_.value();
-  const Vector6d& acceleration = command_acceleration_filter_.value();
-  // v_f + tau a_f undoes the first-order lag of the filter: (1 + 2 s tau) / (1 + s tau)^2 is 1
-  // up to second order in s tau.
-  law_input_.goal_twist = (feedforward_scale_ * parameters_.velocity_feedforward) *
-                          (twist + derivative_lag_s_ * acceleration);
+  Vector6d twist;
+  Vector6d acceleration;
+  if (extrapolating_) {
+    twist = extrapolated_twist_;
+    acceleration = extrapolated_acceleration_;
+  } else {
+    // v_f + tau a_f undoes the first-order lag of the filter: (1 + 2 s tau) / (1 + s tau)^2 is
+    // 1 up to second order in s tau.
+    acceleration = command_acceleration_filter_.value();
+    twist = command_twist_filter_.value() + derivative_lag_s_ * acceleration;
+  }
+  law_input_.goal_twist = (feedforward_scale_ * parameters_.velocity_feedforward) * twist;
   law_input_.goal_acceleration =
       (feedforward_scale_ * parameters_.acceleration_feedforward) * acceleration;
   if (has_previous_jacobian_ && dt_s > 0.0) {

@@ -8,6 +8,53 @@
 namespace avatar_telemanip {
 namespace control {
 
+namespace {
+
+/// Inverse of a small symmetric positive definite matrix by Cholesky, in plain loops (Eigen's
+/// blocked triangular solves cost more than the arithmetic at these sizes). Returns false when
+/// the matrix is not positive definite.
+template <int N>
+bool inverseSpd(const Eigen::Matrix<double, N, N>& a, Eigen::Matrix<double, N, N>& inverse) {
+  Eigen::Matrix<double, N, N> l = Eigen::Matrix<double, N, N>::Zero();  // a = l l^T
+  for (int j = 0; j < N; ++j) {
+    double d = a(j, j);
+    for (int k = 0; k < j; ++k)
+      d -= l(j, k) * l(j, k);
+    if (!(d > 0.0))
+      return false;
+    l(j, j) = std::sqrt(d);
+    for (int i = j + 1; i < N; ++i) {
+      double s = a(i, j);
+      for (int k = 0; k < j; ++k)
+        s -= l(i, k) * l(j, k);
+      l(i, j) = s / l(j, j);
+    }
+  }
+  Eigen::Matrix<double, N, N> l_inverse = Eigen::Matrix<double, N, N>::Zero();  // lower
+  for (int j = 0; j < N; ++j) {
+    l_inverse(j, j) = 1.0 / l(j, j);
+    for (int i = j + 1; i < N; ++i) {
+      double s = 0.0;
+      for (int k = j; k < i; ++k)
+        s -= l(i, k) * l_inverse(k, j);
+      l_inverse(i, j) = s / l(i, i);
+    }
+  }
+  // a^-1 = l^-T l^-1, symmetric.
+  for (int i = 0; i < N; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      double s = 0.0;
+      for (int k = i; k < N; ++k)
+        s += l_inverse(k, i) * l_inverse(k, j);
+      inverse(i, j) = s;
+      inverse(j, i) = s;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
 CartesianImpedance::CartesianImpedance(double regularisation) : regularisation_(regularisation) {
   if (!(regularisation >= 0.0 && std::isfinite(regularisation))) {
     throw std::invalid_argument("CartesianImpedance regularisation = " +
@@ -45,20 +92,18 @@ bool CartesianImpedance::compute(const CartesianImpedanceInput& in,
     return false;
   }
 
-  // Cartesian mass Lambda = (J M^-1 J^T)^-1.
-  mass_ldlt_.compute(in.mass);
-  if (mass_ldlt_.info() != Eigen::Success || !mass_ldlt_.isPositive()) {
+  // Cartesian mass Lambda = (J M^-1 J^T)^-1. Both matrices are symmetric positive definite (a
+  // failed factorisation means a mass matrix that is not).
+  if (!inverseSpd<7>(in.mass, mass_inverse_)) {
     return false;
   }
-  minv_jt_.noalias() = mass_ldlt_.solve(in.jacobian.transpose());
+  minv_jt_.noalias() = mass_inverse_ * in.jacobian.transpose();
   Matrix6d lambda_inverse;
   lambda_inverse.noalias() = in.jacobian * minv_jt_;
   lambda_inverse.diagonal().array() += regularisation_;
-  lambda_inverse_ldlt_.compute(lambda_inverse);
-  if (lambda_inverse_ldlt_.info() != Eigen::Success) {
+  if (!inverseSpd<6>(lambda_inverse, lambda_)) {
     return false;
   }
-  lambda_ = lambda_inverse_ldlt_.solve(Matrix6d::Identity());
 
   pose_error_.head<3>() = in.position_m - in.goal_position_m;
   pose_error_.tail<3>() = orientationError(in.orientation, in.goal_orientation);
@@ -68,8 +113,9 @@ bool CartesianImpedance::compute(const CartesianImpedanceInput& in,
   stiffness.head<3>().setConstant(gains.translational_stiffness_n_per_m);
   stiffness.tail<3>().setConstant(gains.rotational_stiffness_nm_per_rad);
   for (int i = 0; i < 6; ++i) {
-    damping_[i] =
-        2.0 * gains.damping_ratio * std::sqrt(std::max(0.0, stiffness[i] * lambda_(i, i)));
+    // The mass a force along axis i alone accelerates: 1 / (J M^-1 J^T)_ii.
+    const double axis_mass = 1.0 / lambda_inverse(i, i);
+    damping_[i] = 2.0 * gains.damping_ratio * std::sqrt(std::max(0.0, stiffness[i] * axis_mass));
   }
 
   // Eq. (10), with the goal's motion fed forward.
@@ -87,7 +133,8 @@ bool CartesianImpedance::compute(const CartesianImpedanceInput& in,
         -gains.nullspace_stiffness_nm_per_rad * (in.q_rad[j] - in.nullspace_goal_rad[j]) -
         joint_damping * in.qd_rad_per_s[j];
   }
-  const Vector7d minv_tau = mass_ldlt_.solve(tau_posture);
+  Vector7d minv_tau;
+  minv_tau.noalias() = mass_inverse_ * tau_posture;
   Vector6d task_part;
   task_part.noalias() = lambda_ * (in.jacobian * minv_tau);
   tau_null_nm_ = tau_posture;

@@ -1,5 +1,5 @@
 <launch>
-  <!-- The avatar station: one nodelet manager with the avatar arm controllers and, in simulation,
+  <!-- The avatar station: one nodelet manager with the avatar arm and hand controllers and, in simulation,
        the avatar plant; its robot description and robot_state_publisher. Runs alone on its own
        computer (ROS_MASTER_URI / ROS_IP as usual). -->
   <arg name="sim" default="true" doc="true: the simulated plant; false: hardware drivers provide the robot topics"/>
@@ -26,5 +26,9 @@
           args="load avatar_telemanip/AvatarArm $(arg manager)"/>
     <node pkg="nodelet" type="nodelet" name="right_arm" output="$(arg output)"
           args="load avatar_telemanip/AvatarArm $(arg manager)"/>
+    <node pkg="nodelet" type="nodelet" name="left_hand" output="$(arg output)"
+          args="load avatar_telemanip/AvatarHand $(arg manager)"/>
+    <node pkg="nodelet" type="nodelet" name="right_hand" output="$(arg output)"
+          args="load avatar_telemanip/AvatarHand $(arg manager)"/>
   </group>
 </launch>

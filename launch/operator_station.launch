@@ -1,5 +1,5 @@
 <launch>
-  <!-- The operator station: one nodelet manager with the operator arm controllers and, in
+  <!-- The operator station: one nodelet manager with the operator arm and hand controllers and, in
        simulation, the operator plant (arms, gloves, the simulated human); its robot description
        and robot_state_publisher. Runs alone on its own computer (ROS_MASTER_URI / ROS_IP). -->
   <arg name="sim" default="true" doc="true: the simulated plant; false: hardware drivers provide the robot topics"/>
@@ -32,5 +32,9 @@
           args="load avatar_telemanip/OperatorArm $(arg manager)"/>
     <node pkg="nodelet" type="nodelet" name="right_arm" output="$(arg output)"
           args="load avatar_telemanip/OperatorArm $(arg manager)"/>
+    <node pkg="nodelet" type="nodelet" name="left_hand" output="$(arg output)"
+          args="load avatar_telemanip/OperatorHand $(arg manager)"/>
+    <node pkg="nodelet" type="nodelet" name="right_hand" output="$(arg output)"
+          args="load avatar_telemanip/OperatorHand $(arg manager)"/>
   </group>
 </launch>

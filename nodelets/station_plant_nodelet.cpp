@@ -10,16 +10,21 @@
 // Topics (in the station namespace), per side: <side>/arm_command (in, ArmCommand),
 // <side>/arm_state (ArmState, 1 kHz), <side>/ft_raw (WrenchStamped, 500 Hz, sensor frame),
 // <side>/recover (std_srvs/Trigger); joint_states (arm and finger joints, mimic joints included).
+// Hands: avatar, per side with a hand: <side>/hand_command (in, HandCommand: channel targets),
+// <side>/hand_state (HandState, 1 kHz: channel positions and motor currents, in the order of
+// config/hands/<hand>.yaml); operator: <side>/glove_state (GloveState, 1 kHz: the 20 glove
+// readings, header.seq = tick), <side>/glove_brakes (in, FingerBrakes).
 //
 // Threading model:
 //  - the loop thread (std::thread, steady clock, sleep_until) owns the simulator: it takes the
 //    newest command per arm from a wait-free RealtimeBuffer, steps 1 ms, and publishes from
 //    message pools (no allocation, no lock, no string building on that path);
-//  - the nodelet's callback threads receive ArmCommand (converted to a fixed-size command and
-//    written into the buffer) and serve recover (a request flag the loop takes at the top of
-//    the next tick; the service thread waits for the loop's answer);
+//  - the nodelet's callback threads receive ArmCommand, HandCommand and FingerBrakes (converted
+//    to fixed-size values and written into wait-free buffers) and serve recover (a request flag
+//    the loop takes at the top of the next tick; the service thread waits for the loop's answer);
 //  - a ros::Timer publishes diagnostics from counters the loop updates atomically.
 #include <unistd.h>
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -43,6 +48,10 @@
 
 #include "avatar_telemanip/ArmCommand.h"
 #include "avatar_telemanip/ArmState.h"
+#include "avatar_telemanip/FingerBrakes.h"
+#include "avatar_telemanip/GloveState.h"
+#include "avatar_telemanip/HandCommand.h"
+#include "avatar_telemanip/HandState.h"
 #include "avatar_telemanip/control/realtime_buffer.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
@@ -60,6 +69,12 @@ constexpr int kMaxCommandSize = 16;  // larger commands are refused as wrong-siz
 /// check refuses a wrong size.
 struct TorqueCommand {
   std::array<double, kMaxCommandSize> tau_nm{};  // [Nm]
+  int size = 0;
+};
+
+/// A HandCommand as the loop takes it (the simulator refuses a wrong size).
+struct FingerCommand {
+  std::array<double, kMaxCommandSize> target_rad{};  // [rad]
   int size = 0;
 };
 
@@ -114,6 +129,15 @@ class StationPlantNodelet : public nodelet::Nodelet {
     std::atomic<std::uint64_t> reflexes{0};
     std::atomic<int> mode{0};
     std::atomic<int> reflex{0};
+    // Hand (avatar) or glove (operator).
+    ros::Subscriber hand_command_sub, glove_brakes_sub;
+    ros::Publisher hand_state_pub, glove_state_pub;
+    std::unique_ptr<control::RealtimeBuffer<FingerCommand>> finger_commands;
+    std::unique_ptr<control::RealtimeBuffer<std::array<bool, plant::kNumFingers>>> glove_brakes;
+    MessagePool<HandState> hand_state_pool;
+    MessagePool<GloveState> glove_state_pool;
+    Eigen::VectorXd finger_targets;  // [rad] preallocated
+    std::atomic<std::uint64_t> hand_commands_refused{0};
   };
 
   void onInit() override {
@@ -172,6 +196,21 @@ class StationPlantNodelet : public nodelet::Nodelet {
       geometry_msgs::WrenchStamped ft_prototype;
       ft_prototype.header.frame_id = station_ + "/" + side + "/ft_sensor";
       arm.ft_pool.init(kPoolSize, ft_prototype);
+      const plant::Side ps = static_cast<plant::Side>(s);
+      const std::size_t channels = simulator_->fingerChannelNames(ps).size();
+      arm.finger_commands = std::make_unique<control::RealtimeBuffer<FingerCommand>>();
+      arm.glove_brakes =
+          std::make_unique<control::RealtimeBuffer<std::array<bool, plant::kNumFingers>>>();
+      arm.finger_targets = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(channels));
+      HandState hand_prototype;
+      hand_prototype.header.frame_id = station_ + "/" + side + "/hand";
+      hand_prototype.position_rad.assign(channels, 0.0);
+      hand_prototype.current_a.assign(channels, 0.0);
+      arm.hand_state_pool.init(kPoolSize, hand_prototype);
+      GloveState glove_prototype;
+      glove_prototype.header.frame_id = station_ + "/" + side + "/hand";
+      glove_prototype.joints_rad.assign(plant::kGloveJoints, 0.0);
+      arm.glove_state_pool.init(kPoolSize, glove_prototype);
     }
     sensor_msgs::JointState joints_prototype;
     joints_prototype.name = joint_names_;
@@ -189,6 +228,21 @@ class StationPlantNodelet : public nodelet::Nodelet {
           side + "/arm_command", 10,
           boost::bind(&StationPlantNodelet::onCommand, this, s, boost::placeholders::_1),
           ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+      const plant::Side ps = static_cast<plant::Side>(s);
+      if (!simulator_->fingerChannelNames(ps).empty()) {
+        arm.hand_state_pub = nh.advertise<HandState>(side + "/hand_state", 10);
+        arm.hand_command_sub = nh.subscribe<HandCommand>(
+            side + "/hand_command", 10,
+            boost::bind(&StationPlantNodelet::onHandCommand, this, s, boost::placeholders::_1),
+            ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+      }
+      if (station_ == "operator") {
+        arm.glove_state_pub = nh.advertise<GloveState>(side + "/glove_state", 10);
+        arm.glove_brakes_sub = nh.subscribe<FingerBrakes>(
+            side + "/glove_brakes", 10,
+            boost::bind(&StationPlantNodelet::onGloveBrakes, this, s, boost::placeholders::_1),
+            ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+      }
       arm.recover_srv =
           nh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
               side + "/recover", boost::bind(&StationPlantNodelet::onRecover, this, s,
@@ -274,6 +328,22 @@ class StationPlantNodelet : public nodelet::Nodelet {
     arms_[side].commands_received.fetch_add(1, std::memory_order_relaxed);
   }
 
+  void onHandCommand(int side, const HandCommand::ConstPtr& msg) {
+    FingerCommand command;
+    // A longer command is refused as wrong-size by the simulator: keep one value too many.
+    command.size = static_cast<int>(std::min<std::size_t>(msg->target_rad.size(), kMaxCommandSize));
+    for (int i = 0; i < command.size; ++i)
+      command.target_rad[i] = msg->target_rad[i];
+    arms_[side].finger_commands->write(command);
+  }
+
+  void onGloveBrakes(int side, const FingerBrakes::ConstPtr& msg) {
+    std::array<bool, plant::kNumFingers> brakes{};
+    for (int f = 0; f < plant::kNumFingers; ++f)
+      brakes[f] = msg->brake[f];
+    arms_[side].glove_brakes->write(brakes);
+  }
+
   bool onRecover(int side, std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
     Arm& arm = arms_[side];
     arm.recover_result.store(0);
@@ -325,6 +395,17 @@ class StationPlantNodelet : public nodelet::Nodelet {
         iface.setTorqueCommand(
             Eigen::Map<const Eigen::VectorXd>(command.tau_nm.data(), command.size));
       }
+      if (arm.finger_commands->pull()) {
+        const FingerCommand& command = arm.finger_commands->latest();
+        const bool ok = command.size == arm.finger_targets.size() &&
+                        simulator_->setFingerTargets(static_cast<plant::Side>(s),
+                                                     Eigen::Map<const Eigen::VectorXd>(
+                                                         command.target_rad.data(), command.size));
+        if (!ok)
+          arm.hand_commands_refused.fetch_add(1, std::memory_order_relaxed);
+      }
+      if (arm.glove_brakes->pull())
+        simulator_->setGloveBrakes(static_cast<plant::Side>(s), arm.glove_brakes->latest());
     }
     simulator_->step();
     const ros::Time stamp = ros::Time::now();
@@ -367,6 +448,26 @@ class StationPlantNodelet : public nodelet::Nodelet {
         msg->wrench.torque.y = w[4];
         msg->wrench.torque.z = w[5];
         arm.ft_pub.publish(boost::shared_ptr<const geometry_msgs::WrenchStamped>(msg));
+      }
+      if (arm.hand_state_pub) {
+        const auto& channels = simulator_->fingerChannels(side);
+        boost::shared_ptr<HandState> msg = arm.hand_state_pool.acquire();
+        msg->header.stamp = stamp;
+        msg->header.seq = static_cast<std::uint32_t>(state.tick);
+        for (std::size_t c = 0; c < channels.size(); ++c) {
+          msg->position_rad[c] = channels[c].position_rad;
+          msg->current_a[c] = channels[c].current_a;
+        }
+        arm.hand_state_pub.publish(boost::shared_ptr<const HandState>(msg));
+      }
+      if (arm.glove_state_pub) {
+        const plant::GloveReadings glove = simulator_->gloveReadings(side);
+        boost::shared_ptr<GloveState> msg = arm.glove_state_pool.acquire();
+        msg->header.stamp = stamp;
+        msg->header.seq = static_cast<std::uint32_t>(state.tick);
+        for (int j = 0; j < plant::kGloveJoints; ++j)
+          msg->joints_rad[j] = glove[j];
+        arm.glove_state_pub.publish(boost::shared_ptr<const GloveState>(msg));
       }
       arm.refused.store(state.refused_total, std::memory_order_relaxed);
       arm.missed.store(state.missed_total, std::memory_order_relaxed);
@@ -422,7 +523,11 @@ class StationPlantNodelet : public nodelet::Nodelet {
       status.add(side + " commands received", arm.commands_received.load());
       status.add(side + " commands refused", arm.refused.load());
       status.add(side + " missed ticks", arm.missed.load());
-      status.add(side + " message pool misses", arm.state_pool.misses() + arm.ft_pool.misses());
+      status.add(side + " message pool misses", arm.state_pool.misses() + arm.ft_pool.misses() +
+                                                    arm.hand_state_pool.misses() +
+                                                    arm.glove_state_pool.misses());
+      if (arm.hand_state_pub)
+        status.add(side + " hand commands refused", arm.hand_commands_refused.load());
     }
     status.add("loop rate [Hz]", rate_hz);
     status.add("ticks", ticks);

@@ -464,7 +464,8 @@ struct FingerChannel {
   double lower = 0.0, upper = 0.0;  // [rad]
   double velocity = 1.0;            // [rad/s]
   double effort = 1.0;              // [Nm]
-  std::vector<int> fingers;
+  std::vector<int> fingers;         // the finger(s) the channel moves
+  std::vector<int> brake_fingers;   // the glove brake(s) its current drives
   bool thumb = false;
   double target = 0.0;    // commanded [rad]
   double setpoint = 0.0;  // rate-limited toward target [rad]
@@ -532,6 +533,7 @@ struct World {
   std::array<ArmSim, kNumSides> arms;
   SimulatedHuman human{SimulatedHumanParameters()};
   const Scenario* scenario = nullptr;
+  double scenario_start_s = 0.0;  // [s] simulator time of the scenario's t = 0
   Eigen::Isometry3d X_world_torso = Eigen::Isometry3d::Identity();
   std::vector<MobilizedBodyIndex> objects;
   std::vector<Grasp> grasps;
@@ -753,6 +755,7 @@ void World::build() {
       std::string name;
       double lower, upper, velocity, effort;
       std::vector<int> fingers;
+      std::vector<int> brake_fingers;  // `brake_fingers` when given, else `fingers`
     };
     std::map<std::string, ChannelSpec> channel_by_joint;  // full URDF joint name -> spec
     std::vector<std::string> channel_order;
@@ -772,6 +775,12 @@ void World::build() {
           spec.effort = c["effort"].as<double>();
           for (const auto& f : c["fingers"])
             spec.fingers.push_back(fingerIndex(f.as<std::string>()));
+          spec.brake_fingers = spec.fingers;
+          if (const YAML::Node brake = c["brake_fingers"]) {
+            spec.brake_fingers.clear();
+            for (const auto& f : brake)
+              spec.brake_fingers.push_back(fingerIndex(f.as<std::string>()));
+          }
           const std::string joint = sp + c["joint"].as<std::string>();
           channel_by_joint[joint] = spec;
           channel_order.push_back(joint);
@@ -886,6 +895,7 @@ void World::build() {
       f.velocity = build.spec.velocity;
       f.effort = build.spec.effort;
       f.fingers = build.spec.fingers;
+      f.brake_fingers = build.spec.brake_fingers;
       f.thumb = std::find(f.fingers.begin(), f.fingers.end(), 0) != f.fingers.end();
       arm.fingers.push_back(f);
     }
@@ -955,7 +965,7 @@ void World::build() {
     arm.fingers = ordered;
     for (const FingerChannel& f : arm.fingers) {
       arm.finger_names.push_back(f.name);
-      arm.finger_fingers.push_back(f.fingers);
+      arm.finger_fingers.push_back(f.brake_fingers);
     }
     arm.finger_states.resize(arm.fingers.size());
 
@@ -1345,8 +1355,11 @@ void StationSimulator::setGloveBrakes(Side side, const std::array<bool, kNumFing
   impl_->arms[static_cast<int>(side)].brakes = brakes;
 }
 
-void StationSimulator::setScenario(const Scenario* scenario) {
+void StationSimulator::setScenario(const Scenario* scenario, double start_time_s) {
+  if (!std::isfinite(start_time_s))
+    throw std::invalid_argument("StationSimulator::setScenario: start_time_s is not finite");
   impl_->scenario = scenario;
+  impl_->scenario_start_s = start_time_s;
 }
 
 void StationSimulator::step() {
@@ -1372,7 +1385,7 @@ void StationSimulator::step() {
     }
     // 2. The operator's intention for this tick.
     if (arm.human.isValid() && sim.scenario != nullptr) {
-      const IntendedHand intended = sim.scenario->sample(static_cast<Side>(side), t);
+      const IntendedHand intended = sim.scenario->sample(static_cast<Side>(side), t - sim.scenario_start_s);
       if (intended.scripted) {
         arm.intended.pose = sim.X_world_torso * intended.pose_torso_hand;
         arm.intended.linear_velocity =

@@ -20,6 +20,8 @@ if [ -x "$BIN/teleop_sim" ]; then
   section "Simulated bimanual teleoperation (synchronized)"
   "$BIN/teleop_sim" --source-dir "$AT_SOURCE_DIR" --urdf-dir "$AT_BUILD_DIR/devel/share/avatar_telemanip/urdf" \
     --output-dir "$OUT/teleop" | tee -a "$SUMMARY"
+  /usr/bin/python3 "$AT_SOURCE_DIR/scripts/plot_teleop.py" "$OUT/teleop"
+  printf '\nPlots: %s\n' "$(cd "$OUT/teleop" && ls fig*.png | tr '\n' ' ')" >> "$SUMMARY"
 fi
 
 if [ -x "$BIN/workspace_analysis" ]; then

@@ -9,7 +9,9 @@
 #   limits:   [min, max] of the actuated joint [rad]; 0 is the open hand.
 #   velocity: maximum joint velocity [rad/s]; effort: maximum joint torque [Nm] (URDF <limit>).
 #   fingers:  the finger it belongs to (thumb, index, middle, ring, pinky): the motor current of
-#             this channel switches that finger's glove brake.
+#             this channel switches that finger's glove brake, unless brake_fingers says otherwise.
+#   brake_fingers: (optional) the fingers whose glove brake this channel's current switches, when
+#             not those of `fingers`; [] for none.
 #   coupled:  the joints that follow it (URDF <mimic>): q = multiplier * q_channel + offset
 #             [rad]. Their limits are the channel's limits mapped through that line.
 # Each actuated URDF joint is named after its channel. Finger joints: <finger>_spread
@@ -97,6 +99,10 @@ channels:
     velocity: 1.0
     effort: 0.5
     fingers: [pinky]
+    # The glove's brakes resist flexion; the spread motor's current rises when the fingers are
+    # pushed sideways (or touch each other in a fist), which says nothing about a finger
+    # closing on an object: it switches no brake.
+    brake_fingers: []
     coupled:
       - {joint: svh/index_spread, multiplier: 0.5, offset: 0.0}
       - {joint: svh/ring_spread, multiplier: 0.5, offset: 0.0}

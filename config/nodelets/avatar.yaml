@@ -12,3 +12,20 @@ left_arm:
 right_arm:
   side: right
   ft_tare_samples: 200
+# Hand controllers (control::AvatarHandController); the hand (svh | sih) is the station file's
+# arms/<side>/end_effector.
+left_hand:
+  side: left
+  comm_timeout_s: 0.1            # [s] no fresh glove sample -> hold where the hand is, brakes off
+  max_sample_age_s: 0.05         # [s] older glove samples are rejected as stale
+  future_stamp_tolerance_s: 0.01  # [s] clock offset accepted between the stations
+  # Per finger (thumb, index, middle, ring, pinky): glove brake on above, off below [A].
+  brake_on_current_a: [0.3, 0.3, 0.3, 0.3, 0.3]
+  brake_off_current_a: [0.15, 0.15, 0.15, 0.15, 0.15]
+right_hand:
+  side: right
+  comm_timeout_s: 0.1
+  max_sample_age_s: 0.05
+  future_stamp_tolerance_s: 0.01
+  brake_on_current_a: [0.3, 0.3, 0.3, 0.3, 0.3]
+  brake_off_current_a: [0.15, 0.15, 0.15, 0.15, 0.15]

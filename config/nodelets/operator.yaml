@@ -16,3 +16,14 @@ right_arm:
   avatar_ns: /avatar
   ft_tare_samples: 200
   telemetry_rate: 100.0
+# Hand (glove) side: readings to the avatar, its brake states to the glove.
+left_hand:
+  side: left
+  avatar_ns: /avatar
+  brake_timeout_s: 0.1   # [s] no fresh brake state -> all glove brakes released
+  brake_max_age_s: 0.1   # [s] older brake states are ignored
+right_hand:
+  side: right
+  avatar_ns: /avatar
+  brake_timeout_s: 0.1
+  brake_max_age_s: 0.1

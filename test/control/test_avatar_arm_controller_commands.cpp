@@ -2,7 +2,9 @@
 // (or holds, where the case says so) and the rejection is counted by its reason.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "test_avatar_arm_controller_harness.h"
@@ -46,15 +48,31 @@ class BadCommandTest : public ::testing::Test {
     loop_.submit(bad);
     const control::AvatarArmOutput& out = loop_.tick(false);
     EXPECT_EQ(out.state, AvatarArmState::kFollowing);
-    EXPECT_LT((out.goal_position_in_base_m - goal_in_base_).norm(), 1e-12);
+    following_throughout_ = out.state == AvatarArmState::kFollowing;
+    goal_shift_m_ = (out.goal_position_in_base_m - goal_in_base_).norm();
+    EXPECT_LT(goal_shift_m_, 1e-12);
     for (int i = 0; i < 200; ++i) {
       sendGood();
       const control::AvatarArmOutput& o = loop_.tick(false);
       ASSERT_EQ(o.state, AvatarArmState::kFollowing);
+      goal_shift_m_ = std::max(goal_shift_m_, (o.goal_position_in_base_m - goal_in_base_).norm());
       ASSERT_LT((o.goal_position_in_base_m - goal_in_base_).norm(), 1e-12);
     }
-    EXPECT_LT((loop_.handInTorso().translation() - hand_).norm(), 1e-4);
+    hand_moved_m_ = (loop_.handInTorso().translation() - hand_).norm();
+    EXPECT_LT(hand_moved_m_, 1e-4);
     EXPECT_TRUE(loop_.controller().output().tau_nm.allFinite());
+  }
+
+  /// One line for the acceptance report: how the case was counted and what the arm did.
+  void figure(const char* what, CommandStatus reason) const {
+    std::printf(
+        "FIGURE: bad command, %s: %llu counted as \"%s\" (%llu rejected in all, last rejection "
+        "\"%s\"); arm %s, goal moved %.1e m, hand moved %.3f mm\n",
+        what, static_cast<unsigned long long>(count(reason)), control::toString(reason),
+        static_cast<unsigned long long>(rejected()),
+        control::toString(loop_.controller().diagnostics().last_rejection),
+        following_throughout_ ? "kept following" : "did not keep following", goal_shift_m_,
+        1e3 * hand_moved_m_);
   }
 
   std::uint64_t count(CommandStatus status) const {
@@ -68,6 +86,10 @@ class BadCommandTest : public ::testing::Test {
   Eigen::Vector3d hand_ = Eigen::Vector3d::Zero();
   std::uint64_t sequence_ = 0;
   std::int64_t last_good_stamp_ns_ = 0;
+  // Of the last injectAndExpectFollowing().
+  bool following_throughout_ = false;
+  double goal_shift_m_ = 0.0;  // [m] largest departure of the goal from the good one
+  double hand_moved_m_ = 0.0;  // [m]
 };
 
 TEST_F(BadCommandTest, NaNPositionIsRejectedCountedAndTheArmKeepsFollowing) {
@@ -77,6 +99,7 @@ TEST_F(BadCommandTest, NaNPositionIsRejectedCountedAndTheArmKeepsFollowing) {
   EXPECT_EQ(count(CommandStatus::kNonFinite), 1u);
   EXPECT_EQ(rejected(), 1u);
   EXPECT_EQ(loop_.controller().diagnostics().last_rejection, CommandStatus::kNonFinite);
+  figure("NaN position", CommandStatus::kNonFinite);
 }
 
 TEST_F(BadCommandTest, InfiniteQuaternionIsRejectedCountedAndTheArmKeepsFollowing) {
@@ -85,6 +108,7 @@ TEST_F(BadCommandTest, InfiniteQuaternionIsRejectedCountedAndTheArmKeepsFollowin
   injectAndExpectFollowing(bad);
   EXPECT_EQ(count(CommandStatus::kNonFinite), 1u);
   EXPECT_EQ(rejected(), 1u);
+  figure("infinite quaternion", CommandStatus::kNonFinite);
 }
 
 TEST_F(BadCommandTest, QuaternionFarFromUnitIsRejectedCountedAndTheArmKeepsFollowing) {
@@ -93,6 +117,7 @@ TEST_F(BadCommandTest, QuaternionFarFromUnitIsRejectedCountedAndTheArmKeepsFollo
   injectAndExpectFollowing(bad);
   EXPECT_EQ(count(CommandStatus::kQuaternionNotUnit), 1u);
   EXPECT_EQ(rejected(), 1u);
+  figure("quaternion norm 1.05", CommandStatus::kQuaternionNotUnit);
 }
 
 TEST_F(BadCommandTest, QuaternionSlightlyOffUnitIsNormalisedAndFollowed) {
@@ -103,6 +128,7 @@ TEST_F(BadCommandTest, QuaternionSlightlyOffUnitIsNormalisedAndFollowed) {
   EXPECT_EQ(rejected(), 0u);
   EXPECT_EQ(loop_.controller().diagnostics().commands.accepted(), accepted + 201);
   EXPECT_NEAR(loop_.controller().output().goal_orientation_in_base.norm(), 1.0, 1e-12);
+  figure("quaternion norm 1.0005 (normalised)", CommandStatus::kAccepted);
 }
 
 TEST_F(BadCommandTest, WrongFrameIsRejectedCountedAndTheArmKeepsFollowing) {
@@ -112,6 +138,7 @@ TEST_F(BadCommandTest, WrongFrameIsRejectedCountedAndTheArmKeepsFollowing) {
   injectAndExpectFollowing(bad);
   EXPECT_EQ(count(CommandStatus::kWrongFrame), 1u);
   EXPECT_EQ(rejected(), 1u);
+  figure("wrong frame", CommandStatus::kWrongFrame);
 }
 
 TEST_F(BadCommandTest, StampOlderThanTheLastAcceptedIsRejectedCountedAndTheArmKeepsFollowing) {
@@ -121,6 +148,7 @@ TEST_F(BadCommandTest, StampOlderThanTheLastAcceptedIsRejectedCountedAndTheArmKe
   injectAndExpectFollowing(bad);
   EXPECT_EQ(count(CommandStatus::kStampOlderThanLastAccepted), 1u);
   EXPECT_EQ(rejected(), 1u);
+  figure("stamp 2 ms older than the last accepted", CommandStatus::kStampOlderThanLastAccepted);
 }
 
 TEST_F(BadCommandTest, StampInTheFutureIsRejectedCountedAndTheArmKeepsFollowing) {
@@ -130,6 +158,7 @@ TEST_F(BadCommandTest, StampInTheFutureIsRejectedCountedAndTheArmKeepsFollowing)
   injectAndExpectFollowing(bad);
   EXPECT_EQ(count(CommandStatus::kStampInFuture), 1u);
   EXPECT_EQ(rejected(), 1u);
+  figure("stamp 50 ms in the future", CommandStatus::kStampInFuture);
 }
 
 TEST_F(BadCommandTest, DuplicateSequenceIsRejectedCountedAndTheArmKeepsFollowing) {
@@ -139,6 +168,7 @@ TEST_F(BadCommandTest, DuplicateSequenceIsRejectedCountedAndTheArmKeepsFollowing
   injectAndExpectFollowing(bad);
   EXPECT_EQ(count(CommandStatus::kDuplicateSequence), 1u);
   EXPECT_EQ(rejected(), 1u);
+  figure("duplicate sequence", CommandStatus::kDuplicateSequence);
 }
 
 // Bad commands do not keep the stream alive: a stream of only future-stamped commands makes
@@ -155,6 +185,11 @@ TEST_F(BadCommandTest, AStreamOfOnlyBadCommandsHoldsAfterTheTimeout) {
   EXPECT_EQ(loop_.controller().state(), AvatarArmState::kHolding);
   EXPECT_EQ(ticks, 101);
   EXPECT_EQ(count(CommandStatus::kStampInFuture), 101u);
+  std::printf(
+      "FIGURE: bad command, a stream of only future stamps: holding after %d ticks (goal 101), "
+      "%llu counted as \"%s\"\n",
+      ticks, static_cast<unsigned long long>(count(CommandStatus::kStampInFuture)),
+      control::toString(CommandStatus::kStampInFuture));
 }
 
 // A second publisher on the topic: the arm holds at once and reports it; when the intruder has
@@ -184,6 +219,13 @@ TEST_F(BadCommandTest, ASecondPublisherMakesTheArmHoldAndIsReportedByName) {
   EXPECT_EQ(count(CommandStatus::kMultiplePublishers), 1001u);
   EXPECT_LT((loop_.handInTorso().translation() - hand_).norm(), 0.002);
   EXPECT_EQ(loop_.controller().diagnostics().command_timeouts, 0u);
+  std::printf(
+      "FIGURE: bad command, a second publisher \"%s\": holding at once, %d ticks until it "
+      "counted as gone (goal 1001), %llu counted as \"%s\", hand moved %.3f mm (goal < 2 mm)\n",
+      d.other_publisher.c_str(), held_ticks,
+      static_cast<unsigned long long>(count(CommandStatus::kMultiplePublishers)),
+      control::toString(CommandStatus::kMultiplePublishers),
+      1e3 * (loop_.handInTorso().translation() - hand_).norm());
 }
 
 TEST_F(BadCommandTest, ASubscriberReportingTwoPublishersMakesTheArmHold) {

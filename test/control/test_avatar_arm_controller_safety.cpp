@@ -101,6 +101,12 @@ TEST(AvatarArmSafety, HighFiveReflexStopsReportsRecoversFadesAndFollows) {
       "fade %d ticks; error after %.3f mm; max step after recovery %.3f Nm/tick\n",
       zero_after, first_request, second_request, fade_ticks, 1e3 * loop.translationError(),
       loop.maxStepNm());
+  std::printf(
+      "FIGURE: high-five reflex (150 N): stopped with zero torque after %d tick(s), force stops "
+      "%llu, recovery requested at %d ms, fade %d ticks, then following with error %.3f mm, "
+      "max torque step after recovery %.3f Nm/tick\n",
+      zero_after, static_cast<unsigned long long>(fb.safety_stops.count(SafetyStopKind::kForce)),
+      first_request, fade_ticks, 1e3 * loop.translationError(), loop.maxStepNm());
   EXPECT_LT(loop.translationError(), 0.001);
   EXPECT_LT(loop.maxStepNm(), 1.0);
 }
@@ -119,6 +125,18 @@ TEST(AvatarArmSafety, StopsAreCountedByKindAsInTable3) {
     loop.plant().recover();
   }
   const control::SafetyStopCounters& c = loop.controller().feedback().safety_stops;
+  const control::SafetyStopCounters& reported = loop.controller().diagnostics().safety_stops;
+  std::printf(
+      "FIGURE: safety stops counted by kind (Table 3), 5 injected (2 torque, 1 velocity, "
+      "1 communication, 1 joint position):");
+  for (int k = 0; k < control::kSafetyStopKindCount; ++k) {
+    const auto kind = static_cast<SafetyStopKind>(k);
+    std::printf(" %s %llu", control::toString(kind),
+                static_cast<unsigned long long>(c.count(kind)));
+  }
+  std::printf("; total %llu in feedback, %llu in diagnostics\n",
+              static_cast<unsigned long long>(c.total()),
+              static_cast<unsigned long long>(reported.total()));
   EXPECT_EQ(c.count(SafetyStopKind::kTorque), 2u);
   EXPECT_EQ(c.count(SafetyStopKind::kVelocity), 1u);
   EXPECT_EQ(c.count(SafetyStopKind::kForce), 0u);
@@ -126,6 +144,10 @@ TEST(AvatarArmSafety, StopsAreCountedByKindAsInTable3) {
   EXPECT_EQ(c.count(SafetyStopKind::kOther), 1u);
   EXPECT_EQ(c.total(), 5u);
   EXPECT_EQ(loop.controller().feedback().last_stop_reason, ReflexReason::kJointPosition);
+  for (int k = 0; k < control::kSafetyStopKindCount; ++k) {
+    const auto kind = static_cast<SafetyStopKind>(k);
+    EXPECT_EQ(reported.count(kind), c.count(kind)) << control::toString(kind);
+  }
 }
 
 // A robot state with a NaN, or one not newer than the last: the output holds the last torque,
@@ -225,6 +247,10 @@ TEST(AvatarArmSafety, RetuningStiffnessMidRunIsFilteredWithoutATorqueStep) {
       "[ figures  ] filtered: k(0.5 s) %.0f N/m, k(1.5 s) %.0f N/m, displacement %.2f -> "
       "%.2f mm, max step %.4f Nm/tick, limited ticks %llu\n",
       k_half, k_1500, 1e3 * before, 1e3 * after, step, static_cast<unsigned long long>(limited));
+  std::printf(
+      "FIGURE: retuning 2000 -> 1000 N/m mid-run: k(0.5 s) %.0f N/m (goal %.0f), k(1.5 s) %.0f "
+      "N/m, max torque step %.4f Nm/tick (goal < 0.05), rate-limited ticks %llu\n",
+      k_half, 2000.0 - 0.632 * 1000.0, k_1500, step, static_cast<unsigned long long>(limited));
   EXPECT_NEAR(k_half, 2000.0 - 0.632 * 1000.0, 5.0);
   EXPECT_LT(k_1500 - 1000.0, 0.05 * 1000.0);
   EXPECT_NEAR(before, 10.0 / 2000.0, 0.0015);

@@ -86,6 +86,10 @@ TEST(AvatarArmTracking, SixDofPathOf15cmUpTo1HzTracksWithMeanErrorUnder3mm) {
   loop.setPath(acceptancePath().around(loop.homeInTorso()));
   const TrackingFigures f = track(loop, 4.0, 8.0);
   report("6-D path, friction + 10 % inertia error", f);
+  std::printf(
+      "FIGURE: tracking, 6-D path 0.15 m up to 1 Hz, friction + 10 %% inertia error: mean "
+      "translation error %.2f mm (goal < 3 mm), mean rotation error %.2f mrad\n",
+      1e3 * f.mean_translation_error_m, 1e3 * f.mean_rotation_error_rad);
   EXPECT_LT(f.mean_translation_error_m, 0.003);
   EXPECT_LT(f.mean_rotation_error_rad, 0.02);
   EXPECT_LE(f.max_torque_step_nm, 1.0 + 1e-9);
@@ -111,10 +115,63 @@ TEST(AvatarArmTracking, FifteenCentimetresAt1HzTrackWithMeanErrorUnder3mm) {
   loop.setPath(path.around(loop.homeInTorso()));
   const TrackingFigures f = track(loop, 4.0, 6.0);
   report("x sine 0.15 m at 1 Hz, friction + 10 % inertia error", f);
+  std::printf(
+      "FIGURE: tracking, x sine 0.15 m at 1 Hz, friction + 10 %% inertia error: mean "
+      "translation error %.2f mm (goal < 3 mm)\n",
+      1e3 * f.mean_translation_error_m);
   EXPECT_LT(f.mean_translation_error_m, 0.003);
   EXPECT_LE(f.max_torque_step_nm, 1.0 + 1e-9);
   EXPECT_LT(f.max_joint_speed_ratio, 1.0);
   EXPECT_TRUE(f.within_joint_limits);
+}
+
+// Network jitter: a third of the commands arrive late (0 to 3 ticks, the later ones replacing
+// the earlier in the hand-over). The goal carries on between them, so the hand tracks nearly
+// as well as with a regular stream and the torque stays smooth.
+TEST(AvatarArmTracking, AJitteryCommandStreamTracksNearlyAsWellAsARegularOne) {
+  const auto run = [](bool jitter, double* mean_error_m, double* max_step_nm) {
+    Loop loop("left", nullptr, kRealisticArm);
+    const CommandPath path = acceptancePath().around(loop.homeInTorso());
+    loop.setPath(path);
+    std::uint32_t lcg = 12345;
+    int late_ticks = 0;
+    double sum = 0.0;
+    int n = 0;
+    while (loop.time() < 10.0) {
+      const double t = loop.time();
+      bool send = true;
+      if (jitter) {
+        if (late_ticks > 0) {
+          --late_ticks;
+          send = false;
+        } else {
+          lcg = lcg * 1664525u + 1013904223u;
+          if ((lcg >> 16) % 3 == 0) {
+            late_ticks = static_cast<int>((lcg >> 8) % 4);
+          }
+        }
+      }
+      if (t > 4.0 && n == 0)
+        loop.resetMaxStep();
+      loop.tick(send);
+      if (t > 4.0) {
+        sum += (loop.handInTorso().translation() - path(t).position_m).norm();
+        ++n;
+      }
+    }
+    *mean_error_m = sum / n;
+    *max_step_nm = loop.maxStepNm();
+  };
+  double regular_error, regular_step, jittery_error, jittery_step;
+  run(false, &regular_error, &regular_step);
+  run(true, &jittery_error, &jittery_step);
+  std::printf(
+      "[ figures  ] regular stream: mean error %.2f mm, max step %.3f Nm/tick; jittery: "
+      "%.2f mm, %.3f Nm/tick\n",
+      1e3 * regular_error, regular_step, 1e3 * jittery_error, jittery_step);
+  EXPECT_LT(jittery_error, 1.5 * regular_error);
+  EXPECT_LT(jittery_error, 0.003);
+  EXPECT_LT(jittery_step, 0.4);
 }
 
 // Eq. (10) alone (no feed-forward of the commands' motion) lags the moving goal by about

@@ -110,16 +110,19 @@ TEST(CartesianImpedance, AtRestTheTaskTorqueIsJacobianTransposeOfMinusStiffnessT
   }
 }
 
-TEST(CartesianImpedance, DampingIsTheRatioTimesCriticalDampingOfEachAxisMass) {
+TEST(CartesianImpedance, DampingIsTheRatioTimesCriticalDampingOfTheMassEachAxisMoves) {
   RandomArm arm(3);
   CartesianImpedanceInput in = arm.input();
   CartesianImpedance law(0.0);
   ASSERT_TRUE(law.compute(in, gains()));
   const Matrix6d lambda = cartesianMass(in);
   EXPECT_LT((law.cartesianMass() - lambda).norm(), 1e-9 * lambda.norm());
+  const Matrix6d lambda_inverse = lambda.inverse();
   for (int i = 0; i < 6; ++i) {
     const double k = i < 3 ? 2000.0 : 80.0;
-    EXPECT_NEAR(law.damping()[i], 2.0 * 0.8 * std::sqrt(k * lambda(i, i)), 1e-9);
+    const double axis_mass = 1.0 / lambda_inverse(i, i);  // <= Lambda_ii
+    EXPECT_LE(axis_mass, lambda(i, i) * (1.0 + 1e-12));
+    EXPECT_NEAR(law.damping()[i], 2.0 * 0.8 * std::sqrt(k * axis_mass), 1e-9);
   }
   // The damping force opposes the hand's velocity: with no error it is -D J qd.
   in.goal_position_m = in.position_m;

@@ -101,20 +101,26 @@ TEST(RealtimeBuffer, WriteAndReadAllocateNothing) {
   EXPECT_EQ(g_allocations.load() - before, 0u);
 }
 
-// One producer thread writes 500,000 increasing payloads as fast as it can while the consumer
-// reads as fast as it can: every value read is whole (never torn), sequences never go back,
-// and the last value written is the last one read.
+// One producer thread writes increasing payloads as fast as it can (yielding after every 8th,
+// so the two threads interleave even on a busy machine) while the consumer reads as fast as it
+// can, until the consumer has seen 20,000 distinct values: every value read is whole (never
+// torn), sequences never go back, and the last value written is the last one read.
 TEST(RealtimeBuffer, ConcurrentProducerAndConsumerNeverSeeATornOrOlderValue) {
   RealtimeBuffer<Payload> buffer;
-  constexpr std::uint64_t kWrites = 500000;
-  std::atomic<bool> done{false};
+  constexpr std::uint64_t kDistinctReads = 20000;
+  constexpr std::uint64_t kMaxWrites = 20000000;
+  std::atomic<bool> stop{false};
+  std::atomic<std::uint64_t> written{0};
   std::thread producer([&] {
     Payload p;
-    for (std::uint64_t s = 1; s <= kWrites; ++s) {
-      p.fill(s);
+    std::uint64_t s = 0;
+    while (!stop.load(std::memory_order_acquire) && s < kMaxWrites) {
+      p.fill(++s);
       buffer.write(p);
+      if (s % 8 == 0)
+        std::this_thread::yield();
     }
-    done.store(true, std::memory_order_release);
+    written.store(s, std::memory_order_release);
   });
   Payload got;
   std::uint64_t last = 0;
@@ -129,20 +135,25 @@ TEST(RealtimeBuffer, ConcurrentProducerAndConsumerNeverSeeATornOrOlderValue) {
       ++backwards;
     last = got.sequence;
   };
-  while (!done.load(std::memory_order_acquire)) {
-    if (buffer.read(got))
+  while (reads < kDistinctReads && written.load(std::memory_order_acquire) == 0) {
+    if (buffer.read(got)) {
       check();
+    } else {
+      std::this_thread::yield();
+    }
   }
-  // Every write happened before `done`: the last one is read now unless it was already.
+  stop.store(true, std::memory_order_release);
+  producer.join();
+  // Every write happened before join(): the last one is read now unless it was already.
   if (buffer.read(got))
     check();
-  producer.join();
   std::printf("[ figures  ] %llu writes, %llu distinct values read\n",
-              static_cast<unsigned long long>(kWrites), static_cast<unsigned long long>(reads));
+              static_cast<unsigned long long>(written.load()),
+              static_cast<unsigned long long>(reads));
   EXPECT_EQ(torn, 0u);
   EXPECT_EQ(backwards, 0u);
-  EXPECT_EQ(last, kWrites);
-  EXPECT_GT(reads, 0u);
+  EXPECT_EQ(last, written.load());
+  EXPECT_GE(reads, kDistinctReads);
 }
 
 }  // namespace

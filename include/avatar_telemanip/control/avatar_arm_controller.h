@@ -13,7 +13,8 @@
 //    the goal is the hand pose captured when holding began.
 //  - kFadingIn: a fresh command after holding: the goal moves from the held pose to the latest
 //    command over fade_time_s (position linear, orientation slerp, PoseInterpolation); the
-//    target of each tick is the latest command, so the operator may move during the fade.
+//    target of each tick is the latest command, so the operator may move during the fade. A
+//    jump of the command (below) restarts the fade from the goal of the last tick.
 //  - kFollowing: the goal is the latest command. A jump between consecutive commands above
 //    jump_threshold_m or jump_threshold_rad starts a new fade from the current goal.
 //  - kStopped: the robot reports a reflex. The output goes to zero (rate-limited), the stop is
@@ -25,10 +26,20 @@
 // commands over their stamps (the operator's sample times, so network jitter does not enter) and
 // low-pass filtered, are fed forward with the hand's bias acceleration Jdot qd (from the
 // Jacobians of two ticks), so the impedance does not lag a moving goal by D v / S. The filter's
-// lag is compensated to first order (v_f + tau a_f, tau = 1 / (2 pi fc)). While fading they are
-// scaled by the fade's progress, while holding they are zero, and when no command has arrived
-// for feedforward_hold_s they decay to zero. With velocity_feedforward and
-// acceleration_feedforward at 0 the law is exactly Eq. (10).
+// lag is compensated to first order (v_f + tau a_f, tau = 1 / (2 pi fc) of the twist's filter).
+// While fading they are scaled by the fade's progress, while holding they are zero (but for what
+// is left of a stopping goal's twist after a timeout, below). With
+// velocity_feedforward and acceleration_feedforward at 0 the law is exactly Eq. (10).
+//
+// Between commands (network jitter, or a stream that stops) the goal goes on along the last
+// command's twist: first coasting for extrapolation_coast_s (at the last acceleration, so a
+// command that is merely late takes over without a change in the feed-forward), then
+// brought to rest by a critically damped third-order system (a triple pole at -1 / T,
+// T = extrapolation_time_constant_s, the jerk starting at zero): the goal's position, velocity
+// and acceleration stay continuous and its jerk bounded, so a stream that stops brings the hand
+// nearly to rest smoothly, about v0 (coast + 3 T) further, before the hold begins (what is left
+// of its twist, 5 % with the defaults, then decays in the hold instead of vanishing). The next
+// command replaces the extrapolation.
 //
 // Output: clamped to the effort limits, changed by at most max_torque_step_nm per tick, never
 // non-finite. A robot state that is not finite or not newer than the last one, a model refusal
@@ -45,7 +56,8 @@
 //  - the reconfigure thread (one producer): setTuning() (validated there, applied smoothly with
 //    tuning_time_constant_s in update());
 //  - a diagnostics thread (one consumer): readDiagnostics() (wait-free).
-// Construction and setForceTorqueCalibration() happen before the first update().
+// setForceTorqueCalibration(): before the first update(), or from the 1 kHz thread between two
+// updates (it allocates nothing).
 //
 // Real time: update() allocates nothing, takes no lock, builds no string.
 #pragma once
@@ -117,15 +129,15 @@ struct ForceTorqueSample {
 /// The paper gives no gains ("empirically tuned to achieve some compliance while still closely
 /// following"). These were chosen in the tests' plant with the Gaz et al. joint friction and a
 /// 10 % inertia error, which the law does not compensate, on the acceptance motion (0.15 m,
-/// up to 1 Hz, +-0.3 rad): the mean translation error falls as 1 / stiffness (500 N/m: 5.4 mm,
-/// 1000: 2.8, 1500: 1.9, 2000: 1.4, 3000: 0.9); 2000 N/m is the most compliant stiffness
-/// (a 10 N push moves the hand 5 mm) that keeps the error under half the 3 mm goal. 100 Nm/rad
-/// keeps the mean rotation error under 10 mrad with that friction (60: 14 mrad, 30: 28 mrad);
-/// 200 Nm/rad and more reach the rate limit at the wrist. A damping ratio of 1 (each axis
-/// critically damped) gave slightly less error than 0.7 and no overshoot when the hand is let go.
+/// up to 1 Hz, +-0.3 rad): the mean translation error falls as 1 / stiffness (500 N/m: 6.4 mm,
+/// 1000: 3.2, 1500: 2.1, 2000: 1.5, 3000: 1.0); 2000 N/m is the most compliant stiffness (a
+/// 10 N push moves the hand 5 mm) that keeps the error near half the 3 mm goal. The mean rotation
+/// error with that friction is 32 mrad at 30 Nm/rad, 16 at 60, 9.6 at 100, 6.4 at 150, 4.7 at
+/// 200: 150 Nm/rad (1 Nm turns the hand 7 mrad). A damping ratio of 1 (each axis critically
+/// damped, no overshoot when the hand is let go) gave 1.53 mm, 0.7 gave 1.63 mm.
 struct AvatarArmTuning {
   double translational_stiffness_n_per_m = 2000.0;  // [N/m]
-  double rotational_stiffness_nm_per_rad = 100.0;   // [Nm/rad]
+  double rotational_stiffness_nm_per_rad = 150.0;   // [Nm/rad]
   double damping_ratio = 1.0;                       // [1]
   double nullspace_stiffness_nm_per_rad = 5.0;      // [Nm/rad]
   double command_timeout_s = 0.1;                   // [s] paper: 100 ms
@@ -147,11 +159,21 @@ struct AvatarArmParameters {
   /// Posture the null space pulls toward (elbows out: the home configuration) [rad]; within the
   /// model's joint limits.
   Vector7d nullspace_posture_rad = Vector7d::Zero();
-  double nullspace_damping_ratio = 1.0;     // [1] per joint, of K_n and the joint's inertia
-  double velocity_feedforward = 1.0;        // [1] share of the goal twist fed forward, [0, 1]
-  double acceleration_feedforward = 1.0;    // [1] share of Lambda a_goal fed forward, [0, 1]
-  double goal_derivative_cutoff_hz = 50.0;  // [Hz] low-pass of the commands' twist, acceleration
-  double feedforward_hold_s = 0.01;         // [s] without a command for longer, it decays to 0
+  double nullspace_damping_ratio = 1.0;   // [1] per joint, of K_n and the joint's inertia
+  double velocity_feedforward = 1.0;      // [1] share of the goal twist fed forward, [0, 1]
+  double acceleration_feedforward = 1.0;  // [1] share of Lambda a_goal fed forward, [0, 1]
+  /// [Hz] low-pass of the commands' twist and of their acceleration. 30 / 20 Hz: when a third of
+  /// the commands come 1-3 ticks late the torque changes by under 0.3 Nm per tick (50 / 50 Hz:
+  /// 0.54), while the mean error on the ideal arm grows from 0.59 to 0.76 mm (tests' plant).
+  double goal_velocity_cutoff_hz = 30.0;
+  double goal_acceleration_cutoff_hz = 20.0;
+  /// [s] T of the goal's stop between commands: 15 ms slows a goal moving at 0.3 m/s to 16 mm/s
+  /// (5 %) by the 100 ms timeout, 14 mm past the last command, the torque changing by under
+  /// 0.75 Nm per tick while it brakes (tests' plant).
+  double extrapolation_time_constant_s = 0.015;
+  /// [s] before that stop begins, the goal coasts at the last acceleration: a command late by up
+  /// to this much (network jitter) takes over without a change in the feed-forward.
+  double extrapolation_coast_s = 0.005;
   double cartesian_mass_regularisation = 1e-6;  // added to diag(J M^-1 J^T), [0, 1e-2]
   double tuning_time_constant_s = 0.5;          // [s] first-order approach of retuned values
   double max_torque_step_nm = 1.0;     // [Nm] per tick (the robot's 1000 Nm/s is a last line)
@@ -248,8 +270,9 @@ class AvatarArmController {
   AvatarArmController(const AvatarArmController&) = delete;
   AvatarArmController& operator=(const AvatarArmController&) = delete;
 
-  /// Before the first update(): the wrist sensor's calibration (bias and mounted load). Without
-  /// it the raw wrench is only carried into the hand frame.
+  /// The wrist sensor's calibration (bias and mounted load), before the first update() or from
+  /// the 1 kHz thread between updates. Without it the raw wrench is only carried into the hand
+  /// frame.
   void setForceTorqueCalibration(const FtCalibrationResult& calibration);
 
   /// 1 kHz thread, once per robot state.
@@ -290,6 +313,7 @@ class AvatarArmController {
                             const Eigen::Quaterniond& orientation,
                             std::int64_t stamp_ns);
   void resetCommandDerivatives();
+  void extrapolateCommand(double dt_s);
   void fillFeedForward(double dt_s);
   void holdDecaying(AvatarArmStatus status);
   void finish(const Vector7d& target_nm);
@@ -329,7 +353,17 @@ class AvatarArmController {
   std::int64_t command_arrival_ns_ = 0;  // robot time the command was accepted
   bool command_jumped_ = false;          // this tick's command jumped from the previous one
   bool command_new_ = false;             // a command was accepted this tick
-  bool force_hold_ = false;              // a publisher conflict this tick
+  // The command carried on between commands (base frame), and the target of the tick.
+  bool extrapolating_ = false;
+  Eigen::Vector3d extrapolated_offset_m_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond extrapolated_rotation_ = Eigen::Quaterniond::Identity();
+  Vector6d extrapolated_twist_ = Vector6d::Zero();
+  Vector6d extrapolated_acceleration_ = Vector6d::Zero();
+  Vector6d extrapolated_jerk_ = Vector6d::Zero();
+  double extrapolated_for_s_ = 0.0;  // [s] since the last command
+  Eigen::Vector3d target_position_m_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond target_orientation_ = Eigen::Quaterniond::Identity();
+  bool force_hold_ = false;  // a publisher conflict this tick
 
   // Goal of the impedance, base frame.
   Eigen::Vector3d goal_position_m_ = Eigen::Vector3d::Zero();
@@ -337,8 +371,9 @@ class AvatarArmController {
   // The commands' filtered twist and acceleration (base frame), and the feed-forward share.
   LowPassFilter<6> command_twist_filter_;
   LowPassFilter<6> command_acceleration_filter_;
-  double derivative_lag_s_ = 0.0;   // [s] 1 / (2 pi fc)
-  double feedforward_scale_ = 0.0;  // [1] 1 following, s fading, 0 otherwise
+  double derivative_lag_s_ = 0.0;        // [s] 1 / (2 pi fc)
+  double feedforward_scale_ = 0.0;       // [1] 1 following, s fading, 0 otherwise
+  double hold_feedforward_scale_ = 0.0;  // [1] the scale when a timeout began the hold
   // The hand's bias acceleration from two Jacobians.
   Jacobian6x7 previous_jacobian_ = Jacobian6x7::Zero();
   bool has_previous_jacobian_ = false;

@@ -11,10 +11,12 @@
 //  - Lambda = (J M^-1 J^T)^-1, the Cartesian mass (a small diagonal regularisation keeps it finite
 //    near a singularity).
 //  - D: per Cartesian axis, the critical damping of that axis' mass-spring pair scaled by the
-//    damping ratio, D_ii = 2 zeta sqrt(S_ii Lambda_ii). The diagonal of Lambda stands for the
-//    inertia each axis moves; the coupling between axes is left to the feedback (Lambda's
-//    off-diagonal terms are small next to its diagonal over the avatar's workspace, and the
-//    square root of the full matrix would cost an eigen-decomposition per tick).
+//    damping ratio, D_ii = 2 zeta sqrt(S_ii m_i), with m_i = 1 / (J M^-1 J^T)_ii the mass that a
+//    force along axis i alone accelerates (the other axes free, as the damping force of that
+//    axis acts). The full design (D from Lambda^1/2 and S^1/2) costs an eigen-decomposition per
+//    tick; Lambda_ii in place of m_i (m_i <= Lambda_ii) over-damps the axes coupled to light ones:
+//    on the avatar arm it doubled the largest eigenvalue of M^-1 J^T D J dt (0.31 -> 0.62 at 100
+//    Nm/rad) and made 200 Nm/rad chatter at the 1 Nm-per-tick limit.
 //  - v_goal, a_goal: the goal's twist and acceleration (base frame); Jdot qd: the hand's bias
 //    acceleration (what the hand accelerates by at qdd = 0). With the three zero the task term
 //    is exactly Eq. (10), the impedance about a resting goal; fed forward, they make the error
@@ -27,7 +29,6 @@
 // reported by the return value; the torques are then zero.
 #pragma once
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -83,8 +84,7 @@ class CartesianImpedance {
 
  private:
   double regularisation_;
-  Eigen::LDLT<Matrix7d> mass_ldlt_;
-  Eigen::LDLT<Matrix6d> lambda_inverse_ldlt_;
+  Matrix7d mass_inverse_ = Matrix7d::Identity();
   Eigen::Matrix<double, 7, 6> minv_jt_ = Eigen::Matrix<double, 7, 6>::Zero();
   Matrix6d lambda_ = Matrix6d::Zero();
   Vector6d pose_error_ = Vector6d::Zero();

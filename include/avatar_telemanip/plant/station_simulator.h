@@ -193,8 +193,9 @@ class StationSimulator {
   /// Glove brakes per finger (operator): a braked finger of the human does not close further.
   void setGloveBrakes(Side side, const std::array<bool, kNumFingers>& brakes);
   /// The operator's intended motion (operator station); nullptr: the human stays where it is.
-  /// The scenario must outlive the simulator or the next call.
-  void setScenario(const Scenario* scenario);
+  /// The scenario's t = 0 is the simulator time start_time_s [s] (before it, the human holds the
+  /// first keyframe). The scenario must outlive the simulator or the next call.
+  void setScenario(const Scenario* scenario, double start_time_s = 0.0);
 
   /// Advances exactly one tick (kControlPeriodS).
   void step();
@@ -211,7 +212,8 @@ class StationSimulator {
   /// Finger channels of the hand (avatar; empty for the operator).
   const std::vector<std::string>& fingerChannelNames(Side side) const;
   const std::vector<FingerChannelState>& fingerChannels(Side side) const;
-  /// Finger (thumb, index, middle, ring, pinky) of each channel, for the brake mapping.
+  /// Finger(s) (thumb, index, middle, ring, pinky) whose glove brake each channel's current
+  /// drives: the hand file's `brake_fingers` where given, else its `fingers` (may be empty).
   const std::vector<std::vector<int>>& fingerChannelFingers(Side side) const;
   /// Glove readings and brakes of the simulated human (operator).
   GloveReadings gloveReadings(Side side) const;

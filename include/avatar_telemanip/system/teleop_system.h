@@ -1,0 +1,172 @@
+// The whole telemanipulation system in one process, synchronized (ROS-free): the operator station
+// and the avatar station as two StationSimulators, the four arm controllers, the hand mapping
+// with its finger brakes, and the network between the stations as deterministic links with a
+// delay per direction and cut windows.
+//
+// What runs is what the nodelets run, composed the same way (DESIGN.md, the contracts):
+//  - operator arm (per side): robot state + F/T wrench (tared at start-up as the OperatorArm
+//    nodelet does, corrected for bias and load, carried into the hand frame) ->
+//    OperatorArmController -> torque to the operator arm, hand pose command to the avatar;
+//    avatar feedback in.
+//  - avatar arm (per side): robot state + raw F/T samples -> AvatarArmController (F/T tared at
+//    start-up from the URDF load, as the AvatarArm nodelet does) -> torque; feedback to the
+//    operator; recover requests are served by the robot.
+//  - hands: the operator's glove readings go to the avatar with the pose command; the avatar
+//    maps them to finger targets (HandMapping) and its channel currents to per-finger brakes
+//    (HandBrakes), which go back with the feedback to the glove. Glove readings older than
+//    hand_timeout_s: the fingers hold where they are and the brakes are released.
+//
+// One step() is one 1 ms tick of both stations: both sides receive what arrived by this tick,
+// run their controllers on the state the plants reported after the last step, send, and then
+// both plants advance. Messages sent at tick k arrive at tick k + delay of their direction.
+// Nothing reads a clock: the same configuration gives the same run on any machine, at any load.
+//
+// Time: both stations stamp with the same simulated clock (tick * 1 ms), as stations synchronised
+// by NTP/PTP would.
+//
+// Real time: after construction step() allocates nothing in the controllers, links and hand
+// mapping (the simulators' contact tracker is Simbody's; see station_simulator.h).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "avatar_telemanip/control/avatar_arm_controller.h"
+#include "avatar_telemanip/control/hand_brakes.h"
+#include "avatar_telemanip/control/hand_mapping.h"
+#include "avatar_telemanip/control/operator_arm_controller.h"
+#include "avatar_telemanip/plant/scenario.h"
+#include "avatar_telemanip/plant/side.h"
+#include "avatar_telemanip/plant/station_simulator.h"
+
+namespace avatar_telemanip {
+namespace system {
+
+using plant::kNumSides;
+using plant::Side;
+
+struct TeleopSystemConfig {
+  std::string source_dir;  // package source root (config/)
+  std::string urdf_dir;    // the generated URDFs (avatar.urdf, operator*.urdf)
+  std::string operator_urdf = "operator.urdf";
+  std::string avatar_urdf = "avatar.urdf";
+  /// One-way delays of the network [ticks of 1 ms], operator -> avatar and back.
+  int delay_operator_to_avatar_ticks = 0;
+  int delay_avatar_to_operator_ticks = 0;
+  /// Windows [first tick, end tick) in which the link is cut both ways (nothing arrives).
+  std::vector<std::pair<std::int64_t, std::int64_t>> link_cuts;
+  bool force_feedback = true;  // false: the user study's mode 2
+  int tare_ticks = 200;        // [ticks] F/T averaging at start-up (arms braked)
+  // Glove brakes: current thresholds [A] with hysteresis; the glove and brake timeouts [s].
+  double brake_on_current_a = 1.2;
+  double brake_off_current_a = 0.8;
+  double hand_timeout_s = 0.1;
+  /// Controller parameters; the mount, sensor and posture fields are filled from the stations'
+  /// URDFs and station files.
+  control::AvatarArmParameters avatar_arm;
+  control::OperatorArmControllerParams operator_arm;
+  /// Simulator changes applied after StationSimulatorConfig::load() (tests).
+  bool avatar_friction = true;
+  bool operator_friction = true;
+
+  /// Throws std::invalid_argument naming the field.
+  void validate() const;
+};
+
+/// The hand data that travels with each pose command.
+struct GloveSample {
+  std::int64_t stamp_ns = 0;
+  plant::GloveReadings joints_rad = plant::GloveReadings::Zero();
+};
+
+/// One tick's message operator -> avatar, per side.
+struct OperatorToAvatarMessage {
+  bool pose_valid = false;
+  control::PoseCommand pose;
+  GloveSample glove;
+};
+
+/// One tick's message avatar -> operator, per side.
+struct AvatarToOperatorMessage {
+  control::AvatarFeedback feedback;
+  std::int64_t brakes_stamp_ns = 0;
+  std::array<bool, plant::kNumFingers> brakes{};
+};
+
+/// What happened in the last step, per side (for recording and tests).
+struct SideRecord {
+  // Operator.
+  bool pose_sent = false;
+  control::PoseCommand pose_sent_command;               // the operator's hand in its torso frame
+  Vector6d operator_wrench_in_hand = Vector6d::Zero();  // corrected F/T wrench [N, Nm]
+  // Avatar.
+  bool avatar_running = false;                                       // past the tare
+  Eigen::Vector3d avatar_hand_in_torso_m = Eigen::Vector3d::Zero();  // measured
+  Eigen::Quaterniond avatar_hand_orientation_in_torso = Eigen::Quaterniond::Identity();
+  std::array<bool, plant::kNumFingers> brakes_avatar{};    // decided on the avatar side
+  std::array<bool, plant::kNumFingers> brakes_operator{};  // applied to the glove
+  bool hand_holding = false;  // glove stream lost: fingers held, brakes released
+};
+
+class TeleopSystem {
+ public:
+  /// Loads both stations (URDFs, station files), builds the simulators and controllers; the
+  /// avatar world holds exactly the objects that `objects_from` places (none when it places none;
+  /// every default object when it is null).
+  /// Throws std::invalid_argument / std::runtime_error naming what is wrong.
+  explicit TeleopSystem(const TeleopSystemConfig& config,
+                        const plant::Scenario* objects_from = nullptr);
+  ~TeleopSystem();
+  TeleopSystem(const TeleopSystem&) = delete;
+  TeleopSystem& operator=(const TeleopSystem&) = delete;
+
+  /// The operator's intended motion, starting at simulator time start_time_s [s]; before it the
+  /// human holds the first keyframe. (Objects are placed at construction.)
+  void setScenario(const plant::Scenario* scenario, double start_time_s);
+
+  /// One 1 ms tick of the whole system.
+  void step();
+
+  std::int64_t tick() const;
+  double timeS() const;
+  /// True once both stations' F/T tares are done and the controllers command the arms.
+  bool running() const { return running_; }
+
+  plant::StationSimulator& avatarStation() { return *avatar_; }
+  plant::StationSimulator& operatorStation() { return *operator_; }
+  const plant::StationSimulator& avatarStation() const { return *avatar_; }
+  const plant::StationSimulator& operatorStation() const { return *operator_; }
+  control::AvatarArmController& avatarArm(Side side) { return *avatar_arm_[index(side)]; }
+  control::OperatorArmController& operatorArm(Side side) { return *operator_arm_[index(side)]; }
+  const SideRecord& record(Side side) const { return record_[index(side)]; }
+  const TeleopSystemConfig& config() const { return config_; }
+  /// The hand mapping of the avatar hand on that side (channel order of the mapping).
+  const control::HandMapping& handMapping(Side side) const { return *hand_mapping_[index(side)]; }
+
+ private:
+  static int index(Side side) { return static_cast<int>(side); }
+  void stepOperator(std::int64_t tick);
+  void stepAvatar(std::int64_t tick);
+  bool linkCut(std::int64_t tick) const;
+
+  struct Impl;
+  TeleopSystemConfig config_;
+  std::unique_ptr<plant::StationSimulator> avatar_;
+  std::unique_ptr<plant::StationSimulator> operator_;
+  std::array<std::unique_ptr<control::AvatarArmController>, kNumSides> avatar_arm_;
+  std::array<std::unique_ptr<control::OperatorArmController>, kNumSides> operator_arm_;
+  std::array<std::unique_ptr<control::HandMapping>, kNumSides> hand_mapping_;
+  std::unique_ptr<Impl> impl_;
+  std::array<SideRecord, kNumSides> record_{};
+  bool running_ = false;
+};
+
+}  // namespace system
+}  // namespace avatar_telemanip

@@ -1,0 +1,244 @@
+// avatar_telemanip/AvatarHand: the avatar hand controller (control::AvatarHandController) for one
+// hand, answering each hand state with channel targets and the per-finger glove brakes.
+//
+// Parameters: side (private, left | right); station/arms/<side>/end_effector (svh | sih, from
+// config/stations/avatar.yaml) in the nodelet's namespace selects the mapping
+// (HandMapping::defaultSvh / defaultSih); private, optional: comm_timeout_s (0.1),
+// max_sample_age_s (0.05), future_stamp_tolerance_s (0.01), brake_on_current_a and
+// brake_off_current_a (5 values each, thumb .. pinky [A]; 0.3 / 0.15); the operator's
+// calibration, all three or none: calibration/open_hand, calibration/fist,
+// calibration/thumb_opposed (20 glove readings each [rad]; HandMapping::calibrate sets each
+// channel's gain and offset from them; without them the nominal ranges apply).
+//
+// Topics (station namespace): <side>/glove_state (in, GloveState from the operator station,
+// tcp_nodelay), <side>/hand_state (in, HandState from the hand), <side>/hand_command (out,
+// HandCommand, one per hand state), <side>/finger_brakes (out, FingerBrakes, one per hand state,
+// to the operator station).
+//
+// Threading model:
+//  - hand_state callback (the nodelet's single-threaded queue): update() and the two publishes,
+//    from message pools; no allocation, no lock, no string building;
+//  - glove_state callback (multi-threaded queue): converted to a fixed-size sample and handed
+//    over wait-free;
+//  - a diagnostics timer: readDiagnostics() (wait-free snapshot); rejected samples are reported
+//    there and in a throttled warning, never from the hand-state path.
+#include <array>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <nodelet/nodelet.h>
+#include <ros/ros.h>
+#include <pluginlib/class_list_macros.hpp>
+
+#include "avatar_telemanip/FingerBrakes.h"
+#include "avatar_telemanip/GloveState.h"
+#include "avatar_telemanip/HandCommand.h"
+#include "avatar_telemanip/HandState.h"
+#include "avatar_telemanip/control/avatar_hand_controller.h"
+#include "avatar_telemanip/nodelets/message_pool.h"
+#include "avatar_telemanip/nodelets/params.h"
+
+namespace avatar_telemanip {
+namespace nodelets {
+
+namespace {
+
+void readFingerArray(const ros::NodeHandle& nh,
+                     const std::string& name,
+                     std::array<double, control::kGloveFingers>& value) {
+  Eigen::Matrix<double, control::kGloveFingers, 1> v =
+      Eigen::Map<const Eigen::Matrix<double, control::kGloveFingers, 1>>(value.data());
+  readOptionalVector<control::kGloveFingers>(nh, name, v);
+  for (int f = 0; f < control::kGloveFingers; ++f)
+    value[f] = v[f];
+}
+
+}  // namespace
+
+class AvatarHandNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& mt_nh = getMTNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    try {
+      side_ = readRequired<std::string>(pnh, "side");
+      if (side_ != "left" && side_ != "right") {
+        throw ParameterError("parameter '" + qualified(pnh, "side") + "' = '" + side_ +
+                             "' must be left or right");
+      }
+      const std::string hand_param = "station/arms/" + side_ + "/end_effector";
+      hand_ = readRequired<std::string>(nh, hand_param);
+      if (hand_ != "svh" && hand_ != "sih") {
+        throw ParameterError("parameter '" + qualified(nh, hand_param) + "' = '" + hand_ +
+                             "' must be svh or sih");
+      }
+      control::AvatarHandParameters p;
+      readOptional(pnh, "comm_timeout_s", p.comm_timeout_s);
+      readOptional(pnh, "max_sample_age_s", p.max_sample_age_s);
+      readOptional(pnh, "future_stamp_tolerance_s", p.future_stamp_tolerance_s);
+      readFingerArray(pnh, "brake_on_current_a", p.brake_on_current_a);
+      readFingerArray(pnh, "brake_off_current_a", p.brake_off_current_a);
+      control::HandMapping mapping =
+          hand_ == "svh" ? control::HandMapping::defaultSvh() : control::HandMapping::defaultSih();
+      calibrate(pnh, mapping);
+      controller_ = std::make_unique<control::AvatarHandController>(std::move(mapping), p);
+    } catch (const std::exception& e) {
+      NODELET_FATAL("AvatarHand: %s", e.what());
+      throw;
+    }
+
+    // --- preallocate ---------------------------------------------------------------------
+    const int channels = controller_->channels();
+    HandCommand command_prototype;
+    command_prototype.header.frame_id = "avatar/" + side_ + "/hand";
+    command_prototype.target_rad.assign(static_cast<std::size_t>(channels), 0.0);
+    command_pool_.init(32, command_prototype);
+    FingerBrakes brakes_prototype;
+    brakes_prototype.header.frame_id = "avatar/" + side_ + "/hand";
+    brakes_pool_.init(32, brakes_prototype);
+    position_scratch_ = Eigen::VectorXd::Zero(channels);
+    current_scratch_ = Eigen::VectorXd::Zero(channels);
+
+    // --- wiring ----------------------------------------------------------------------------
+    command_pub_ = nh.advertise<HandCommand>(side_ + "/hand_command", 10);
+    brakes_pub_ = nh.advertise<FingerBrakes>(side_ + "/finger_brakes", 10);
+    const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
+    state_sub_ =
+        nh.subscribe(side_ + "/hand_state", 10, &AvatarHandNodelet::onHandState, this, fast);
+    glove_sub_ =
+        mt_nh.subscribe(side_ + "/glove_state", 10, &AvatarHandNodelet::onGlove, this, fast);
+
+    diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
+    diagnostics_->setHardwareID("avatar_" + side_ + "_hand");
+    diagnostics_->add("avatar " + side_ + " hand", this, &AvatarHandNodelet::diagnose);
+    diagnostics_timer_ = nh.createTimer(
+        ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->force_update(); });
+    NODELET_INFO("AvatarHand %s: %s, %d channels, %s", side_.c_str(), hand_.c_str(), channels,
+                 calibrated_ ? "calibrated to the operator" : "nominal glove ranges");
+  }
+
+  /// The operator's calibration poses, when given (all three).
+  void calibrate(const ros::NodeHandle& pnh, control::HandMapping& mapping) {
+    const char* names[] = {"calibration/open_hand", "calibration/fist",
+                           "calibration/thumb_opposed"};
+    int present = 0;
+    for (const char* name : names)
+      present += pnh.hasParam(name) ? 1 : 0;
+    if (present == 0)
+      return;
+    if (present != 3) {
+      throw ParameterError("parameters '" + qualified(pnh, "calibration") +
+                           "/{open_hand, fist, thumb_opposed}': give all three poses or none");
+    }
+    std::array<control::HandCalibration, 3> poses;
+    for (int i = 0; i < 3; ++i) {
+      control::GloveVector v = control::GloveVector::Zero();
+      readOptionalVector<control::kGloveJoints>(pnh, names[i], v);
+      poses[i].glove_rad = v;
+    }
+    mapping.calibrate(poses[0], poses[1], poses[2]);
+    calibrated_ = true;
+  }
+
+  // --- the hand's thread (hand_state) ----------------------------------------------------
+  void onHandState(const HandState::ConstPtr& msg) {
+    const int n = controller_->channels();
+    const bool sized = static_cast<int>(msg->position_rad.size()) == n &&
+                       static_cast<int>(msg->current_a.size()) == n;
+    if (sized) {
+      for (int c = 0; c < n; ++c) {
+        position_scratch_[c] = msg->position_rad[c];
+        current_scratch_[c] = msg->current_a[c];
+      }
+    }
+    // The controller's clock is the time the state is handled, not its stamp: a hand state that
+    // waited in the queue must not make a fresh glove sample look as if it came from the future.
+    const std::int64_t now_ns = static_cast<std::int64_t>(ros::Time::now().toNSec());
+    // A wrong-size hand state is passed on as such: the controller counts it and holds.
+    const Eigen::VectorXd& targets =
+        sized ? controller_->update(now_ns, position_scratch_, current_scratch_)
+              : controller_->update(now_ns, position_scratch_.head(0), current_scratch_);
+
+    boost::shared_ptr<HandCommand> command = command_pool_.acquire();
+    command->header.stamp = msg->header.stamp;
+    for (int c = 0; c < n; ++c)
+      command->target_rad[c] = targets[c];
+    command_pub_.publish(boost::shared_ptr<const HandCommand>(command));
+
+    const std::array<bool, control::kGloveFingers> brakes = controller_->brakes();
+    boost::shared_ptr<FingerBrakes> out = brakes_pool_.acquire();
+    out->header.stamp = msg->header.stamp;
+    for (int f = 0; f < control::kGloveFingers; ++f)
+      out->brake[f] = brakes[f];
+    brakes_pub_.publish(boost::shared_ptr<const FingerBrakes>(out));
+  }
+
+  // --- subscriber thread -----------------------------------------------------------------
+  void onGlove(const GloveState::ConstPtr& msg) {
+    glove_scratch_.assign(msg->joints_rad.data(), msg->joints_rad.size());
+    glove_scratch_.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
+    glove_scratch_.sequence = msg->header.seq;
+    controller_->submitGlove(glove_scratch_);
+  }
+
+  // --- diagnostics -----------------------------------------------------------------------
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+    controller_->readDiagnostics(snapshot_);
+    const control::AvatarHandDiagnostics& d = snapshot_;
+    status.add("state", control::toString(d.state));
+    status.add("ticks", d.ticks);
+    status.add("glove samples accepted", d.accepted);
+    std::uint64_t rejected = 0;
+    for (int i = 1; i < control::kGloveStatusCount; ++i) {
+      const auto reason = static_cast<control::GloveStatus>(i);
+      status.add(std::string("rejected: ") + control::toString(reason), d.rejected[i]);
+      rejected += d.rejected[i];
+    }
+    status.add("last glove status", control::toString(d.last_status));
+    status.add("sequence gaps", d.sequence_gaps);
+    status.add("communication losses", d.comm_losses);
+    status.add("invalid hand states", d.invalid_hand_states);
+    status.add("brakes (bit per finger)", d.brake_mask);
+    status.add("message pool misses", command_pool_.misses() + brakes_pool_.misses());
+    if (rejected > last_rejected_) {
+      NODELET_WARN_THROTTLE(1.0, "AvatarHand %s: %llu glove samples rejected (last: %s)",
+                            side_.c_str(), static_cast<unsigned long long>(rejected),
+                            control::toString(d.last_status));
+    }
+    last_rejected_ = rejected;
+    if (d.state == control::AvatarHandState::kHolding) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                     "no glove samples: holding, brakes released");
+    } else if (d.state == control::AvatarHandState::kWaiting) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "waiting for the glove");
+    } else if (d.last_status != control::GloveStatus::kOk) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                     std::string("glove sample rejected: ") + control::toString(d.last_status));
+    } else {
+      status.summary(diagnostic_msgs::DiagnosticStatus::OK, control::toString(d.state));
+    }
+  }
+
+  std::string side_, hand_;
+  bool calibrated_ = false;
+  std::unique_ptr<control::AvatarHandController> controller_;
+  ros::Subscriber state_sub_, glove_sub_;
+  ros::Publisher command_pub_, brakes_pub_;
+  MessagePool<HandCommand> command_pool_;
+  MessagePool<FingerBrakes> brakes_pool_;
+  Eigen::VectorXd position_scratch_, current_scratch_;
+  control::GloveSample glove_scratch_;
+  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
+  ros::Timer diagnostics_timer_;
+  control::AvatarHandDiagnostics snapshot_;
+  std::uint64_t last_rejected_ = 0;
+};
+
+}  // namespace nodelets
+}  // namespace avatar_telemanip
+
+PLUGINLIB_EXPORT_CLASS(avatar_telemanip::nodelets::AvatarHandNodelet, nodelet::Nodelet)

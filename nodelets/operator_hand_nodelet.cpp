@@ -1,0 +1,140 @@
+// avatar_telemanip/OperatorHand: the operator side of one hand. It passes the glove's readings to
+// the avatar station (all hand-specific knowledge is there) and applies the avatar's per-finger
+// brake states to the glove (control::OperatorHandController: stale or missing brake states
+// release every brake).
+//
+// Parameters (private): side (left | right); optional: avatar_ns ("/avatar"), brake_timeout_s
+// (0.1), brake_max_age_s (0.1).
+//
+// Topics: <side>/glove_state (in, GloveState from the glove, station namespace),
+// <avatar_ns>/<side>/glove_state (out, the same message, tcp_nodelay),
+// <avatar_ns>/<side>/finger_brakes (in, FingerBrakes, tcp_nodelay), <side>/glove_brakes (out,
+// FingerBrakes to the glove, one per glove sample).
+//
+// Threading model:
+//  - glove_state callback (single-threaded queue): forwards the message (zero-copy, never
+//    touched again), update() and one publish from a message pool; no allocation, no lock;
+//  - finger_brakes callback (multi-threaded queue): handed over wait-free;
+//  - a diagnostics timer reads counters the glove path stores atomically.
+#include <array>
+#include <atomic>
+#include <memory>
+#include <string>
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <nodelet/nodelet.h>
+#include <ros/ros.h>
+#include <pluginlib/class_list_macros.hpp>
+
+#include "avatar_telemanip/FingerBrakes.h"
+#include "avatar_telemanip/GloveState.h"
+#include "avatar_telemanip/control/operator_hand_controller.h"
+#include "avatar_telemanip/nodelets/message_pool.h"
+#include "avatar_telemanip/nodelets/params.h"
+
+namespace avatar_telemanip {
+namespace nodelets {
+
+class OperatorHandNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& mt_nh = getMTNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    std::string avatar_ns = "/avatar";
+    try {
+      side_ = readRequired<std::string>(pnh, "side");
+      if (side_ != "left" && side_ != "right") {
+        throw ParameterError("parameter '" + qualified(pnh, "side") + "' = '" + side_ +
+                             "' must be left or right");
+      }
+      readOptional(pnh, "avatar_ns", avatar_ns);
+      control::OperatorHandParameters p;
+      readOptional(pnh, "brake_timeout_s", p.timeout_s);
+      readOptional(pnh, "brake_max_age_s", p.max_age_s);
+      controller_ = std::make_unique<control::OperatorHandController>(p);
+    } catch (const std::exception& e) {
+      NODELET_FATAL("OperatorHand: %s", e.what());
+      throw;
+    }
+
+    // --- preallocate ---------------------------------------------------------------------
+    FingerBrakes prototype;
+    prototype.header.frame_id = "operator/" + side_ + "/hand";
+    brakes_pool_.init(32, prototype);
+
+    // --- wiring ----------------------------------------------------------------------------
+    const std::string remote = avatar_ns + "/" + side_ + "/";
+    const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
+    remote_glove_pub_ = nh.advertise<GloveState>(remote + "glove_state", 10);
+    glove_brakes_pub_ = nh.advertise<FingerBrakes>(side_ + "/glove_brakes", 10);
+    glove_sub_ =
+        nh.subscribe(side_ + "/glove_state", 10, &OperatorHandNodelet::onGlove, this, fast);
+    brakes_sub_ =
+        mt_nh.subscribe(remote + "finger_brakes", 10, &OperatorHandNodelet::onBrakes, this, fast);
+
+    diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
+    diagnostics_->setHardwareID("operator_" + side_ + "_hand");
+    diagnostics_->add("operator " + side_ + " hand", this, &OperatorHandNodelet::diagnose);
+    diagnostics_timer_ = nh.createTimer(
+        ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->force_update(); });
+    NODELET_INFO("OperatorHand %s: glove -> %sglove_state, %sfinger_brakes -> glove", side_.c_str(),
+                 remote.c_str(), remote.c_str());
+  }
+
+  // --- the glove's thread ----------------------------------------------------------------
+  void onGlove(const GloveState::ConstPtr& msg) {
+    remote_glove_pub_.publish(msg);
+    const std::array<bool, control::kGloveFingers>& brakes =
+        controller_->update(static_cast<std::int64_t>(ros::Time::now().toNSec()));
+    boost::shared_ptr<FingerBrakes> out = brakes_pool_.acquire();
+    out->header.stamp = msg->header.stamp;
+    for (int f = 0; f < control::kGloveFingers; ++f)
+      out->brake[f] = brakes[f];
+    glove_brakes_pub_.publish(boost::shared_ptr<const FingerBrakes>(out));
+    fresh_.store(controller_->fresh(), std::memory_order_relaxed);
+    accepted_.store(controller_->acceptedSamples(), std::memory_order_relaxed);
+    stale_.store(controller_->staleSamples(), std::memory_order_relaxed);
+    timeouts_.store(controller_->timeouts(), std::memory_order_relaxed);
+    glove_samples_.fetch_add(1, std::memory_order_relaxed);
+  }
+
+  // --- subscriber thread -----------------------------------------------------------------
+  void onBrakes(const FingerBrakes::ConstPtr& msg) {
+    control::BrakeSample sample;
+    for (int f = 0; f < control::kGloveFingers; ++f)
+      sample.brake[f] = msg->brake[f];
+    sample.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
+    controller_->submitBrakes(sample);
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+    status.add("glove samples forwarded", glove_samples_.load());
+    status.add("brake states accepted", accepted_.load());
+    status.add("brake states stale", stale_.load());
+    status.add("brake timeouts (all released)", timeouts_.load());
+    if (glove_samples_.load() == 0) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no glove samples");
+    } else if (!fresh_.load()) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                     "no brake states from the avatar: brakes released");
+    } else {
+      status.summary(diagnostic_msgs::DiagnosticStatus::OK, "forwarding, brakes applied");
+    }
+  }
+
+  std::string side_;
+  std::unique_ptr<control::OperatorHandController> controller_;
+  ros::Subscriber glove_sub_, brakes_sub_;
+  ros::Publisher remote_glove_pub_, glove_brakes_pub_;
+  MessagePool<FingerBrakes> brakes_pool_;
+  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
+  ros::Timer diagnostics_timer_;
+  std::atomic<bool> fresh_{false};
+  std::atomic<std::uint64_t> accepted_{0}, stale_{0}, timeouts_{0}, glove_samples_{0};
+};
+
+}  // namespace nodelets
+}  // namespace avatar_telemanip
+
+PLUGINLIB_EXPORT_CLASS(avatar_telemanip::nodelets::OperatorHandNodelet, nodelet::Nodelet)

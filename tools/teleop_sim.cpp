@@ -1,0 +1,406 @@
+// teleop_sim: the standard simulated bimanual teleoperation run, synchronized and headless.
+//
+// Runs the paper's competition-like tasks (puzzle pieces, a business-deal handshake and a high
+// five, exploring an artifact by touch) and the harsh vase placement on the whole system
+// (system::TeleopSystem: both stations, four arm controllers, hands, the network link), each
+// with a lead-in in which the F/T sensors are tared and the avatar fades in. Writes the 1 kHz data
+// of every task as CSV, and prints a Markdown report:
+//  - per arm and task the mean translation error between the commanded hand position (the
+//    operator's hand in its torso frame) and the avatar's hand (in the avatar torso frame), the
+//    error versus a time shift of the command, and the latency at its minimum (the paper's
+//    Table 4, Fig. 15);
+//  - safety stops by reason (Table 3); beta and the observer amplitudes (Fig. 10); operator
+//    effort (Fig. 9); predicted versus measured avatar joints (Fig. 8); the real-time factor.
+//
+// Usage: teleop_sim --source-dir DIR --urdf-dir DIR [--output-dir DIR]
+//        [--scenarios a,b,...] [--delay-ms D] [--lead-in-s S] [--no-force-feedback]
+//        [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]
+// The feed-forward shares (0..1) of the avatar impedance: 0 and 0 is Eq. (10) exactly.
+#include <sys/stat.h>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "avatar_telemanip/control/avatar_arm_controller.h"
+#include "avatar_telemanip/plant/scenario.h"
+#include "avatar_telemanip/system/teleop_system.h"
+
+namespace at = avatar_telemanip;
+using at::plant::Side;
+
+namespace {
+
+struct Options {
+  std::string source_dir;
+  std::string urdf_dir;
+  std::string output_dir = "output/teleop";
+  std::vector<std::string> scenarios{"puzzle", "handshake", "high_five", "explore_artifact",
+                                     "vase_place_harsh"};
+  double delay_ms = 1.0;  // one way
+  double lead_in_s = 4.0;
+  double tail_s = 1.0;
+  bool force_feedback = true;
+  double velocity_feedforward = -1.0;  // < 0: the controller's default
+  double acceleration_feedforward = -1.0;
+  double feedback_max_torque_nm = -1.0;
+  double command_gain = -1.0;
+  int max_shift_ms = 200;
+};
+
+[[noreturn]] void usage(const std::string& message) {
+  std::cerr
+      << "teleop_sim: " << message << "\n"
+      << "usage: teleop_sim --source-dir DIR --urdf-dir DIR [--output-dir DIR]\n"
+         "       [--scenarios a,b,...] [--delay-ms D] [--lead-in-s S] [--no-force-feedback]\n"
+         "       [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]\n";
+  std::exit(2);
+}
+
+double parseNumber(const std::string& flag, const std::string& text, double lo, double hi) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
+    std::ostringstream m;
+    m << flag << " '" << text << "' must be a number in [" << lo << ", " << hi << "]";
+    usage(m.str());
+  }
+  return v;
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc)
+        usage(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--source-dir") {
+      o.source_dir = value();
+    } else if (a == "--urdf-dir") {
+      o.urdf_dir = value();
+    } else if (a == "--output-dir") {
+      o.output_dir = value();
+    } else if (a == "--scenarios") {
+      o.scenarios.clear();
+      std::stringstream list(value());
+      std::string name;
+      while (std::getline(list, name, ','))
+        if (!name.empty())
+          o.scenarios.push_back(name);
+      if (o.scenarios.empty())
+        usage("--scenarios needs at least one name");
+    } else if (a == "--delay-ms") {
+      o.delay_ms = parseNumber(a, value(), 0.0, 1000.0);
+    } else if (a == "--lead-in-s") {
+      o.lead_in_s = parseNumber(a, value(), 3.5, 60.0);
+    } else if (a == "--max-shift-ms") {
+      o.max_shift_ms = static_cast<int>(parseNumber(a, value(), 10.0, 2000.0));
+    } else if (a == "--velocity-feedforward") {
+      o.velocity_feedforward = parseNumber(a, value(), 0.0, 1.0);
+    } else if (a == "--command-gain") {
+      o.command_gain = parseNumber(a, value(), 0.0, 10.0);
+    } else if (a == "--feedback-max-torque-nm") {
+      o.feedback_max_torque_nm = parseNumber(a, value(), 1e-6, 100.0);
+    } else if (a == "--acceleration-feedforward") {
+      o.acceleration_feedforward = parseNumber(a, value(), 0.0, 1.0);
+    } else if (a == "--no-force-feedback") {
+      o.force_feedback = false;
+    } else {
+      usage("unknown argument '" + a + "'");
+    }
+  }
+  if (o.source_dir.empty() || o.urdf_dir.empty())
+    usage("--source-dir and --urdf-dir are required");
+  return o;
+}
+
+void makeDirs(const std::string& path) {
+  std::string partial;
+  std::stringstream parts(path);
+  std::string part;
+  if (!path.empty() && path[0] == '/')
+    partial = "/";
+  while (std::getline(parts, part, '/')) {
+    if (part.empty())
+      continue;
+    partial += part + "/";
+    ::mkdir(partial.c_str(), 0755);
+  }
+}
+
+/// One tick of one arm.
+struct Sample {
+  double t = 0.0;
+  bool evaluated = false;  // scenario running and the avatar following
+  Eigen::Vector3d command = Eigen::Vector3d::Zero();
+  Eigen::Vector3d actual = Eigen::Vector3d::Zero();
+  int avatar_state = 0;
+  double beta = 1.0;
+  Eigen::Vector3d amplitudes = Eigen::Vector3d::Zero();
+  double effort_n = 0.0;
+  double feedback_force_n = 0.0;
+  at::Vector7d q_predicted = at::Vector7d::Zero();
+  at::Vector7d q_measured = at::Vector7d::Zero();
+  double alpha_avatar_min = 1.0;
+  double contact_hand_n = 0.0;    // ground truth: contact force on the avatar hand
+  double contact_arm_n = 0.0;     // ground truth: contact force on the avatar lower arm
+  double estimate_force_n = 0.0;  // the avatar arm's own external-force estimate
+  // Operator torque terms of Eq. (1) as applied [Nm] (norms over the joints).
+  double tau_cmd_nm = 0.0, tau_f_nm = 0.0, tau_lo_nm = 0.0, tau_la_nm = 0.0;
+};
+
+struct ArmResult {
+  double mean_error_mm = std::numeric_limits<double>::quiet_NaN();
+  double min_error_mm = std::numeric_limits<double>::quiet_NaN();
+  int latency_ms = -1;
+  std::vector<double> error_by_shift_mm;
+  double max_prediction_error_rad = 0.0;
+  double mean_effort_n = 0.0;
+  double min_beta = 1.0;
+  std::size_t evaluated = 0;
+};
+
+/// Mean |command(t - shift) - actual(t)| over the evaluated ticks.
+ArmResult evaluate(const std::vector<Sample>& s, int max_shift) {
+  ArmResult r;
+  r.error_by_shift_mm.assign(static_cast<std::size_t>(max_shift) + 1,
+                             std::numeric_limits<double>::quiet_NaN());
+  double effort = 0.0;
+  for (int shift = 0; shift <= max_shift; ++shift) {
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (std::size_t i = static_cast<std::size_t>(shift); i < s.size(); ++i) {
+      if (!s[i].evaluated)
+        continue;
+      sum += (s[i - static_cast<std::size_t>(shift)].command - s[i].actual).norm();
+      ++n;
+    }
+    if (n > 0)
+      r.error_by_shift_mm[static_cast<std::size_t>(shift)] = 1000.0 * sum / static_cast<double>(n);
+    if (shift == 0)
+      r.evaluated = n;
+  }
+  r.mean_error_mm = r.error_by_shift_mm[0];
+  for (int shift = 0; shift <= max_shift; ++shift) {
+    const double e = r.error_by_shift_mm[static_cast<std::size_t>(shift)];
+    if (std::isfinite(e) && (!std::isfinite(r.min_error_mm) || e < r.min_error_mm)) {
+      r.min_error_mm = e;
+      r.latency_ms = shift;
+    }
+  }
+  std::size_t n = 0;
+  for (const Sample& x : s) {
+    if (!x.evaluated)
+      continue;
+    r.max_prediction_error_rad =
+        std::max(r.max_prediction_error_rad, (x.q_predicted - x.q_measured).cwiseAbs().maxCoeff());
+    effort += x.effort_n;
+    r.min_beta = std::min(r.min_beta, x.beta);
+    ++n;
+  }
+  r.mean_effort_n = n > 0 ? effort / static_cast<double>(n) : 0.0;
+  return r;
+}
+
+void writeCsv(const std::string& path,
+              const std::vector<Sample>& left,
+              const std::vector<Sample>& right) {
+  std::ofstream out(path);
+  if (!out)
+    throw std::runtime_error("cannot write '" + path + "'");
+  out << "side,t,evaluated,cmd_x,cmd_y,cmd_z,act_x,act_y,act_z,avatar_state,beta,amp_x,amp_y,"
+         "amp_z,effort_n,feedback_force_n,alpha_avatar_min,contact_hand_n,contact_arm_n,"
+         "estimate_force_n,tau_cmd_nm,tau_f_nm,tau_lo_nm,tau_la_nm";
+  for (int j = 1; j <= 7; ++j)
+    out << ",q" << j << "_predicted";
+  for (int j = 1; j <= 7; ++j)
+    out << ",q" << j << "_measured";
+  out << "\n";
+  out.precision(7);
+  auto rows = [&](const char* side, const std::vector<Sample>& v) {
+    for (const Sample& x : v) {
+      out << side << ',' << x.t << ',' << (x.evaluated ? 1 : 0);
+      for (int k = 0; k < 3; ++k)
+        out << ',' << x.command[k];
+      for (int k = 0; k < 3; ++k)
+        out << ',' << x.actual[k];
+      out << ',' << x.avatar_state << ',' << x.beta;
+      for (int k = 0; k < 3; ++k)
+        out << ',' << x.amplitudes[k];
+      out << ',' << x.effort_n << ',' << x.feedback_force_n << ',' << x.alpha_avatar_min << ','
+          << x.contact_hand_n << ',' << x.contact_arm_n << ',' << x.estimate_force_n << ','
+          << x.tau_cmd_nm << ',' << x.tau_f_nm << ',' << x.tau_lo_nm << ',' << x.tau_la_nm;
+      for (int j = 0; j < 7; ++j)
+        out << ',' << x.q_predicted[j];
+      for (int j = 0; j < 7; ++j)
+        out << ',' << x.q_measured[j];
+      out << '\n';
+    }
+  };
+  rows("left", left);
+  rows("right", right);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  makeDirs(o.output_dir);
+  const int delay_ticks = static_cast<int>(std::lround(o.delay_ms));
+
+  std::ostringstream table;
+  table << "| task | arm | mean error [mm] | min over shift [mm] | latency [ms] | max |q_pred - "
+           "q_meas| [rad] | mean operator force [N] | min beta | stops (torque/vel/force/comm/"
+           "other) | real-time factor |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|\n";
+  std::array<std::uint64_t, at::control::kSafetyStopKindCount> stops_total{};
+  double sum_error = 0.0, sum_latency = 0.0;
+  int arms_counted = 0;
+  std::ofstream shifts(o.output_dir + "/error_vs_shift.csv");
+  shifts << "task,side,shift_ms,error_mm\n";
+
+  for (const std::string& name : o.scenarios) {
+    const std::string path = o.source_dir + "/config/scenarios/" + name + ".yaml";
+    const at::plant::Scenario scenario = at::plant::Scenario::fromFile(path);
+    at::system::TeleopSystemConfig config;
+    config.source_dir = o.source_dir;
+    config.urdf_dir = o.urdf_dir;
+    config.delay_operator_to_avatar_ticks = delay_ticks;
+    config.delay_avatar_to_operator_ticks = delay_ticks;
+    config.force_feedback = o.force_feedback;
+    if (o.velocity_feedforward >= 0.0)
+      config.avatar_arm.velocity_feedforward = o.velocity_feedforward;
+    if (o.command_gain >= 0.0)
+      config.operator_arm.command_gain = o.command_gain;
+    if (o.feedback_max_torque_nm > 0.0)
+      config.operator_arm.force_feedback.max_torque_nm = o.feedback_max_torque_nm;
+    if (o.acceleration_feedforward >= 0.0)
+      config.avatar_arm.acceleration_feedforward = o.acceleration_feedforward;
+    at::system::TeleopSystem system(config, &scenario);
+    system.setScenario(&scenario, o.lead_in_s);
+
+    const double end_s = o.lead_in_s + scenario.durationS() + o.tail_s;
+    const auto ticks = static_cast<std::int64_t>(std::lround(end_s / at::kControlPeriodS));
+    std::array<std::vector<Sample>, 2> samples;
+    for (auto& v : samples)
+      v.reserve(static_cast<std::size_t>(ticks));
+    std::cout << "-- " << name << ": " << scenario.description() << " (" << scenario.durationS()
+              << " s + " << o.lead_in_s << " s lead-in)" << std::endl;
+    std::array<bool, 2> reflex_reported{};
+    const auto wall_start = std::chrono::steady_clock::now();
+    for (std::int64_t k = 0; k < ticks; ++k) {
+      system.step();
+      const double t = system.timeS();
+      for (int s = 0; s < 2; ++s) {
+        const Side side = static_cast<Side>(s);
+        const at::system::SideRecord& rec = system.record(side);
+        const at::control::OperatorArmOutput& op = system.operatorArm(side).output();
+        const at::control::AvatarArmController& av = system.avatarArm(side);
+        Sample x;
+        x.t = t;
+        if (rec.pose_sent)
+          x.command = rec.pose_sent_command.position_torso_hand_m;
+        else if (!samples[s].empty())
+          x.command = samples[s].back().command;
+        x.actual = rec.avatar_hand_in_torso_m;
+        x.avatar_state = static_cast<int>(av.state());
+        x.evaluated = t >= o.lead_in_s && t <= o.lead_in_s + scenario.durationS() &&
+                      av.state() == at::control::AvatarArmState::kFollowing;
+        x.beta = op.telemetry.beta;
+        x.amplitudes = op.telemetry.bin_amplitudes;
+        x.effort_n = rec.operator_wrench_in_hand.head<3>().norm();
+        x.feedback_force_n = av.feedback().sensor_wrench_in_hand.head<3>().norm();
+        x.q_predicted = op.telemetry.q_avatar_predicted_rad;
+        x.q_measured = system.avatarStation().armState(side).q;
+        x.alpha_avatar_min = op.telemetry.alpha_avatar.minCoeff();
+        x.tau_cmd_nm = op.telemetry.tau_cmd_nm.norm();
+        x.tau_f_nm = op.telemetry.tau_f_nm.norm();
+        x.tau_lo_nm = op.telemetry.tau_lo_nm.norm();
+        x.tau_la_nm = op.telemetry.tau_la_nm.norm();
+        x.contact_hand_n = system.avatarStation().handContactForceInWorld(side).norm();
+        x.contact_arm_n = system.avatarStation().armLinkContactForceInWorld(side).norm();
+        const at::plant::ArmState& arm = system.avatarStation().armState(side);
+        x.estimate_force_n = arm.wrench_external_in_base.head<3>().norm();
+        if (arm.mode == at::plant::ArmMode::kReflex && !samples[s].empty() &&
+            samples[s].back().avatar_state !=
+                static_cast<int>(at::control::AvatarArmState::kStopped) &&
+            !reflex_reported[s]) {
+          std::cout << "   " << at::plant::toString(side) << " arm: reflex stop at t = " << t
+                    << " s: " << at::plant::toString(arm.reflex_reason) << " (joint/axis "
+                    << arm.reflex_joint << "), hand contact " << x.contact_hand_n
+                    << " N, lower-arm contact " << x.contact_arm_n << " N, estimate "
+                    << x.estimate_force_n << " N" << std::endl;
+          reflex_reported[s] = true;
+        }
+        if (arm.mode != at::plant::ArmMode::kReflex)
+          reflex_reported[s] = false;
+        samples[s].push_back(x);
+      }
+      if ((k + 1) % 2000 == 0)
+        std::cout << "   t = " << t << " s" << std::endl;
+    }
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    const double rtf = end_s / wall_s;
+    writeCsv(o.output_dir + "/" + name + ".csv", samples[0], samples[1]);
+    for (int s = 0; s < 2; ++s) {
+      const Side side = static_cast<Side>(s);
+      const ArmResult r = evaluate(samples[s], o.max_shift_ms);
+      const at::control::SafetyStopCounters& stops = system.avatarArm(side).feedback().safety_stops;
+      for (int k = 0; k < at::control::kSafetyStopKindCount; ++k)
+        stops_total[k] += stops.by_kind[k];
+      for (std::size_t shift = 0; shift < r.error_by_shift_mm.size(); ++shift)
+        shifts << name << ',' << at::plant::toString(side) << ',' << shift << ','
+               << r.error_by_shift_mm[shift] << '\n';
+      char line[512];
+      std::snprintf(
+          line, sizeof(line),
+          "| %s | %s | %.2f | %.2f | %d | %.3f | %.2f | %.2f | %llu/%llu/%llu/%llu/%llu | "
+          "%.2f |\n",
+          name.c_str(), at::plant::toString(side), r.mean_error_mm, r.min_error_mm, r.latency_ms,
+          r.max_prediction_error_rad, r.mean_effort_n, r.min_beta,
+          static_cast<unsigned long long>(stops.by_kind[0]),
+          static_cast<unsigned long long>(stops.by_kind[1]),
+          static_cast<unsigned long long>(stops.by_kind[2]),
+          static_cast<unsigned long long>(stops.by_kind[3]),
+          static_cast<unsigned long long>(stops.by_kind[4]), rtf);
+      table << line;
+      std::cout << "   " << at::plant::toString(side) << ": mean error " << r.mean_error_mm
+                << " mm over " << r.evaluated << " ticks, latency " << r.latency_ms << " ms"
+                << std::endl;
+      if (std::isfinite(r.mean_error_mm)) {
+        sum_error += r.mean_error_mm;
+        sum_latency += r.latency_ms;
+        ++arms_counted;
+      }
+    }
+    std::cout << "   " << end_s << " s simulated in " << wall_s << " s (real-time factor " << rtf
+              << ")" << std::endl;
+  }
+
+  std::cout << "\n### Tracking, latency and safety stops (one-way link delay " << delay_ticks
+            << " ms, force feedback " << (o.force_feedback ? "on" : "off") << ")\n\n"
+            << table.str() << "\n";
+  if (arms_counted > 0) {
+    std::cout << "Mean over arms and tasks: translation error " << sum_error / arms_counted
+              << " mm (paper: 6.6 mm), latency at the error minimum " << sum_latency / arms_counted
+              << " ms (paper: 44 ms round trip).\n";
+  }
+  std::cout << "Safety stops in all tasks (Table 3): torque " << stops_total[0] << ", velocity "
+            << stops_total[1] << ", force " << stops_total[2] << ", communication "
+            << stops_total[3] << ", other " << stops_total[4] << ".\n"
+            << "Data: " << o.output_dir << "/<task>.csv (1 kHz), " << o.output_dir
+            << "/error_vs_shift.csv\n";
+  return 0;
+}
