@@ -138,6 +138,8 @@ void OperatorArmControllerParams::validate() const {
   require(std::isfinite(torque_rate_limit_nm_per_s) && torque_rate_limit_nm_per_s > 0.0, o,
           "torque_rate_limit_nm_per_s", "finite and > 0 [Nm/s]");
   require(inRange(fault_decay_time_s, 1e-6, 10.0), o, "fault_decay_time_s", "in (0, 10] [s]");
+  require(inRange(reflex_wait_s, 1e-3, 60.0), o, "reflex_wait_s", "in (0, 60] [s]");
+  require(inRange(recover_retry_s, 1e-3, 60.0), o, "recover_retry_s", "in (0, 60] [s]");
   require(inRange(tuning_time_constant_s, 0.0, 10.0), o, "tuning_time_constant_s",
           "in [0, 10] [s]");
   require(!pose_frame_id.empty() && pose_frame_id.size() <= FixedName::kCapacity, o,
@@ -354,6 +356,27 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
   }
   has_stamp_ = true;
   last_stamp_ns_ = state.stamp_ns;
+  // Reflex stop: wait, then ask for recovery (repeated while it lasts).
+  out_.request_recover = false;
+  if (state.mode == RobotMode::kReflex) {
+    if (!in_reflex_) {
+      in_reflex_ = true;
+      ++tm.reflex_stops;
+      reflex_since_ns_ = state.stamp_ns;
+      last_recover_request_ns_ = 0;
+    }
+    const double stopped_s = static_cast<double>(state.stamp_ns - reflex_since_ns_) * 1e-9;
+    const double since_request_s =
+        static_cast<double>(state.stamp_ns - last_recover_request_ns_) * 1e-9;
+    if (stopped_s >= params_.reflex_wait_s &&
+        (last_recover_request_ns_ == 0 || since_request_s >= params_.recover_retry_s)) {
+      out_.request_recover = true;
+      last_recover_request_ns_ = state.stamp_ns;
+      ++tm.recover_requests;
+    }
+  } else {
+    in_reflex_ = false;
+  }
 
   q_ = state.q_rad;
   qd_ = state.qd_rad_per_s;

@@ -50,6 +50,7 @@
 #include "avatar_telemanip/nodelets/ft_tare.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
+#include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
 #include "avatar_telemanip/nodelets/station_description.h"
 
@@ -76,13 +77,6 @@ Vector6d fromMsg(const geometry_msgs::Wrench& msg) {
 }  // namespace
 
 class AvatarArmNodelet : public nodelet::Nodelet {
- public:
-  ~AvatarArmNodelet() override {
-    running_.store(false);
-    if (recovery_thread_.joinable())
-      recovery_thread_.join();
-  }
-
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
@@ -135,7 +129,6 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     // --- wiring ----------------------------------------------------------------------------
     command_pub_ = nh.advertise<ArmCommand>(side_ + "/arm_command", 10);
     feedback_pub_ = nh.advertise<AvatarFeedback>(side_ + "/feedback", 10);
-    recover_client_ = nh.serviceClient<std_srvs::Trigger>(side_ + "/recover");
     const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
     state_sub_ = nh.subscribe(side_ + "/arm_state", 10, &AvatarArmNodelet::onState, this, fast);
     ft_sub_ = mt_nh.subscribe(side_ + "/ft_raw", 10, &AvatarArmNodelet::onForceTorque, this, fast);
@@ -153,8 +146,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     diagnostics_timer_ = nh.createTimer(
         ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->force_update(); });
 
-    running_.store(true);
-    recovery_thread_ = std::thread(&AvatarArmNodelet::recoveryLoop, this);
+    recover_caller_.start(nh, side_ + "/recover", "AvatarArm " + side_);
     NODELET_INFO("AvatarArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
                  side_.c_str(), tare_->result().mass_kg);
   }
@@ -185,7 +177,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
       command->tau[j] = out.tau_nm[j];
     command_pub_.publish(boost::shared_ptr<const ArmCommand>(command));
     if (out.request_recover)
-      recover_requested_.store(true);
+      recover_caller_.request();
 
     const control::AvatarArmFeedback& f = controller_->feedback();
     boost::shared_ptr<AvatarFeedback> feedback = feedback_pool_.acquire();
@@ -276,22 +268,6 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     }
   }
 
-  // --- recovery thread -------------------------------------------------------------------
-  void recoveryLoop() {
-    while (running_.load() && ros::ok()) {
-      if (recover_requested_.exchange(false)) {
-        std_srvs::Trigger srv;
-        if (recover_client_.call(srv)) {
-          NODELET_WARN("AvatarArm %s: recover: %s (%s)", side_.c_str(),
-                       srv.response.success ? "ok" : "refused", srv.response.message.c_str());
-        } else {
-          NODELET_ERROR("AvatarArm %s: the recover service did not answer", side_.c_str());
-        }
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-  }
-
   // --- diagnostics -----------------------------------------------------------------------
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
     if (!started_.load()) {
@@ -357,7 +333,6 @@ class AvatarArmNodelet : public nodelet::Nodelet {
 
   ros::Subscriber state_sub_, ft_sub_, pose_sub_;
   ros::Publisher command_pub_, feedback_pub_;
-  ros::ServiceClient recover_client_;
   MessagePool<ArmCommand> command_pool_;
   MessagePool<AvatarFeedback> feedback_pool_;
   std::uint64_t feedback_sequence_ = 0;
@@ -373,9 +348,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   std::uint64_t last_diag_ticks_ = 0;
   ros::WallTime last_diag_time_;
 
-  std::atomic<bool> recover_requested_{false};
-  std::atomic<bool> running_{false};
-  std::thread recovery_thread_;
+  RecoverCaller recover_caller_;  // last member: its thread stops first
 };
 
 }  // namespace nodelets

@@ -6,11 +6,13 @@
 // predictive avatar model), station/arms/<side>/home (null-space pose), avatar_station/arms/<side>/
 // home (the avatar's home, the prediction's seed); private, optional: avatar_ns ("/avatar"),
 // ft_tare_samples (200), telemetry_rate (100 Hz), feedback_timeout_s, torque_rate_limit_nm_per_s,
-// fault_decay_time_s, tuning_time_constant_s; the dynamic_reconfigure values of
+// fault_decay_time_s, tuning_time_constant_s, reflex_wait_s, recover_retry_s; the
+// dynamic_reconfigure values of
 // cfg/OperatorArm.cfg.
 //
 // Topics: <side>/arm_state, <side>/ft_raw (in, station namespace), <avatar_ns>/<side>/feedback (in,
-// tcp_nodelay), <side>/arm_command (out, one per state), <avatar_ns>/<side>/hand_pose_command
+// tcp_nodelay), <side>/recover (service client: a reflex stop is recovered after reflex_wait_s),
+// <side>/arm_command (out, one per state), <avatar_ns>/<side>/hand_pose_command
 // (out, 1 kHz: the operator's hand frame in the torso frame, stamped with the robot's sample time,
 // seq +1 per pose), <side>/telemetry (std_msgs/Float64MultiArray, rate-gated; the layout's label
 // names the fields).
@@ -47,6 +49,7 @@
 #include "avatar_telemanip/nodelets/ft_tare.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
+#include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/station_description.h"
 
 namespace avatar_telemanip {
@@ -108,6 +111,8 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       readOptional(pnh, "torque_rate_limit_nm_per_s", p.torque_rate_limit_nm_per_s);
       readOptional(pnh, "fault_decay_time_s", p.fault_decay_time_s);
       readOptional(pnh, "tuning_time_constant_s", p.tuning_time_constant_s);
+      readOptional(pnh, "reflex_wait_s", p.reflex_wait_s);
+      readOptional(pnh, "recover_retry_s", p.recover_retry_s);
 
       int tare_samples = 200;
       readOptional(pnh, "ft_tare_samples", tare_samples);
@@ -159,6 +164,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     reconfigure_->setCallback(boost::bind(&OperatorArmNodelet::onReconfigure, this,
                                           boost::placeholders::_1, boost::placeholders::_2));
 
+    recover_caller_.start(nh, side_ + "/recover", "OperatorArm " + side_);
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("operator_" + side_ + "_arm");
     diagnostics_->add("operator " + side_ + " arm", this, &OperatorArmNodelet::diagnose);
@@ -212,6 +218,8 @@ class OperatorArmNodelet : public nodelet::Nodelet {
           r * wrench_in_sensor.tail<3>() + pose_hand_sensor_.translation().cross(force_in_hand);
     }
     const control::OperatorArmOutput& out = controller_->update(state);
+    if (out.request_recover)
+      recover_caller_.request();
 
     boost::shared_ptr<ArmCommand> command = command_pool_.acquire();
     command->header.stamp = msg->header.stamp;
@@ -396,6 +404,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   std::atomic<bool> feedback_fresh_{false};
   std::atomic<std::uint64_t> feedback_accepted_{0}, feedback_rejected_{0}, feedback_timeouts_{0},
       bad_states_{0}, non_finite_{0}, ik_not_converged_{0};
+  RecoverCaller recover_caller_;  // last member: its thread stops first
 };
 
 }  // namespace nodelets

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <limits>
 #include <memory>
 #include <random>
@@ -65,6 +66,41 @@ class OperatorArmControllerFaults : public ::testing::Test {
   Eigen::Isometry3d pose_torso_avatar_base_;
   OperatorArmControllerParams params_;
 };
+
+// A reflex stop of the operator arm: zero torque while braked, a recover request after
+// reflex_wait_s and again every recover_retry_s while it lasts, none once the arm moves again.
+TEST_F(OperatorArmControllerFaults, ReflexStopAsksForRecoveryAfterTheWaitAndRepeats) {
+  OperatorArmControllerParams p = params_;
+  p.reflex_wait_s = 1.0;
+  p.recover_retry_s = 0.5;
+  auto controller = makeController(p);
+  std::vector<std::int64_t> requests;
+  std::int64_t tick = 0;
+  for (; tick < 500; ++tick)
+    ASSERT_FALSE(controller->update(stateAt(tick, kHome)).request_recover);
+  const std::int64_t stop_tick = tick;
+  for (; tick < stop_tick + 2200; ++tick) {
+    OperatorRobotState s = stateAt(tick, kHome);
+    s.mode = RobotMode::kReflex;
+    const OperatorArmOutput& out = controller->update(s);
+    EXPECT_EQ(out.tau_nm.cwiseAbs().maxCoeff(), 0.0) << tick;
+    if (out.request_recover)
+      requests.push_back(tick - stop_tick);
+  }
+  for (int k = 0; k < 3000; ++k, ++tick)
+    EXPECT_FALSE(controller->update(stateAt(tick, kHome)).request_recover) << tick;
+  ASSERT_EQ(requests.size(), 3u);
+  EXPECT_EQ(requests[0], 1000);
+  EXPECT_EQ(requests[1], 1500);
+  EXPECT_EQ(requests[2], 2000);
+  EXPECT_EQ(controller->output().telemetry.reflex_stops, 1u);
+  EXPECT_EQ(controller->output().telemetry.recover_requests, 3u);
+  std::cout << "FIGURE: operator reflex stop: recover requested " << requests[0]
+            << " ms after the stop, then every " << requests[1] - requests[0] << " ms"
+            << std::endl;
+  p.reflex_wait_s = 0.0;
+  EXPECT_THROW(makeController(p), std::invalid_argument);
+}
 
 // Feedback stops for 1 s: after the 100 ms timeout the feedback fades out over 0.5 s, smoothly;
 // the operator's limit avoidance stays; when feedback returns it fades back in.

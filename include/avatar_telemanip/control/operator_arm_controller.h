@@ -118,6 +118,11 @@ struct OperatorArmControllerParams {
   double torque_rate_limit_nm_per_s = 1000.0;
   /// On a fault the last safe torque decays linearly to zero over this [s], (0, 10].
   double fault_decay_time_s = 0.1;
+  /// A reflex stop of the operator arm: after this long braked, the output asks for the robot's
+  /// recovery (request_recover), then again every recover_retry_s while it lasts [s], (0, 60].
+  /// The operator's hand stays in the glove, so the arm resumes weightless where it stopped.
+  double reflex_wait_s = 1.0;
+  double recover_retry_s = 1.0;
   /// Time constant with which tuning changes are applied [s], [0, 10].
   double tuning_time_constant_s = 0.3;
   double period_s = kControlPeriodS;    // [s], > 0
@@ -188,6 +193,8 @@ struct OperatorArmTelemetry {
   std::uint64_t ik_not_converged = 0;
   std::uint64_t ik_solution_jumps = 0;  // predicted avatar switched IK solution
   std::uint64_t tunings_applied = 0;
+  std::uint64_t reflex_stops = 0;       // times the robot entered a reflex stop
+  std::uint64_t recover_requests = 0;
   FeedbackStatus last_feedback_status = FeedbackStatus::kOk;
 };
 
@@ -199,6 +206,8 @@ struct OperatorArmOutput {
   /// the nodelet's). Not valid when the state was refused.
   bool pose_command_valid = false;
   PoseCommand pose_command;
+  /// Set on the tick the controller asks for the robot's recover service (reflex stop).
+  bool request_recover = false;
   OperatorArmTelemetry telemetry;
 };
 
@@ -284,6 +293,10 @@ class OperatorArmController {
   Vector7d tau_hold_nm_ = Vector7d::Zero();  // torque when the fault began
   double hold_elapsed_s_ = 0.0;
   bool holding_ = false;
+  // Reflex stop of the robot: since when [ns], the last recover request [ns].
+  bool in_reflex_ = false;
+  std::int64_t reflex_since_ns_ = 0;
+  std::int64_t last_recover_request_ns_ = 0;
   Vector7d effort_limit_nm_;
 
   // Preallocated per-tick storage.
