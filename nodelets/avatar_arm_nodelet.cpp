@@ -49,6 +49,7 @@
 #include "avatar_telemanip/control/avatar_arm_controller.h"
 #include "avatar_telemanip/nodelets/ft_tare.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
+#include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
@@ -111,6 +112,13 @@ class AvatarArmNodelet : public nodelet::Nodelet {
       sensor_index_ = model.linkIndex(prefix + "ft_sensor");
       gravity_model_ = model.clone();
       controller_ = std::make_unique<control::AvatarArmController>(model, p);
+      std::string calibration_file;
+      readOptional(pnh, "ft_calibration_file", calibration_file);
+      if (!calibration_file.empty()) {
+        controller_->setForceTorqueCalibration(
+            loadCalibration(pnh, calibration_file, prefix + "ft_sensor"));
+        started_.store(true);  // calibrated: no start-up tare
+      }
     } catch (const std::exception& e) {
       NODELET_FATAL("AvatarArm: %s", e.what());
       throw;

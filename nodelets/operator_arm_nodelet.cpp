@@ -48,6 +48,7 @@
 #include "avatar_telemanip/control/operator_arm_controller.h"
 #include "avatar_telemanip/nodelets/ft_tare.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
+#include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/station_description.h"
@@ -124,6 +125,13 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       controller_ = std::make_unique<control::OperatorArmController>(
           operator_model, pose_torso_operator_base, avatar_model, pose_torso_avatar_base,
           avatar_home, p);
+      std::string calibration_file;
+      readOptional(pnh, "ft_calibration_file", calibration_file);
+      if (!calibration_file.empty()) {
+        calibration_ =
+            control::FtCalibration(loadCalibration(pnh, calibration_file, op + "ft_sensor"));
+        started_ = true;  // calibrated: no start-up tare
+      }
     } catch (const std::exception& e) {
       NODELET_FATAL("OperatorArm: %s", e.what());
       throw;
