@@ -29,7 +29,7 @@ if [ -x "$BIN/workspace_analysis" ]; then
   bash "$AT_SOURCE_DIR/scripts/workspace.sh" --output-dir "$OUT/workspace" | tee -a "$SUMMARY"
 fi
 
-for b in bench_arm_model bench_avatar_arm_controller bench_operator_arm_controller bench_station_simulator; do
+for b in bench_arm_model bench_avatar_arm_controller bench_operator_arm_controller bench_station_simulator bench_teleop_system; do
   if [ -x "$BIN/$b" ]; then
     section "Benchmark: $b"
     echo '```' >> "$SUMMARY"

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <yaml-cpp/yaml.h>
+
 #include "avatar_telemanip/control/ft_calibration.h"
 #include "avatar_telemanip/nodelets/ft_tare.h"
 #include "avatar_telemanip/nodelets/station_description.h"
@@ -37,6 +39,99 @@ Vector6d sensorToHand(const Eigen::Isometry3d& pose_hand_sensor, const Vector6d&
   return w;
 }
 
+/// The hand sections of a nodelet parameter file: <side>_hand, or an empty node.
+YAML::Node handSection(const std::string& path, const std::string& side) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error("TeleopSystem: cannot read " + path + ": " + e.what());
+  }
+  return root[side + "_hand"];
+}
+
+void readScalar(const YAML::Node& section,
+                const std::string& where,
+                const char* key,
+                double& value) {
+  if (!section[key])
+    return;
+  try {
+    value = section[key].as<double>();
+  } catch (const YAML::Exception&) {
+    throw std::runtime_error("TeleopSystem: " + where + "/" + key + " is not a number");
+  }
+}
+
+void readFingers(const YAML::Node& section,
+                 const std::string& where,
+                 const char* key,
+                 std::array<double, control::kGloveFingers>& value) {
+  const YAML::Node node = section[key];
+  if (!node)
+    return;
+  if (!node.IsSequence() || node.size() != static_cast<std::size_t>(control::kGloveFingers))
+    throw std::runtime_error("TeleopSystem: " + where + "/" + key + " must list " +
+                             std::to_string(control::kGloveFingers) + " numbers [A]");
+  try {
+    for (int f = 0; f < control::kGloveFingers; ++f)
+      value[f] = node[f].as<double>();
+  } catch (const YAML::Exception&) {
+    throw std::runtime_error("TeleopSystem: " + where + "/" + key + " is not a list of numbers");
+  }
+}
+
+/// The parameters the AvatarHand and OperatorHand nodelets read (same keys, same defaults).
+void loadNodeletHandParameters(TeleopSystemConfig& c) {
+  const std::string avatar_file = c.source_dir + "/config/nodelets/avatar.yaml";
+  const std::string operator_file = c.source_dir + "/config/nodelets/operator.yaml";
+  for (int s = 0; s < kNumSides; ++s) {
+    const std::string side = plant::toString(static_cast<Side>(s));
+    const std::string av = avatar_file + ": " + side + "_hand";
+    const YAML::Node a = handSection(avatar_file, side);
+    control::AvatarHandParameters& ap = c.avatar_hand[s];
+    readScalar(a, av, "comm_timeout_s", ap.comm_timeout_s);
+    readScalar(a, av, "max_sample_age_s", ap.max_sample_age_s);
+    readScalar(a, av, "future_stamp_tolerance_s", ap.future_stamp_tolerance_s);
+    readFingers(a, av, "brake_on_current_a", ap.brake_on_current_a);
+    readFingers(a, av, "brake_off_current_a", ap.brake_off_current_a);
+    const std::string op = operator_file + ": " + side + "_hand";
+    const YAML::Node o = handSection(operator_file, side);
+    control::OperatorHandParameters& opp = c.operator_hand[s];
+    readScalar(o, op, "brake_timeout_s", opp.timeout_s);
+    readScalar(o, op, "brake_max_age_s", opp.max_age_s);
+  }
+}
+
+/// The avatar arm entries of the station's nodelet configuration (config/nodelets/avatar.yaml,
+/// `<side>_arm`) that shape the control law, as the AvatarArm nodelet reads them.
+void applyStationArmConfig(const std::string& path,
+                           const std::string& side,
+                           control::AvatarArmParameters& p) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error("TeleopSystem: cannot read '" + path + "': " + e.what());
+  }
+  const YAML::Node arm = root[side + "_arm"];
+  if (!arm)
+    return;
+  auto read = [&](const char* key, double& value) {
+    if (const YAML::Node v = arm[key]) {
+      try {
+        value = v.as<double>();
+      } catch (const YAML::Exception&) {
+        throw std::invalid_argument(path + ": " + side + "_arm." + key + " must be a number");
+      }
+    }
+  };
+  read("velocity_feedforward", p.velocity_feedforward);
+  read("acceleration_feedforward", p.acceleration_feedforward);
+  read("max_torque_step_nm", p.max_torque_step_nm);
+  read("reflex_wait_s", p.reflex_wait_s);
+}
+
 }  // namespace
 
 void TeleopSystemConfig::validate() const {
@@ -56,12 +151,15 @@ void TeleopSystemConfig::validate() const {
   if (tare_ticks < 1 || tare_ticks > 100000)
     throw std::invalid_argument("TeleopSystemConfig.tare_ticks = " + std::to_string(tare_ticks) +
                                 " outside [1, 100000]");
-  if (!(brake_off_current_a >= 0.0) || !(brake_on_current_a > brake_off_current_a) ||
-      !std::isfinite(brake_on_current_a))
-    throw std::invalid_argument(
-        "TeleopSystemConfig.brake_on_current_a / brake_off_current_a: need 0 <= off < on, finite");
-  if (!(hand_timeout_s > 0.0) || hand_timeout_s > 10.0)
-    throw std::invalid_argument("TeleopSystemConfig.hand_timeout_s outside (0, 10] s");
+  for (int s = 0; s < kNumSides; ++s) {
+    const std::string side = plant::toString(static_cast<Side>(s));
+    try {
+      avatar_hand[s].validate();
+      operator_hand[s].validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("TeleopSystemConfig, " + side + " hand: " + e.what());
+    }
+  }
   if (source_dir.empty() || urdf_dir.empty())
     throw std::invalid_argument("TeleopSystemConfig.source_dir and urdf_dir must be set");
 }
@@ -76,8 +174,7 @@ struct TeleopSystem::Impl {
     control::FtCalibration operator_calibration;
     Eigen::Isometry3d operator_pose_hand_sensor = Eigen::Isometry3d::Identity();
     Vector6d operator_ft_raw = Vector6d::Zero();
-    std::array<bool, plant::kNumFingers> glove_brakes{};
-    std::int64_t brakes_arrival_tick = -1;
+    std::uint64_t glove_sequence = 0;
     // Avatar side.
     control::FixedName publisher_id;  // of this side's pose commands
     std::unique_ptr<nodelets::FtTare> avatar_tare;
@@ -85,15 +182,11 @@ struct TeleopSystem::Impl {
     std::unique_ptr<plant::ArmModel> avatar_sensor_model;
     int avatar_sensor_index = -1;
     std::uint64_t feedback_sequence = 0;
-    std::unique_ptr<control::HandBrakes> brakes;
+    std::uint64_t brakes_sequence = 0;
     std::vector<int> sim_channel_of;  // mapping channel -> simulator channel
-    Eigen::VectorXd targets_rad;      // mapping order
-    Eigen::VectorXd sim_targets_rad;  // simulator order
-    Eigen::VectorXd currents_a;       // mapping order
-    Eigen::VectorXd glove_rad;
-    std::int64_t glove_arrival_tick = -1;
-    std::int64_t last_glove_stamp_ns = -1;
-    bool hand_holding = true;
+    Eigen::VectorXd positions_rad;    // hand state, mapping order [rad]
+    Eigen::VectorXd currents_a;       // hand state, mapping order [A]
+    Eigen::VectorXd sim_targets_rad;  // simulator order [rad]
 
     Side(int to_avatar_delay, int to_operator_delay)
         : to_avatar(plant::SyncLinkParameters{to_avatar_delay, to_avatar_delay + 64}),
@@ -106,6 +199,8 @@ struct TeleopSystem::Impl {
 
 TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenario* objects_from)
     : config_(config) {
+  if (config_.hands_from_nodelet_config && !config_.source_dir.empty())
+    loadNodeletHandParameters(config_);
   config_.validate();
   const std::string avatar_path = config_.urdf_dir + "/" + config_.avatar_urdf;
   const std::string operator_path = config_.urdf_dir + "/" + config_.operator_urdf;
@@ -144,6 +239,12 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
     // Avatar arm, as the AvatarArm nodelet builds it.
     plant::ArmModel avatar_model(avatar_xml, av + "link0", av + "hand");
     control::AvatarArmParameters ap = config_.avatar_arm;
+    if (config_.use_station_config)
+      applyStationArmConfig(config_.source_dir + "/config/nodelets/avatar.yaml", name, ap);
+    if (config_.avatar_velocity_feedforward)
+      ap.velocity_feedforward = *config_.avatar_velocity_feedforward;
+    if (config_.avatar_acceleration_feedforward)
+      ap.acceleration_feedforward = *config_.avatar_acceleration_feedforward;
     ap.pose_torso_base =
         nodelets::poseTorsoBase(avatar_xml, avatar_model, "avatar/torso", av + "hand");
     ap.pose_hand_sensor = nodelets::poseTipLink(avatar_model, av + "ft_sensor");
@@ -173,16 +274,17 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
         avatar_config.home_q[s], opp);
     operator_arm_[s]->setForceFeedbackEnabled(config_.force_feedback);
 
-    // Hand: the mapping of the hand on that side, matched to the simulator's channels by name.
+    // Hands, as the AvatarHand and OperatorHand nodelets build them; the mapping of the hand on
+    // that side is matched to the simulator's channels by name.
     const std::string& hand = avatar_config.end_effector[s];
-    if (hand == "svh")
-      hand_mapping_[s] = std::make_unique<control::HandMapping>(control::HandMapping::defaultSvh());
-    else if (hand == "sih")
-      hand_mapping_[s] = std::make_unique<control::HandMapping>(control::HandMapping::defaultSih());
-    else
+    if (hand != "svh" && hand != "sih")
       throw std::invalid_argument("TeleopSystem: avatar " + name + " end-effector '" + hand +
                                   "' has no glove mapping (svh or sih)");
-    const control::HandMapping& mapping = *hand_mapping_[s];
+    avatar_hand_[s] = std::make_unique<control::AvatarHandController>(
+        hand == "svh" ? control::HandMapping::defaultSvh() : control::HandMapping::defaultSih(),
+        config_.avatar_hand[s]);
+    operator_hand_[s] = std::make_unique<control::OperatorHandController>(config_.operator_hand[s]);
+    const control::HandMapping& mapping = avatar_hand_[s]->mapping();
     const std::vector<std::string>& sim_channels = avatar_->fingerChannelNames(side);
     if (static_cast<int>(sim_channels.size()) != mapping.channels())
       throw std::runtime_error("TeleopSystem: the simulated " + hand + " has " +
@@ -197,12 +299,9 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
         throw std::runtime_error("TeleopSystem: the simulated " + hand + " has no channel '" +
                                  mapping.channel(c).name + "'");
     }
-    p.brakes = std::make_unique<control::HandBrakes>(mapping, config_.brake_on_current_a,
-                                                     config_.brake_off_current_a);
-    p.targets_rad = Eigen::VectorXd::Zero(mapping.channels());
-    p.sim_targets_rad = Eigen::VectorXd::Zero(mapping.channels());
+    p.positions_rad = Eigen::VectorXd::Zero(mapping.channels());
     p.currents_a = Eigen::VectorXd::Zero(mapping.channels());
-    p.glove_rad = Eigen::VectorXd::Zero(control::kGloveJoints);
+    p.sim_targets_rad = Eigen::VectorXd::Zero(mapping.channels());
   }
 }
 
@@ -228,18 +327,24 @@ bool TeleopSystem::linkCut(std::int64_t tick) const {
 }
 
 void TeleopSystem::step() {
+  stepControllers();
+  stepPlants();
+}
+
+void TeleopSystem::stepControllers() {
   const std::int64_t now = avatar_->tick();
   stepOperator(now);
   stepAvatar(now);
   running_ = impl_->operator_tared && impl_->avatar_tared;
+}
+
+void TeleopSystem::stepPlants() {
   avatar_->step();
   operator_->step();
 }
 
 void TeleopSystem::stepOperator(std::int64_t tick) {
   const std::int64_t now_ns = tick * kNsPerTick;
-  const std::int64_t hand_timeout_ticks =
-      static_cast<std::int64_t>(std::ceil(config_.hand_timeout_s / kControlPeriodS));
   bool all_tared = true;
   for (int s = 0; s < kNumSides; ++s) {
     const Side side = static_cast<Side>(s);
@@ -247,17 +352,26 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
     SideRecord& rec = record_[s];
     rec.pose_sent = false;
 
-    // What the avatar sent, as far as it has arrived.
+    // What the avatar sent, as far as it has arrived; the glove applies the newest brakes (stale
+    // or missing ones release every brake).
     AvatarToOperatorMessage in;
     while (p.to_operator.receive(tick, &in)) {
-      operator_arm_[s]->submitFeedback(in.feedback);
-      p.glove_brakes = in.brakes;
-      p.brakes_arrival_tick = tick;
+      if (in.feedback_valid)
+        operator_arm_[s]->submitFeedback(in.feedback);
+      operator_hand_[s]->submitBrakes(in.brakes);
     }
-    if (p.brakes_arrival_tick < 0 || tick - p.brakes_arrival_tick > hand_timeout_ticks)
-      p.glove_brakes.fill(false);  // brakes from a lost avatar: released
-    operator_->setGloveBrakes(side, p.glove_brakes);
-    rec.brakes_operator = p.glove_brakes;
+    const std::array<bool, control::kGloveFingers>& glove_brakes =
+        operator_hand_[s]->update(now_ns);
+    operator_->setGloveBrakes(side, glove_brakes);
+    rec.brakes_operator = glove_brakes;
+
+    // The glove streams to the avatar from the first tick (the OperatorHand nodelet forwards it
+    // whatever the arm does); the pose command joins once the arm runs.
+    OperatorToAvatarMessage msg;
+    const plant::GloveReadings& glove = operator_->gloveReadings(side);
+    msg.glove.assign(glove.data(), static_cast<std::size_t>(glove.size()));
+    msg.glove.stamp_ns = now_ns;
+    msg.glove.sequence = ++p.glove_sequence;
 
     if (operator_->ftSampleReady(side)) {
       p.operator_ft_raw = operator_->ftSample(side);
@@ -276,6 +390,8 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
       }
       if (!p.operator_tare->done())
         all_tared = false;
+      if (!linkCut(tick))
+        p.to_avatar.send(tick, msg);
       continue;
     }
 
@@ -291,9 +407,10 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
     rec.operator_wrench_in_hand = state.ft_wrench_in_hand;
 
     const control::OperatorArmOutput& out = operator_arm_[s]->update(state);
+    if (out.request_recover)
+      operator_->arm(side).recover();
     operator_->arm(side).setTorqueCommand(out.tau_nm);
 
-    OperatorToAvatarMessage msg;
     msg.pose_valid = out.pose_command_valid;
     if (out.pose_command_valid) {
       msg.pose = out.pose_command;
@@ -302,8 +419,6 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
       rec.pose_sent = true;
       rec.pose_sent_command = msg.pose;
     }
-    msg.glove.stamp_ns = now_ns;
-    msg.glove.joints_rad = operator_->gloveReadings(side);
     if (!linkCut(tick))
       p.to_avatar.send(tick, msg);
   }
@@ -313,25 +428,20 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
 
 void TeleopSystem::stepAvatar(std::int64_t tick) {
   const std::int64_t now_ns = tick * kNsPerTick;
-  const std::int64_t hand_timeout_ticks =
-      static_cast<std::int64_t>(std::ceil(config_.hand_timeout_s / kControlPeriodS));
   bool all_tared = true;
   for (int s = 0; s < kNumSides; ++s) {
     const Side side = static_cast<Side>(s);
     Impl::Side& p = impl_->sides[s];
     SideRecord& rec = record_[s];
-    const control::HandMapping& mapping = *hand_mapping_[s];
+    control::AvatarHandController& hand = *avatar_hand_[s];
 
-    // What the operator sent, as far as it has arrived.
+    // What the operator sent, as far as it has arrived (the hand takes the newest glove sample,
+    // as the nodelet's hand-over does).
     OperatorToAvatarMessage in;
     while (p.to_avatar.receive(tick, &in)) {
       if (in.pose_valid)
         avatar_arm_[s]->submitCommand(in.pose);
-      if (in.glove.stamp_ns > p.last_glove_stamp_ns) {
-        p.last_glove_stamp_ns = in.glove.stamp_ns;
-        p.glove_rad = in.glove.joints_rad;
-        p.glove_arrival_tick = tick;
-      }
+      hand.submitGlove(in.glove);
     }
     if (avatar_->ftSampleReady(side)) {
       control::ForceTorqueSample sample;
@@ -353,35 +463,34 @@ void TeleopSystem::stepAvatar(std::int64_t tick) {
       }
     }
 
-    // Hand: glove -> finger targets; currents -> brakes. A lost glove stream holds the fingers
-    // where they are and releases the brakes.
+    // Hand: the controller answers the hand state (after the last step) with the targets and
+    // the brakes. It holds where the hand is, brakes released, until a valid glove sample comes
+    // and whenever none fresh came for comm_timeout_s.
     const std::vector<plant::FingerChannelState>& channels = avatar_->fingerChannels(side);
-    const bool glove_fresh =
-        p.glove_arrival_tick >= 0 && tick - p.glove_arrival_tick <= hand_timeout_ticks;
-    if (glove_fresh) {
-      if (mapping.map(p.glove_rad, p.targets_rad) == control::MapStatus::kOk) {
-        for (int c = 0; c < mapping.channels(); ++c)
-          p.sim_targets_rad[p.sim_channel_of[c]] = p.targets_rad[c];
-      }
-      p.hand_holding = false;
-    } else if (!p.hand_holding) {
-      for (int c = 0; c < mapping.channels(); ++c)
-        p.sim_targets_rad[p.sim_channel_of[c]] = channels[p.sim_channel_of[c]].position_rad;
-      p.hand_holding = true;
+    const int n = hand.channels();
+    for (int c = 0; c < n; ++c) {
+      const plant::FingerChannelState& ch = channels[p.sim_channel_of[c]];
+      p.positions_rad[c] = ch.position_rad;
+      p.currents_a[c] = ch.current_a;
     }
-    if (p.glove_arrival_tick >= 0)
-      avatar_->setFingerTargets(side, p.sim_targets_rad);
-    for (int c = 0; c < mapping.channels(); ++c)
-      p.currents_a[c] = channels[p.sim_channel_of[c]].current_a;
-    if (p.hand_holding)
-      p.brakes->releaseAll();
-    else
-      p.brakes->update(p.currents_a);
-    rec.hand_holding = p.hand_holding;
+    const Eigen::VectorXd& targets_rad = hand.update(now_ns, p.positions_rad, p.currents_a);
+    for (int c = 0; c < n; ++c)
+      p.sim_targets_rad[p.sim_channel_of[c]] = targets_rad[c];
+    avatar_->setFingerTargets(side, p.sim_targets_rad);
+    rec.hand_holding = hand.state() != control::AvatarHandState::kFollowing;
+    rec.brakes_avatar = hand.brakes();
+    // The brakes answer every hand state (the AvatarHand nodelet's FingerBrakes); the arm's
+    // feedback joins once the arm runs.
+    AvatarToOperatorMessage reply;
+    reply.brakes.stamp_ns = now_ns;
+    reply.brakes.brake = rec.brakes_avatar;
+    reply.brakes_sequence = ++p.brakes_sequence;
 
     if (!impl_->avatar_tared) {
       if (!p.avatar_tare->done())
         all_tared = false;
+      if (!linkCut(tick))
+        p.to_operator.send(tick, reply);
       continue;
     }
 
@@ -404,7 +513,7 @@ void TeleopSystem::stepAvatar(std::int64_t tick) {
     rec.avatar_running = true;
     rec.avatar_hand_in_torso_m = f.hand_position_in_torso_m;
     rec.avatar_hand_orientation_in_torso = f.hand_orientation_in_torso;
-    AvatarToOperatorMessage reply;
+    reply.feedback_valid = true;
     control::AvatarFeedback& fb = reply.feedback;
     fb.frame_id = control::FixedName("hand");
     fb.joint_count = kArmDof;
@@ -415,10 +524,6 @@ void TeleopSystem::stepAvatar(std::int64_t tick) {
     fb.panda_wrench_in_hand = f.external_wrench_in_hand;
     fb.q_rad = f.q_rad;
     fb.state = f.state;
-    reply.brakes_stamp_ns = now_ns;
-    for (int finger = 0; finger < plant::kNumFingers; ++finger)
-      reply.brakes[finger] = p.brakes->engaged(finger);
-    rec.brakes_avatar = reply.brakes;
     if (!linkCut(tick))
       p.to_operator.send(tick, reply);
   }

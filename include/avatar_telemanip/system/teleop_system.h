@@ -11,10 +11,15 @@
 //  - avatar arm (per side): robot state + raw F/T samples -> AvatarArmController (F/T tared at
 //    start-up from the URDF load, as the AvatarArm nodelet does) -> torque; feedback to the
 //    operator; recover requests are served by the robot.
-//  - hands: the operator's glove readings go to the avatar with the pose command; the avatar
-//    maps them to finger targets (HandMapping) and its channel currents to per-finger brakes
-//    (HandBrakes), which go back with the feedback to the glove. Glove readings older than
-//    hand_timeout_s: the fingers hold where they are and the brakes are released.
+//  - avatar hand (per side): the glove sample (stamp, sequence, 20 readings, as the GloveState
+//    message carries them) arrives with the pose command -> AvatarHandController (validation,
+//    stale/future stamps, HandMapping, brakes with hysteresis on the channel currents,
+//    comm-loss hold) -> finger targets; the brakes go back with the feedback (stamp, sequence,
+//    as FingerBrakes carries them).
+//  - operator hand (per side): the brakes that arrived -> OperatorHandController (stale or
+//    missing brake states release every brake) -> the glove's brakes.
+//  The hand controllers' parameters are the nodelets' (config/nodelets/avatar.yaml and
+//  operator.yaml, sections left_hand / right_hand) unless the configuration says otherwise.
 //
 // One step() is one 1 ms tick of both stations: both sides receive what arrived by this tick,
 // run their controllers on the state the plants reported after the last step, send, and then
@@ -25,12 +30,13 @@
 // by NTP/PTP would.
 //
 // Real time: after construction step() allocates nothing in the controllers, links and hand
-// mapping (the simulators' contact tracker is Simbody's; see station_simulator.h).
+// controllers (the simulators' contact tracker is Simbody's; see station_simulator.h).
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,9 +45,10 @@
 #include <Eigen/Geometry>
 
 #include "avatar_telemanip/control/avatar_arm_controller.h"
-#include "avatar_telemanip/control/hand_brakes.h"
+#include "avatar_telemanip/control/avatar_hand_controller.h"
 #include "avatar_telemanip/control/hand_mapping.h"
 #include "avatar_telemanip/control/operator_arm_controller.h"
+#include "avatar_telemanip/control/operator_hand_controller.h"
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/plant/side.h"
 #include "avatar_telemanip/plant/station_simulator.h"
@@ -64,14 +71,26 @@ struct TeleopSystemConfig {
   std::vector<std::pair<std::int64_t, std::int64_t>> link_cuts;
   bool force_feedback = true;  // false: the user study's mode 2
   int tare_ticks = 200;        // [ticks] F/T averaging at start-up (arms braked)
-  // Glove brakes: current thresholds [A] with hysteresis; the glove and brake timeouts [s].
-  double brake_on_current_a = 1.2;
-  double brake_off_current_a = 0.8;
-  double hand_timeout_s = 0.1;
   /// Controller parameters; the mount, sensor and posture fields are filled from the stations'
   /// URDFs and station files.
   control::AvatarArmParameters avatar_arm;
+  /// Apply the avatar arm entries of config/nodelets/avatar.yaml (what the AvatarArm nodelets
+  /// are configured with: feed-forward shares, torque step, reflex wait) over avatar_arm.
+  bool use_station_config = true;
+  /// Overrides applied last (evaluations, tests).
+  std::optional<double> avatar_velocity_feedforward;
+  std::optional<double> avatar_acceleration_feedforward;
   control::OperatorArmControllerParams operator_arm;
+  /// Hand controllers per side (index = Side): glove validation and timeouts, brake thresholds
+  /// [A] (avatar); brake timeouts (operator). With hands_from_nodelet_config the constructor
+  /// replaces them by the nodelets' values, read from <source_dir>/config/nodelets/avatar.yaml
+  /// and operator.yaml (<side>_hand; a key missing there keeps the controller's default, as the
+  /// nodelets' optional parameters do). The stations share one clock: a glove sample arrives
+  /// delay_operator_to_avatar_ticks old, so one-way delays above max_sample_age_s (0.05 s) need
+  /// a larger max_sample_age_s, or every sample is rejected as stale and the hand holds.
+  bool hands_from_nodelet_config = true;
+  std::array<control::AvatarHandParameters, kNumSides> avatar_hand{};
+  std::array<control::OperatorHandParameters, kNumSides> operator_hand{};
   /// Simulator changes applied after StationSimulatorConfig::load() (tests).
   bool avatar_friction = true;
   bool operator_friction = true;
@@ -80,24 +99,21 @@ struct TeleopSystemConfig {
   void validate() const;
 };
 
-/// The hand data that travels with each pose command.
-struct GloveSample {
-  std::int64_t stamp_ns = 0;
-  plant::GloveReadings joints_rad = plant::GloveReadings::Zero();
-};
-
-/// One tick's message operator -> avatar, per side.
+/// One tick's message operator -> avatar, per side: the pose command and the glove sample
+/// (GloveState: stamp = the operator's sample time, sequence, 20 readings).
 struct OperatorToAvatarMessage {
-  bool pose_valid = false;
+  bool pose_valid = false;  // false before the operator arm runs (glove only)
   control::PoseCommand pose;
-  GloveSample glove;
+  control::GloveSample glove;
 };
 
-/// One tick's message avatar -> operator, per side.
+/// One tick's message avatar -> operator, per side: the feedback and the finger brakes
+/// (FingerBrakes: stamp = the avatar time of the hand state they answer, sequence, 5 brakes).
 struct AvatarToOperatorMessage {
+  bool feedback_valid = false;  // false before the avatar arm runs (brakes only)
   control::AvatarFeedback feedback;
-  std::int64_t brakes_stamp_ns = 0;
-  std::array<bool, plant::kNumFingers> brakes{};
+  control::BrakeSample brakes;
+  std::uint64_t brakes_sequence = 0;
 };
 
 /// What happened in the last step, per side (for recording and tests).
@@ -112,7 +128,9 @@ struct SideRecord {
   Eigen::Quaterniond avatar_hand_orientation_in_torso = Eigen::Quaterniond::Identity();
   std::array<bool, plant::kNumFingers> brakes_avatar{};    // decided on the avatar side
   std::array<bool, plant::kNumFingers> brakes_operator{};  // applied to the glove
-  bool hand_holding = false;  // glove stream lost: fingers held, brakes released
+  // The avatar hand does not follow the glove (no valid sample yet, or none fresh within
+  // comm_timeout_s): its fingers hold where they were, its brakes are released.
+  bool hand_holding = false;
 };
 
 class TeleopSystem {
@@ -131,8 +149,14 @@ class TeleopSystem {
   /// human holds the first keyframe. (Objects are placed at construction.)
   void setScenario(const plant::Scenario* scenario, double start_time_s);
 
-  /// One 1 ms tick of the whole system.
+  /// One 1 ms tick of the whole system: stepControllers(), then stepPlants().
   void step();
+  /// The first half of step(): the links deliver, the four arm controllers and the hands answer
+  /// the state the plants reported after the last step and send. Allocates nothing after
+  /// construction (the real-time part).
+  void stepControllers();
+  /// The second half of step(): both stations' plants advance by one tick.
+  void stepPlants();
 
   std::int64_t tick() const;
   double timeS() const;
@@ -147,8 +171,16 @@ class TeleopSystem {
   control::OperatorArmController& operatorArm(Side side) { return *operator_arm_[index(side)]; }
   const SideRecord& record(Side side) const { return record_[index(side)]; }
   const TeleopSystemConfig& config() const { return config_; }
+  const control::AvatarHandController& avatarHand(Side side) const {
+    return *avatar_hand_[index(side)];
+  }
+  const control::OperatorHandController& operatorHand(Side side) const {
+    return *operator_hand_[index(side)];
+  }
   /// The hand mapping of the avatar hand on that side (channel order of the mapping).
-  const control::HandMapping& handMapping(Side side) const { return *hand_mapping_[index(side)]; }
+  const control::HandMapping& handMapping(Side side) const {
+    return avatar_hand_[index(side)]->mapping();
+  }
 
  private:
   static int index(Side side) { return static_cast<int>(side); }
@@ -162,7 +194,8 @@ class TeleopSystem {
   std::unique_ptr<plant::StationSimulator> operator_;
   std::array<std::unique_ptr<control::AvatarArmController>, kNumSides> avatar_arm_;
   std::array<std::unique_ptr<control::OperatorArmController>, kNumSides> operator_arm_;
-  std::array<std::unique_ptr<control::HandMapping>, kNumSides> hand_mapping_;
+  std::array<std::unique_ptr<control::AvatarHandController>, kNumSides> avatar_hand_;
+  std::array<std::unique_ptr<control::OperatorHandController>, kNumSides> operator_hand_;
   std::unique_ptr<Impl> impl_;
   std::array<SideRecord, kNumSides> record_{};
   bool running_ = false;
