@@ -265,6 +265,8 @@ int main(int argc, char** argv) {
            "other) | real-time factor |\n"
         << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::array<std::uint64_t, at::control::kSafetyStopKindCount> stops_total{};
+  // Means over the arms that perform the task (the commanded hand travels more than 5 cm); an
+  // arm that only rests would flatter the mean.
   double sum_error = 0.0, sum_latency = 0.0;
   int arms_counted = 0;
   std::ofstream shifts(o.output_dir + "/error_vs_shift.csv");
@@ -379,7 +381,11 @@ int main(int argc, char** argv) {
       std::cout << "   " << at::plant::toString(side) << ": mean error " << r.mean_error_mm
                 << " mm over " << r.evaluated << " ticks, latency " << r.latency_ms << " ms"
                 << std::endl;
-      if (std::isfinite(r.mean_error_mm)) {
+      double travel_m = 0.0;
+      for (std::size_t i = 1; i < samples[s].size(); ++i)
+        if (samples[s][i - 1].t >= o.lead_in_s)
+          travel_m += (samples[s][i].command - samples[s][i - 1].command).norm();
+      if (std::isfinite(r.mean_error_mm) && travel_m > 0.05) {
         sum_error += r.mean_error_mm;
         sum_latency += r.latency_ms;
         ++arms_counted;
@@ -393,9 +399,10 @@ int main(int argc, char** argv) {
             << " ms, force feedback " << (o.force_feedback ? "on" : "off") << ")\n\n"
             << table.str() << "\n";
   if (arms_counted > 0) {
-    std::cout << "Mean over arms and tasks: translation error " << sum_error / arms_counted
-              << " mm (paper: 6.6 mm), latency at the error minimum " << sum_latency / arms_counted
-              << " ms (paper: 44 ms round trip).\n";
+    std::cout << "Mean over the " << arms_counted
+              << " arms that perform a task (commanded hand travel > 5 cm): translation error "
+              << sum_error / arms_counted << " mm (paper: 6.6 mm), latency at the error minimum "
+              << sum_latency / arms_counted << " ms (paper: 44 ms round trip).\n";
   }
   std::cout << "Safety stops in all tasks (Table 3): torque " << stops_total[0] << ", velocity "
             << stops_total[1] << ", force " << stops_total[2] << ", communication "
