@@ -126,7 +126,7 @@ if(CATKIN_ENABLE_TESTING)
     target_include_directories(${name} SYSTEM PRIVATE ${kdl_parser_INCLUDE_DIRS}
       ${orocos_kdl_INCLUDE_DIRS})
     target_link_libraries(${name} ${AT_TOP_LIBRARY} ${kdl_parser_LIBRARIES}
-      ${orocos_kdl_LIBRARIES})
+      ${orocos_kdl_LIBRARIES} GTest::gtest_main)
     target_compile_definitions(${name} PRIVATE
       AVATAR_TELEMANIP_URDF_DIR="${AVATAR_TELEMANIP_URDF_OUT}"
       AVATAR_TELEMANIP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

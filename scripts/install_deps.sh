@@ -20,6 +20,7 @@ PKGS=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev
   python3-numpy python3-matplotlib python3-yaml
+  rviz tf2-tools xvfb libgl1-mesa-dri python3-pil
 )
 
 missing=()

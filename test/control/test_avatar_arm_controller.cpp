@@ -405,8 +405,3 @@ TEST(AvatarArmController, UpdateAllocatesNothing) {
 }  // namespace
 }  // namespace avatar_test
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -241,8 +241,3 @@ TEST_F(BadCommandTest, ASubscriberReportingTwoPublishersMakesTheArmHold) {
 }  // namespace
 }  // namespace avatar_test
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -332,8 +332,3 @@ TEST(AvatarArmSafety, TheOutputNeverExceedsTheEffortLimitsNorStepsMoreThan1Nm) {
 }  // namespace
 }  // namespace avatar_test
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

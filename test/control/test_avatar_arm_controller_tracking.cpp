@@ -194,8 +194,3 @@ TEST(AvatarArmTracking, WithoutFeedForwardTheLawOfEq10LagsTenTimesMore) {
 }  // namespace
 }  // namespace avatar_test
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -357,8 +357,3 @@ TEST(OperatorHandController, AppliesFreshBrakesAndReleasesStaleOrMissingOnes) {
 }  // namespace
 }  // namespace control
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

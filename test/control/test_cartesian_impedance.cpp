@@ -195,8 +195,3 @@ TEST(CartesianImpedance, ANegativeRegularisationIsRefused) {
 }  // namespace
 }  // namespace control
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

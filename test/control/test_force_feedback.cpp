@@ -137,8 +137,3 @@ TEST(ForceFeedback, ParametersOutOfRangeAreRefusedByName) {
 }  // namespace
 }  // namespace control
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

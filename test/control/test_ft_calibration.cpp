@@ -307,8 +307,3 @@ TEST(StillnessDetector, NonFiniteSampleRestartsTheWindow) {
 }  // namespace
 }  // namespace control
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -288,8 +288,3 @@ TEST(HandBrakes, SihRingPinkyChannelBrakesBothFingersAndThresholdsArePerFinger) 
 }  // namespace
 }  // namespace control
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -218,8 +218,3 @@ TEST(LimitAvoidance, ComputeAllocatesNothing) {
 }  // namespace
 }  // namespace control
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

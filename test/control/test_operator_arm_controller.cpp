@@ -271,8 +271,3 @@ TEST_F(OperatorArmControllerLoop, ObserverRemovesFeedbackThatOscillatesAtTheObse
 }  // namespace
 }  // namespace control
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

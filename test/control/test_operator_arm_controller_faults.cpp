@@ -431,8 +431,3 @@ TEST_F(OperatorArmControllerFaults, BadParametersAreRefusedByName) {
 }  // namespace
 }  // namespace control
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

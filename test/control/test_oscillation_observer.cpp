@@ -329,8 +329,3 @@ TEST(OscillationObserver, DftSizeChangeReallocatesAndStillMeasuresAmplitudeTimes
 }  // namespace
 }  // namespace control
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

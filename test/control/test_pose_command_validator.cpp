@@ -184,8 +184,3 @@ TEST(PoseCommandValidatorStatus, EveryStatusHasAName) {
 }  // namespace
 }  // namespace control
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -159,8 +159,3 @@ TEST(RealtimeBuffer, ConcurrentProducerAndConsumerNeverSeeATornOrOlderValue) {
 }  // namespace
 }  // namespace control
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

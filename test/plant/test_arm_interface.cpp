@@ -243,8 +243,3 @@ TEST(ArmInterface, ParameterValidationNamesTheParameterAndItsRange) {
 }  // namespace
 }  // namespace plant
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -490,8 +490,3 @@ TEST(ArmModelState, GravityOptionOverridesTheUrdfRoot) {
 }  // namespace
 }  // namespace plant
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

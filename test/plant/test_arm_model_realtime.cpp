@@ -114,8 +114,3 @@ TEST(ArmModelRealtime, WarmStartedIkAllocatesNothing) {
 }  // namespace
 }  // namespace plant
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

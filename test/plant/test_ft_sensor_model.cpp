@@ -143,8 +143,3 @@ TEST(FtSensorModel, StaticSensorReadsTheMountedWeightWithinOnePercent) {
 }  // namespace
 }  // namespace plant
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

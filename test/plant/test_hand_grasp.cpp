@@ -314,8 +314,3 @@ TEST(HandGrasp, HandFilesAndDefaultMappingsAgreeOnWhichBrakeEachChannelDrives) {
 }  // namespace
 }  // namespace plant
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -361,8 +361,3 @@ TEST(InverseKinematicsBadInput, InvalidOptionsAreRefusedNamingTheParameter) {
 }  // namespace
 }  // namespace plant
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

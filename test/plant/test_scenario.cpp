@@ -125,8 +125,3 @@ TEST(Scenario, SmoothInterpolationStartsAndEndsAtRestAndPassesTheMidpoint) {
 }  // namespace
 }  // namespace plant
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

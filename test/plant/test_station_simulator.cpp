@@ -385,8 +385,3 @@ TEST(StationSimulator, FingersFollowTargetsAndSqueezingRaisesTheMotorCurrent) {
 }  // namespace
 }  // namespace plant
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -106,8 +106,3 @@ TEST(SyncLink, TwoRunsWithTheSameSendsGiveTheSameDeliveries) {
 }  // namespace
 }  // namespace plant
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -338,8 +338,3 @@ TEST(WorkspaceAnalysis, BadOptionsAreRejectedNamingTheParameter) {
   options.final_ik.min_singular_value = -1.0;
   EXPECT_THROW(at::WorkspaceAnalysis(operatorLeftArm(), options), std::invalid_argument);
 }
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -367,8 +367,3 @@ TEST(FtCalibrationProcedure, CalibrationFileWithAMissingOrNonFiniteKeyIsRefused)
 }  // namespace
 }  // namespace system
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -99,8 +99,3 @@ TEST(RealtimeAllocations, ControllersLinksAndHandsAllocateNothingOver10sAfterSta
 }  // namespace
 }  // namespace system
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -419,8 +419,3 @@ TEST(TeleopHands, LinkCutHoldsTheAvatarFingersAndReleasesTheGloveBrakesWithinThe
 }  // namespace
 }  // namespace system
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -200,8 +200,3 @@ TEST(TeleopSystem, OneSecondLinkLossHoldsTheAvatarFadesFeedbackOutAndFadesBackIn
 }  // namespace
 }  // namespace system
 }  // namespace avatar_telemanip
-
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}
