@@ -271,8 +271,13 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     t.jump_threshold_rad = config.jump_threshold_rotation;
     try {
       controller_->setTuning(t);
+      last_config_ = config;
     } catch (const std::invalid_argument& e) {
+      // The server clamps to the cfg's limits but lets a NaN through: refused here. The server
+      // keeps (and reports) the config the callback leaves, so hand back the tuning in force;
+      // otherwise the refused value would ride along with, and sink, every later change.
       NODELET_ERROR("AvatarArm %s: tuning refused: %s", side_.c_str(), e.what());
+      config = last_config_;
     }
   }
 
@@ -349,6 +354,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   Eigen::VectorXd q_scratch_, qd_scratch_;
 
   boost::recursive_mutex reconfigure_mutex_;
+  AvatarArmConfig last_config_ = AvatarArmConfig::__getDefault__();  // the tuning in force
   std::unique_ptr<dynamic_reconfigure::Server<AvatarArmConfig>> reconfigure_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;

@@ -1,0 +1,24 @@
+<launch>
+  <!-- The part of the avatar station (launch/avatar_station.launch, sim:=true) that the avatar arm
+       rostests need: the robot description with robot_state_publisher (the hand's pose on tf), and
+       one manager with the simulated plant and the AvatarArm nodelet of one side. -->
+  <arg name="side" default="right"/>
+  <arg name="output" default="log"/>
+
+  <include file="$(find avatar_telemanip)/launch/description.launch">
+    <arg name="station" value="avatar"/>
+  </include>
+
+  <group ns="avatar">
+    <rosparam command="load" ns="station"
+              file="$(find avatar_telemanip)/config/stations/avatar.yaml"/>
+    <rosparam command="load" file="$(find avatar_telemanip)/config/nodelets/avatar.yaml"/>
+    <node pkg="nodelet" type="nodelet" name="manager" args="manager" output="$(arg output)">
+      <param name="num_worker_threads" value="4"/>
+    </node>
+    <node pkg="nodelet" type="nodelet" name="plant" output="$(arg output)"
+          args="load avatar_telemanip/StationPlant manager"/>
+    <node pkg="nodelet" type="nodelet" name="$(arg side)_arm" output="$(arg output)"
+          args="load avatar_telemanip/AvatarArm manager"/>
+  </group>
+</launch>

@@ -1,0 +1,393 @@
+#!/usr/bin/env python3
+"""The AvatarArm nodelet rejects a bad hand pose command, counts it, and the hand stays put.
+
+This node plays the operator station against the simulated avatar station
+(avatar_arm_station.launch: the plant and one AvatarArm nodelet). It streams valid commands at
+the hand's current pose (tf: avatar/torso -> avatar/<side>/hand, from the plant's joint states)
+until the arm's feedback reports following, then, for one second, sends the bad command of the
+`case` parameter between the valid ones. Every bad command asks for a hand pose 3 cm away from
+the current one (below the goal-jump threshold, so a command taken by mistake would move the hand
+instead of starting a fade):
+ - non_finite: a NaN in the position;
+ - quaternion_not_unit: the orientation quaternion scaled by 1.5;
+ - wrong_frame: header.frame_id "world" instead of "torso";
+ - stale_stamp: stamped 0.5 s before the last valid command;
+ - future_stamp: stamped 1 s ahead (the tolerance is 0.02 s);
+ - second_publisher: another node (rostopic pub) commands the same topic at 100 Hz.
+Asserted from <side>/feedback and /diagnostics: the arm kept following and applied valid commands
+only (the feedback's last_command_seq never names a bad one; second_publisher: it holds and
+applies none, reports the conflict and names the other publisher, and fades in again once that
+one has gone),
+the hand moved less than 2 mm, and the diagnostics counter of the rejection reason rose while no
+other rejection counter did. Last, valid commands at the bad commands' pose move the hand (more
+than 5 mm in 1 s): the arm and the measurement were alive.
+"""
+import math
+import os
+import signal
+import subprocess
+import sys
+import threading
+import unittest
+
+import rospy
+import rostest
+import tf2_ros
+from avatar_telemanip.msg import AvatarFeedback, HandPoseCommand
+from diagnostic_msgs.msg import DiagnosticArray
+
+PKG = "avatar_telemanip"
+STREAM_HZ = 250.0          # valid operator commands [Hz]
+BAD_PERIOD_S = 0.02        # one bad command every 20 ms during the bad phase
+BAD_PHASE_S = 1.0          # [s]
+BAD_OFFSET_M = 0.03        # [m] the pose a bad command asks for, from the current one
+MAX_HAND_MOTION_M = 0.002  # [m]
+TORSO = "torso"            # the commands' frame (HandPoseCommand.msg)
+
+DIAGNOSTICS_STATES = {
+    "holding": AvatarFeedback.STATE_HOLDING,
+    "fading in": AvatarFeedback.STATE_FADING_IN,
+    "following": AvatarFeedback.STATE_FOLLOWING,
+    "stopped": AvatarFeedback.STATE_STOPPED,
+}
+
+REJECTION_KEYS = {
+    "non_finite": "rejected: non-finite value",
+    "quaternion_not_unit": "rejected: quaternion far from unit length",
+    "wrong_frame": "rejected: wrong frame",
+    "stale_stamp": "rejected: stamp older than the last accepted",
+    "future_stamp": "rejected: stamp in the future",
+    "second_publisher": "rejected: more than one publisher",
+}
+
+
+class ArmStation(object):
+    """The operator's side of one avatar arm: command stream, feedback, hand pose, diagnostics."""
+
+    def __init__(self, side, feedback=True):
+        """feedback=False: no 1 kHz feedback subscription (less load on this node); the state
+        then comes from the diagnostics (1 Hz)."""
+        self.side = side
+        self.ns = "/avatar/%s/" % side
+        self.lock = threading.Lock()
+        self.seq = 0
+        self.goal = None  # ((x, y, z), (x, y, z, w)) the valid stream commands
+        self.motion = None  # or a function of time [s] giving that pose
+        self.last_valid_stamp = rospy.Time(0)
+        self.feedback = None
+        self.feedback_count = 0
+        self.states_seen = set()  # feedback states since the last clear_states()
+        self.applied_seqs = set()  # feedback last_command_seq since the last clear_states()
+        self.diagnostics = []  # (receipt time [s], {key: value}) of this arm's status
+        self.streaming = False
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.pub = rospy.Publisher(self.ns + "hand_pose_command", HandPoseCommand, queue_size=50,
+                                   tcp_nodelay=True)
+        if feedback:
+            rospy.Subscriber(self.ns + "feedback", AvatarFeedback, self.on_feedback,
+                             queue_size=100, tcp_nodelay=True)
+        self.use_feedback = feedback
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics, queue_size=20)
+        self.diag_name = "avatar %s arm" % side
+
+    # --- subscriptions ------------------------------------------------------------------------
+    def on_feedback(self, msg):
+        with self.lock:
+            self.feedback = msg
+            self.feedback_count += 1
+            self.states_seen.add(msg.state)
+            self.applied_seqs.add(msg.last_command_seq)
+
+    def on_diagnostics(self, msg):
+        now = rospy.get_time()
+        for status in msg.status:
+            if status.name.endswith(self.diag_name):
+                values = dict((kv.key, kv.value) for kv in status.values)
+                with self.lock:
+                    self.diagnostics.append((now, values))
+
+    # --- queries ------------------------------------------------------------------------------
+    def state(self):
+        with self.lock:
+            if self.use_feedback:
+                return None if self.feedback is None else self.feedback.state
+            if not self.diagnostics:
+                return None
+            return DIAGNOSTICS_STATES.get(self.diagnostics[-1][1].get("state"))
+
+    def clear_states(self):
+        with self.lock:
+            self.states_seen = set()
+            self.applied_seqs = set()
+
+    def seen_states(self):
+        with self.lock:
+            return set(self.states_seen)
+
+    def seen_applied_seqs(self):
+        with self.lock:
+            return set(self.applied_seqs)
+
+    def hand_pose(self):
+        """The hand's pose in the torso frame, ((x, y, z), (x, y, z, w)), or None."""
+        try:
+            t = self.tf_buffer.lookup_transform("avatar/torso", "avatar/%s/hand" % self.side,
+                                                rospy.Time(0)).transform
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
+                tf2_ros.ExtrapolationException):
+            return None
+        return ((t.translation.x, t.translation.y, t.translation.z),
+                (t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w))
+
+    def diagnostics_after(self, t_s, timeout_s=3.0):
+        """The first diagnostics of this arm received after t_s (waits for it)."""
+        deadline = rospy.get_time() + timeout_s
+        while not rospy.is_shutdown():
+            with self.lock:
+                for stamp, values in self.diagnostics:
+                    if stamp > t_s:
+                        return values
+            if rospy.get_time() > deadline:
+                return None
+            rospy.sleep(0.02)
+
+    def diagnostics_between(self, t0_s, t1_s):
+        with self.lock:
+            return [values for stamp, values in self.diagnostics if t0_s < stamp <= t1_s]
+
+    # --- commands -----------------------------------------------------------------------------
+    def make_command(self, position, orientation, stamp=None, frame_id=TORSO):
+        """A command with the next sequence number (call with the lock held)."""
+        self.seq += 1
+        msg = HandPoseCommand()
+        msg.header.stamp = rospy.Time.now() if stamp is None else stamp
+        msg.header.frame_id = frame_id
+        msg.seq = self.seq
+        p = msg.pose_torso_hand.position
+        p.x, p.y, p.z = position
+        o = msg.pose_torso_hand.orientation
+        o.x, o.y, o.z, o.w = orientation
+        return msg
+
+    def publish_valid(self):
+        with self.lock:
+            if self.goal is None:
+                return
+            goal = self.goal if self.motion is None else self.motion(rospy.get_time())
+            msg = self.make_command(*goal)
+            self.last_valid_stamp = msg.header.stamp
+            self.pub.publish(msg)
+
+    def publish(self, build):
+        """Publishes build(station) (called with the lock held, so the sequence stays ordered)."""
+        with self.lock:
+            self.pub.publish(build(self))
+
+    def start_stream(self, goal):
+        with self.lock:
+            self.goal = goal
+        self.streaming = True
+        self.thread = threading.Thread(target=self.stream)
+        self.thread.daemon = True
+        self.thread.start()
+
+    def stop_stream(self):
+        self.streaming = False
+        self.thread.join()
+
+    def stream(self):
+        rate = rospy.Rate(STREAM_HZ)
+        try:
+            while self.streaming and not rospy.is_shutdown():
+                self.publish_valid()
+                rate.sleep()
+        except (rospy.ROSException, rospy.ROSInterruptException):
+            pass  # shutting down
+
+    # --- the common start -----------------------------------------------------------------------
+    def start_following(self, test, timeout_s=40.0):
+        """Waits for the station, streams commands at the hand's pose until the arm follows;
+        returns the hand's pose then."""
+        deadline = rospy.get_time() + timeout_s
+        pose = None
+        while rospy.get_time() < deadline and not rospy.is_shutdown():
+            pose = self.hand_pose()
+            if pose is not None and self.state() is not None:
+                break
+            rospy.sleep(0.05)
+        test.assertIsNotNone(pose, "the hand's pose on tf")
+        test.assertIsNotNone(self.state(), "the arm's feedback")
+        rospy.sleep(0.3)  # the tf of the standing arm settles
+        pose = self.hand_pose()
+        self.start_stream(pose)
+        deadline = rospy.get_time() + 8.0  # the fade takes 3 s
+        while self.state() != AvatarFeedback.STATE_FOLLOWING and rospy.get_time() < deadline:
+            rospy.sleep(0.02)
+        test.assertEqual(self.state(), AvatarFeedback.STATE_FOLLOWING,
+                         "valid commands at the hand's pose: the arm follows after the fade")
+        rospy.sleep(0.5)
+        return self.hand_pose()
+
+
+def distance(a, b):
+    return math.sqrt(sum((x - y) ** 2 for x, y in zip(a[0], b[0])))
+
+
+def offset(pose, dx_m):
+    (x, y, z), q = pose
+    return ((x + dx_m, y, z), q)
+
+
+class AvatarArmBadInput(unittest.TestCase):
+    def setUp(self):
+        self.case = rospy.get_param("~case")
+        self.assertIn(self.case, REJECTION_KEYS)
+        self.station = ArmStation(rospy.get_param("~side", "right"))
+        self.other = None
+        self.bad_seqs = set()
+
+    def tearDown(self):
+        if self.station.streaming:
+            self.station.stop_stream()
+        if self.other is not None and self.other.poll() is None:
+            os.killpg(self.other.pid, signal.SIGINT)
+            self.other.wait()
+
+    def bad_command(self, station):
+        msg = self.make_bad_command(station)
+        self.bad_seqs.add(msg.seq)
+        return msg
+
+    def make_bad_command(self, station):
+        position, orientation = offset(station.goal, BAD_OFFSET_M)
+        if self.case == "non_finite":
+            position = (float("nan"), position[1], position[2])
+            return station.make_command(position, orientation)
+        if self.case == "quaternion_not_unit":
+            return station.make_command(position, tuple(1.5 * c for c in orientation))
+        if self.case == "wrong_frame":
+            return station.make_command(position, orientation, frame_id="world")
+        if self.case == "stale_stamp":
+            return station.make_command(position, orientation,
+                                        stamp=station.last_valid_stamp - rospy.Duration(0.5))
+        if self.case == "future_stamp":
+            return station.make_command(position, orientation,
+                                        stamp=rospy.Time.now() + rospy.Duration(1.0))
+        self.fail("no single bad command for case %r" % self.case)
+
+    def start_second_publisher(self, pose):
+        (x, y, z), (qx, qy, qz, qw) = offset(pose, BAD_OFFSET_M)
+        message = ("{header: {stamp: now, frame_id: %s}, seq: 1, pose_torso_hand: "
+                   "{position: {x: %r, y: %r, z: %r}, orientation: {x: %r, y: %r, z: %r, w: %r}}}"
+                   % (TORSO, x, y, z, qx, qy, qz, qw))
+        self.other = subprocess.Popen(
+            ["rostopic", "pub", "-s", "-r", "100", self.station.ns + "hand_pose_command",
+             "avatar_telemanip/HandPoseCommand", message, "__name:=second_operator"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=os.setsid)
+
+    def watch_hand(self, reference, duration_s, step):
+        """Calls step() every BAD_PERIOD_S for duration_s; returns the hand's largest distance
+        from reference [m] and the number of steps."""
+        worst = 0.0
+        steps = 0
+        end = rospy.get_time() + duration_s
+        while rospy.get_time() < end and not rospy.is_shutdown():
+            if step is not None:
+                step()
+                steps += 1
+            pose = self.station.hand_pose()
+            self.assertIsNotNone(pose)
+            worst = max(worst, distance(pose, reference))
+            rospy.sleep(BAD_PERIOD_S)
+        return worst, steps
+
+    def test_bad_command_is_rejected_counted_and_the_hand_stays(self):
+        s = self.station
+        reference = s.start_following(self)
+        before = s.diagnostics_after(rospy.get_time())
+        self.assertIsNotNone(before, "diagnostics of the %s arm on /diagnostics" % s.side)
+        self.assertEqual(before["state"], "following")
+        key = REJECTION_KEYS[self.case]
+        s.clear_states()
+        start = rospy.get_time()
+        if self.case == "second_publisher":
+            self.start_second_publisher(reference)
+            # The other operator's node takes a moment to start and connect.
+            deadline = start + 10.0
+            while s.state() != AvatarFeedback.STATE_HOLDING and rospy.get_time() < deadline:
+                worst, _ = self.watch_hand(reference, 0.1, None)
+                self.assertLess(worst, MAX_HAND_MOTION_M)
+            self.assertEqual(s.state(), AvatarFeedback.STATE_HOLDING,
+                             "a second publisher on hand_pose_command: the arm holds")
+            s.clear_states()
+            worst, _ = self.watch_hand(reference, BAD_PHASE_S, None)
+            during = s.seen_states()
+            self.assertEqual(during, {AvatarFeedback.STATE_HOLDING},
+                             "the arm holds while two publishers command it")
+            self.assertEqual(len(s.seen_applied_seqs()), 1,
+                             "no command is applied while holding (feedback last_command_seq)")
+            conflict = s.diagnostics_after(rospy.get_time())
+            self.assertIsNotNone(conflict)
+            self.assertEqual(conflict["publisher conflict"], "True")
+            self.assertEqual(conflict["state"], "holding")
+            self.assertEqual(conflict["active publisher"], rospy.get_name())
+            self.assertIn("other publisher", conflict, "the conflict names the other publisher")
+            self.assertEqual(conflict["other publisher"], "/second_operator")
+            # The other operator leaves: after the validator's silence time the arm fades in again.
+            os.killpg(self.other.pid, signal.SIGINT)
+            self.other.wait()
+            deadline = rospy.get_time() + 6.0
+            while s.state() == AvatarFeedback.STATE_HOLDING and rospy.get_time() < deadline:
+                rospy.sleep(0.02)
+            self.assertIn(s.state(), (AvatarFeedback.STATE_FADING_IN,
+                                      AvatarFeedback.STATE_FOLLOWING),
+                          "the only publisher left: the arm fades in again")
+            end = rospy.get_time()
+            worst_after, _ = self.watch_hand(reference, 0.3, None)
+            after = s.diagnostics_after(end)
+            sent = None
+        else:
+            worst, sent = self.watch_hand(
+                reference, BAD_PHASE_S, lambda: s.publish(self.bad_command))
+            end = rospy.get_time()
+            worst_after, _ = self.watch_hand(reference, 0.3, None)
+            during = s.seen_states()
+            self.assertEqual(during, {AvatarFeedback.STATE_FOLLOWING},
+                             "the arm keeps following the valid commands (%s)" % self.case)
+            applied = s.seen_applied_seqs()
+            self.assertFalse(applied & self.bad_seqs, "no bad command is applied (feedback "
+                             "last_command_seq)")
+            self.assertGreater(len(applied), 100, "the valid commands are applied meanwhile")
+            after = s.diagnostics_after(end)
+        self.assertIsNotNone(after)
+        worst = max(worst, worst_after)
+        rospy.loginfo("%s: hand moved at most %.3f mm; %s: %s -> %s (bad commands sent: %s)",
+                      self.case, 1e3 * worst, key, before[key], after[key], sent)
+        self.assertLess(worst, MAX_HAND_MOTION_M, "the hand stays (%s)" % self.case)
+        rejected = int(after[key]) - int(before[key])
+        self.assertGreater(rejected, 0, "the rejection is counted in diagnostics (%s)" % key)
+        if sent is not None:
+            # Commands arriving within one tick replace each other: most, not all, are checked.
+            self.assertLessEqual(rejected, sent)
+            self.assertGreaterEqual(rejected, sent // 2)
+            self.assertEqual(after["state"], "following")
+        for other in REJECTION_KEYS.values():
+            if other != key:
+                self.assertEqual(after[other], before[other], "no %s" % other)
+        self.assertGreater(int(after["commands accepted"]), int(before["commands accepted"]),
+                           "the valid commands are still taken")
+        # The same pose as a valid command moves the hand: the arm was alive, the hand's pose
+        # on tf was live, and the bad command would have moved it had it been taken.
+        with s.lock:
+            s.goal = offset(reference, BAD_OFFSET_M)
+        rospy.sleep(1.0)
+        moved = distance(s.hand_pose(), reference)
+        rospy.loginfo("%s: a valid command 30 mm away moved the hand %.1f mm in 1 s", self.case,
+                      1e3 * moved)
+        self.assertGreater(moved, 0.005, "a valid command 3 cm away moves the hand")
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_avatar_arm_bad_input")
+    rostest.rosrun(PKG, "avatar_arm_bad_input", AvatarArmBadInput, sys.argv)
