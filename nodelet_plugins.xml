@@ -25,4 +25,15 @@
     <description>Operator side of one hand: forwards the glove readings to the avatar station and
       applies its brake states to the glove (released when they go stale).</description>
   </class>
+  <class name="avatar_telemanip/LatencyPublisher" type="avatar_telemanip::nodelets::LatencyPublisher"
+         base_class_type="nodelet::Nodelet">
+    <description>Latency probe, sending side: publishes ArmState, HandPoseCommand and
+      AvatarFeedback at 1 kHz from a steady-clock thread, stamped with the send time, and records
+      the loop's period error (scripts/bench_ros.sh).</description>
+  </class>
+  <class name="avatar_telemanip/LatencySubscriber" type="avatar_telemanip::nodelets::LatencySubscriber"
+         base_class_type="nodelet::Nodelet">
+    <description>Latency probe, receiving side: records publish-to-callback latency of the three
+      probe topics and writes median, p99 and max to a YAML file.</description>
+  </class>
 </library>
