@@ -15,6 +15,7 @@
 // Usage: teleop_sim --source-dir DIR --urdf-dir DIR [--output-dir DIR]
 //        [--scenarios a,b,...] [--delay-ms D] [--lead-in-s S] [--no-force-feedback]
 //        [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]
+//        [--stiffness N_PER_M] [--command-gain G] [--feedback-max-torque-nm T]
 // The feed-forward shares (0..1) of the avatar impedance: 0 and 0 is Eq. (10) exactly.
 #include <sys/stat.h>
 #include <algorithm>
@@ -49,10 +50,11 @@ struct Options {
   double lead_in_s = 4.0;
   double tail_s = 1.0;
   bool force_feedback = true;
-  double velocity_feedforward = -1.0;  // < 0: the controller's default
+  double velocity_feedforward = -1.0;  // < 0: the station configuration's
   double acceleration_feedforward = -1.0;
   double feedback_max_torque_nm = -1.0;
   double command_gain = -1.0;
+  double stiffness_n_per_m = -1.0;  // avatar translational stiffness; < 0: the default
   int max_shift_ms = 200;
 };
 
@@ -108,6 +110,8 @@ Options parse(int argc, char** argv) {
       o.max_shift_ms = static_cast<int>(parseNumber(a, value(), 10.0, 2000.0));
     } else if (a == "--velocity-feedforward") {
       o.velocity_feedforward = parseNumber(a, value(), 0.0, 1.0);
+    } else if (a == "--stiffness") {
+      o.stiffness_n_per_m = parseNumber(a, value(), 100.0, 4000.0);
     } else if (a == "--command-gain") {
       o.command_gain = parseNumber(a, value(), 0.0, 10.0);
     } else if (a == "--feedback-max-torque-nm") {
@@ -282,13 +286,15 @@ int main(int argc, char** argv) {
     config.delay_avatar_to_operator_ticks = delay_ticks;
     config.force_feedback = o.force_feedback;
     if (o.velocity_feedforward >= 0.0)
-      config.avatar_arm.velocity_feedforward = o.velocity_feedforward;
+      config.avatar_velocity_feedforward = o.velocity_feedforward;
+    if (o.stiffness_n_per_m > 0.0)
+      config.avatar_arm.tuning.translational_stiffness_n_per_m = o.stiffness_n_per_m;
     if (o.command_gain >= 0.0)
       config.operator_arm.command_gain = o.command_gain;
     if (o.feedback_max_torque_nm > 0.0)
       config.operator_arm.force_feedback.max_torque_nm = o.feedback_max_torque_nm;
     if (o.acceleration_feedforward >= 0.0)
-      config.avatar_arm.acceleration_feedforward = o.acceleration_feedforward;
+      config.avatar_acceleration_feedforward = o.acceleration_feedforward;
     at::system::TeleopSystem system(config, &scenario);
     system.setScenario(&scenario, o.lead_in_s);
 
