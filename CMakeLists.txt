@@ -151,3 +151,9 @@ install(DIRECTORY launch config urdf scripts DESTINATION ${CATKIN_PACKAGE_SHARE_
 install(TARGETS avatar_telemanip_plant avatar_telemanip_control
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+if(TARGET avatar_telemanip_system)
+  # The nodelets use it (the F/T calibration files).
+  install(TARGETS avatar_telemanip_system
+    ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+endif()
