@@ -20,13 +20,15 @@
 
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/system/teleop_system.h"
+#include "teleop_test_support.h"
 
 namespace avatar_telemanip {
 namespace system {
 namespace {
 
-const std::string kSource = AVATAR_TELEMANIP_SOURCE_DIR;
-const std::string kUrdf = AVATAR_TELEMANIP_URDF_DIR;
+using test::baseConfig;
+using test::kSource;
+using test::kUrdf;
 constexpr double kRadToDeg = 180.0 / M_PI;
 constexpr double kLeadInS = 3.5;  // tare 0.2 s + fade 3 s + margin
 constexpr Side kSide = Side::kRight;
@@ -38,15 +40,6 @@ constexpr double kCloseStartS = 4.0, kCloseEndS = 5.0;
 constexpr double kLiftEndS = 6.5;
 constexpr double kOpenStartS = 11.0, kOpenEndS = 12.0;
 constexpr double kIntendedClosure = 0.8;
-
-TeleopSystemConfig baseConfig() {
-  TeleopSystemConfig c;
-  c.source_dir = kSource;
-  c.urdf_dir = kUrdf;
-  c.delay_operator_to_avatar_ticks = 1;
-  c.delay_avatar_to_operator_ticks = 1;
-  return c;
-}
 
 plant::Scenario vaseScenario() {
   return plant::Scenario::fromFile(kSource + "/config/scenarios/vase_place_harsh.yaml");

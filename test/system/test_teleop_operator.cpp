@@ -19,26 +19,16 @@
 
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/system/teleop_system.h"
+#include "teleop_test_support.h"
 
 namespace avatar_telemanip {
 namespace system {
 namespace {
 
-const std::string kSource = AVATAR_TELEMANIP_SOURCE_DIR;
-const std::string kUrdf = AVATAR_TELEMANIP_URDF_DIR;
-
-TeleopSystemConfig baseConfig() {
-  TeleopSystemConfig c;
-  c.source_dir = kSource;
-  c.urdf_dir = kUrdf;
-  c.delay_operator_to_avatar_ticks = 1;
-  c.delay_avatar_to_operator_ticks = 1;
-  return c;
-}
-
-plant::Scenario scenario(const std::string& name) {
-  return plant::Scenario::fromFile(kSource + "/config/scenarios/" + name + ".yaml");
-}
+using test::baseConfig;
+using test::kSource;
+using test::kUrdf;
+using test::scenario;
 
 std::int64_t ticksFor(double time_s) {
   return static_cast<std::int64_t>(std::lround(time_s / kControlPeriodS));
