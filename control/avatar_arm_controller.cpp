@@ -298,7 +298,10 @@ const AvatarArmOutput& AvatarArmController::update(const AvatarArmRobotState& st
     fault_ticks_ = 0;
     engagement_ = 0.0;
     has_previous_jacobian_ = false;
-    enterHolding(law_input_.position_m, law_input_.orientation);
+    // A fault in the middle of a reflex stop does not end the stop (it would count it again and
+    // restart its wait): the stopped branch below holds the pose it finds when the robot runs.
+    if (state_ != AvatarArmState::kStopped)
+      enterHolding(law_input_.position_m, law_input_.orientation);
   }
 
   applyTuningStep();

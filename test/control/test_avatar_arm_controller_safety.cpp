@@ -150,6 +150,34 @@ TEST(AvatarArmSafety, StopsAreCountedByKindAsInTable3) {
   }
 }
 
+// A bad robot state in the middle of a reflex stop: refused, and the stop goes on: it is not
+// counted again and its wait for recovery does not restart (the first request still comes
+// reflex_wait_s after the stop began).
+TEST(AvatarArmSafety, ABadStateDuringAReflexStopNeitherCountsItAgainNorDelaysRecovery) {
+  Loop loop;
+  for (int i = 0; i < 100; ++i)
+    loop.tick(false);
+  loop.plant().setReflex(ReflexReason::kJointTorque);
+  control::AvatarArmController& controller = loop.controller();
+  int first_request_tick = -1;
+  for (int i = 0; i < 1500 && first_request_tick < 0; ++i) {
+    if (i == 500) {
+      control::AvatarArmRobotState bad = loop.plant().state();
+      bad.q_rad[2] = std::numeric_limits<double>::quiet_NaN();
+      EXPECT_EQ(controller.update(bad).status, control::AvatarArmStatus::kInvalidRobotState);
+    }
+    if (loop.tick(false).request_recover)
+      first_request_tick = i;
+  }
+  std::printf(
+      "FIGURE: NaN state 500 ms into a torque-reflex stop: %llu stop(s) counted, first "
+      "recover request %d ms after the stop\n",
+      static_cast<unsigned long long>(controller.feedback().safety_stops.total()),
+      first_request_tick);
+  EXPECT_EQ(controller.feedback().safety_stops.total(), 1u);
+  EXPECT_NEAR(first_request_tick, 1000, 2);
+}
+
 // A robot state with a NaN, or one not newer than the last: the output holds the last torque,
 // decaying linearly to zero over fault_decay_time_s (0.5 s), is counted and never non-finite;
 // afterwards the arm holds where it is and fades in again.

@@ -120,18 +120,22 @@ TEST(TeleopSystem, ReachingTracksBetterThanThePaperAndThePredictionMatchesTheAva
   }
 }
 
-TEST(TeleopSystem, OneSecondLinkLossHoldsTheAvatarFadesFeedbackOutAndFadesBackIn) {
+// The link is cut both ways for cut_ms while the hands move: the avatar holds within the 100 ms
+// timeout and its hand stays (< 5 mm); the operator's force feedback fades out (100 ms timeout,
+// then 0.5 s: gone when the cut lasts longer than that, under a fifth left after 0.5 s); on return
+// the avatar fades in over 3 s; no torque of a moving arm changes by more than 1 Nm per tick.
+void checkLinkLoss(int cut_ms) {
   const plant::Scenario motion = reaching();
   TeleopSystemConfig c = baseConfig();
   const std::int64_t cut_start = static_cast<std::int64_t>((kLeadInS + 1.0) / kControlPeriodS);
-  const std::int64_t cut_end = cut_start + 1000;
+  const std::int64_t cut_end = cut_start + cut_ms;
   c.link_cuts = {{cut_start, cut_end}};
   TeleopSystem s(c, &motion);
   s.setScenario(&motion, kLeadInS);
   const Side side = Side::kRight;
   std::int64_t hold_tick = -1, fade_tick = -1, follow_tick = -1;
   Eigen::Vector3d hand_at_hold = Eigen::Vector3d::Zero();
-  double hand_drift_m = 0.0, min_feedback_fade = 1.0;
+  double hand_drift_m = 0.0, feedback_fade_at_end = 1.0;
   std::array<Vector7d, kNumSides> last_avatar{}, last_operator{};
   double max_step_nm = 0.0;
   const std::int64_t end = cut_end + 3500;
@@ -161,9 +165,8 @@ TEST(TeleopSystem, OneSecondLinkLossHoldsTheAvatarFadesFeedbackOutAndFadesBackIn
     if (hold_tick >= 0 && tick < cut_end)
       hand_drift_m =
           std::max(hand_drift_m, (s.record(side).avatar_hand_in_torso_m - hand_at_hold).norm());
-    if (tick >= cut_start + 700 && tick < cut_end)
-      min_feedback_fade =
-          std::min(min_feedback_fade, s.operatorArm(side).output().telemetry.feedback_fade);
+    if (tick == cut_end - 1)
+      feedback_fade_at_end = s.operatorArm(side).output().telemetry.feedback_fade;
     if (tick >= cut_end && fade_tick < 0 && state == control::AvatarArmState::kFadingIn)
       fade_tick = tick;
     if (fade_tick >= 0 && follow_tick < 0 && state == control::AvatarArmState::kFollowing)
@@ -171,20 +174,28 @@ TEST(TeleopSystem, OneSecondLinkLossHoldsTheAvatarFadesFeedbackOutAndFadesBackIn
   }
   ASSERT_GE(hold_tick, 0) << "the avatar never held during the link loss";
   const double hold_after_ms = (hold_tick - cut_start) * 1e3 * kControlPeriodS;
-  std::cout << "FIGURE: 1 s link loss: avatar holds " << hold_after_ms
+  std::cout << "FIGURE: " << cut_ms << " ms link loss: avatar holds " << hold_after_ms
             << " ms after the cut, hand moves " << 1000.0 * hand_drift_m
-            << " mm while held; operator force-feedback share " << min_feedback_fade
-            << " 0.7 s after the cut; fade-in " << (follow_tick - fade_tick) * kControlPeriodS
+            << " mm while held; operator force-feedback share " << feedback_fade_at_end
+            << " at the end of the cut; fade-in " << (follow_tick - fade_tick) * kControlPeriodS
             << " s; largest torque change " << max_step_nm << " Nm per tick" << std::endl;
   // 100 ms timeout, plus the delay of the last command that got through.
   EXPECT_LE(hold_after_ms, 100.0 + c.delay_operator_to_avatar_ticks + 1);
   EXPECT_LT(hand_drift_m, 0.005);
-  EXPECT_LT(min_feedback_fade, 0.01);  // 100 ms timeout + 0.5 s fade
+  EXPECT_LT(feedback_fade_at_end, cut_ms > 650 ? 0.01 : 0.2);  // 100 ms timeout + 0.5 s fade
   ASSERT_GE(fade_tick, 0) << "no fade-in after the link came back";
   EXPECT_LE(fade_tick - cut_end, c.delay_operator_to_avatar_ticks + 2);
   ASSERT_GE(follow_tick, 0);
   EXPECT_NEAR((follow_tick - fade_tick) * kControlPeriodS, 3.0, 0.05);
   EXPECT_LE(max_step_nm, 1.0 + 1e-9);
+}
+
+TEST(TeleopSystem, HalfSecondLinkLossHoldsTheAvatarAndFadesBackIn) {
+  checkLinkLoss(500);
+}
+
+TEST(TeleopSystem, FiveSecondLinkLossHoldsTheAvatarFadesFeedbackOutAndFadesBackIn) {
+  checkLinkLoss(5000);
 }
 
 }  // namespace
