@@ -85,11 +85,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     control::AvatarArmParameters p;
     try {
-      side_ = readRequired<std::string>(pnh, "side");
-      if (side_ != "left" && side_ != "right") {
-        throw ParameterError("parameter '" + qualified(pnh, "side") + "' = '" + side_ +
-                             "' must be left or right");
-      }
+      side_ = readSide(pnh);
       const std::string prefix = "avatar/" + side_ + "/";
       const std::string urdf_xml = readRequired<std::string>(nh, "robot_description");
       plant::ArmModel model(urdf_xml, prefix + "link0", prefix + "hand");

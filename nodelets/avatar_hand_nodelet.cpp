@@ -65,11 +65,7 @@ class AvatarHandNodelet : public nodelet::Nodelet {
     ros::NodeHandle& mt_nh = getMTNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     try {
-      side_ = readRequired<std::string>(pnh, "side");
-      if (side_ != "left" && side_ != "right") {
-        throw ParameterError("parameter '" + qualified(pnh, "side") + "' = '" + side_ +
-                             "' must be left or right");
-      }
+      side_ = readSide(pnh);
       const std::string hand_param = "station/arms/" + side_ + "/end_effector";
       hand_ = readRequired<std::string>(nh, hand_param);
       if (hand_ != "svh" && hand_ != "sih") {

@@ -84,11 +84,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     std::string avatar_ns = "/avatar";
     try {
-      side_ = readRequired<std::string>(pnh, "side");
-      if (side_ != "left" && side_ != "right") {
-        throw ParameterError("parameter '" + qualified(pnh, "side") + "' = '" + side_ +
-                             "' must be left or right");
-      }
+      side_ = readSide(pnh);
       readOptional(pnh, "avatar_ns", avatar_ns);
       readOptional(pnh, "telemetry_rate", telemetry_rate_hz_);
       checkRange(pnh, "telemetry_rate", telemetry_rate_hz_, 1.0, 1000.0);

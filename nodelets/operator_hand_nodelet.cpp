@@ -43,11 +43,7 @@ class OperatorHandNodelet : public nodelet::Nodelet {
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     std::string avatar_ns = "/avatar";
     try {
-      side_ = readRequired<std::string>(pnh, "side");
-      if (side_ != "left" && side_ != "right") {
-        throw ParameterError("parameter '" + qualified(pnh, "side") + "' = '" + side_ +
-                             "' must be left or right");
-      }
+      side_ = readSide(pnh);
       readOptional(pnh, "avatar_ns", avatar_ns);
       control::OperatorHandParameters p;
       readOptional(pnh, "brake_timeout_s", p.timeout_s);

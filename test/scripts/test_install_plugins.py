@@ -20,8 +20,9 @@ import subprocess
 import sys
 import tempfile
 import time
-import xml.etree.ElementTree as ET
 import xmlrpc.client
+
+from junit_report import write_junit
 
 PACKAGE = "avatar_telemanip"
 CLASS = "avatar_telemanip/StationPlant"
@@ -196,18 +197,6 @@ def run(build_dir, cases, keep):
             shutil.rmtree(work, ignore_errors=True)
 
 
-def write_junit(path, cases):
-    suite = ET.Element("testsuite", name="install_plugins", tests=str(len(cases)),
-                       failures=str(sum(1 for c in cases if c.failure)), errors="0")
-    for c in cases:
-        tc = ET.SubElement(suite, "testcase", classname="install_plugins", name=c.name,
-                           time="%.2f" % c.seconds)
-        if c.failure:
-            ET.SubElement(tc, "failure", message=c.failure.splitlines()[0][:200]).text = c.failure
-        if c.output:
-            ET.SubElement(tc, "system-out").text = c.output
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    ET.ElementTree(suite).write(path, encoding="utf-8", xml_declaration=True)
 
 
 def main():
@@ -223,7 +212,7 @@ def main():
         if not cases:
             cases.append(Case("install_into_temporary_prefix"))
         cases[-1].failure = "%s: %s" % (type(e).__name__, e)
-    write_junit(args.junit, cases)
+    write_junit(args.junit, "install_plugins", cases)
     for c in cases:
         print("%s: %s" % (c.name, "FAILED\n" + c.failure if c.failure else "ok"))
     return 1 if any(c.failure for c in cases) else 0

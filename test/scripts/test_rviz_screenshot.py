@@ -29,11 +29,12 @@ import subprocess
 import sys
 import tempfile
 import time
-import xml.etree.ElementTree as ET
 import xmlrpc.client
 
 import numpy as np
 import yaml
+
+from junit_report import write_junit
 
 PACKAGE = "avatar_telemanip"
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
@@ -406,18 +407,6 @@ def run(build_dir, cases, args):
             shutil.rmtree(work, ignore_errors=True)
 
 
-def write_junit(path, cases):
-    suite = ET.Element("testsuite", name="rviz_screenshot", tests=str(len(cases)),
-                       failures=str(sum(1 for c in cases if c.failure)), errors="0")
-    for c in cases:
-        tc = ET.SubElement(suite, "testcase", classname="rviz_screenshot", name=c.name,
-                           time="%.2f" % c.seconds)
-        if c.failure:
-            ET.SubElement(tc, "failure", message=c.failure.splitlines()[0][:200]).text = c.failure
-        if c.output:
-            ET.SubElement(tc, "system-out").text = c.output
-    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    ET.ElementTree(suite).write(path, encoding="utf-8", xml_declaration=True)
 
 
 def main():
@@ -438,7 +427,7 @@ def main():
         if not cases:
             cases.append(Case("xvfb_master_and_tf_start"))
         cases[-1].failure = "%s: %s" % (type(e).__name__, e)
-    write_junit(args.junit, cases)
+    write_junit(args.junit, "rviz_screenshot", cases)
     for c in cases:
         print("%s: %s" % (c.name, "FAILED\n" + c.failure if c.failure else "ok"))
     print("%.1f s" % (time.time() - t0))

@@ -52,6 +52,16 @@ inline void checkRange(const ros::NodeHandle& nh, const std::string& name, doubl
   }
 }
 
+/// The private `side` parameter of an arm or hand nodelet: "left" or "right".
+inline std::string readSide(const ros::NodeHandle& pnh) {
+  const std::string side = readRequired<std::string>(pnh, "side");
+  if (side != "left" && side != "right") {
+    throw ParameterError("parameter '" + qualified(pnh, "side") + "' = '" + side +
+                         "' must be left or right");
+  }
+  return side;
+}
+
 /// A fixed-size vector parameter (a YAML list of exactly N numbers).
 template <int N>
 void readOptionalVector(const ros::NodeHandle& nh, const std::string& name,
