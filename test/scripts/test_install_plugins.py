@@ -15,34 +15,18 @@ Usage: /usr/bin/python3 test/scripts/test_install_plugins.py --junit FILE [--bui
 import argparse
 import os
 import shutil
-import socket
 import subprocess
 import sys
 import tempfile
 import time
 import xmlrpc.client
 
-from junit_report import write_junit
+from script_test_support import find_build_dir, free_port, write_junit
 
 PACKAGE = "avatar_telemanip"
 CLASS = "avatar_telemanip/StationPlant"
 TOPIC = "/avatar/left/arm_state"
 MIN_MESSAGES_PER_S = 500.0  # nominal 1000 Hz; a loaded two-core machine still reaches half
-
-
-def find_build_dir(junit_path):
-    d = os.path.dirname(os.path.abspath(junit_path))
-    while d != "/":
-        if os.path.exists(os.path.join(d, "CMakeCache.txt")):
-            return d
-        d = os.path.dirname(d)
-    raise RuntimeError("no CMakeCache.txt above %s: pass --build-dir" % junit_path)
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def clean_env(prefix, port, ros_home):

@@ -24,7 +24,6 @@ import os
 import select
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -34,7 +33,7 @@ import xmlrpc.client
 import numpy as np
 import yaml
 
-from junit_report import write_junit
+from script_test_support import find_build_dir, free_port, write_junit
 
 PACKAGE = "avatar_telemanip"
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
@@ -99,21 +98,6 @@ while not rospy.is_shutdown():
         print("tf ready", flush=True)
     rate.sleep()
 """
-
-
-def find_build_dir(junit_path):
-    d = os.path.dirname(os.path.abspath(junit_path))
-    while d != "/":
-        if os.path.exists(os.path.join(d, "CMakeCache.txt")):
-            return d
-        d = os.path.dirname(d)
-    raise RuntimeError("no CMakeCache.txt above %s: pass --build-dir" % junit_path)
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def devel_env(build_dir, port, ros_home, runtime_dir, display):

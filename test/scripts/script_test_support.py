@@ -1,7 +1,24 @@
-"""JUnit XML for the script tests (catkin_test_results reads it): one testsuite of cases, each
-with a name, a duration, an optional failure text and captured output."""
+"""What the script tests share: their JUnit XML (catkin_test_results reads it: one testsuite of
+cases, each with a name, a duration, an optional failure text and captured output), the build
+folder above the result file, and a free port for a test's own ROS master."""
 import os
+import socket
 import xml.etree.ElementTree as ET
+
+
+def find_build_dir(junit_path):
+    d = os.path.dirname(os.path.abspath(junit_path))
+    while d != "/":
+        if os.path.exists(os.path.join(d, "CMakeCache.txt")):
+            return d
+        d = os.path.dirname(d)
+    raise RuntimeError("no CMakeCache.txt above %s: pass --build-dir" % junit_path)
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
 
 
 def write_junit(path, suite_name, cases):
