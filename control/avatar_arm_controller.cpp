@@ -450,10 +450,7 @@ void AvatarArmController::takeSensorSample() {
         calibration_->correct(sensor_scratch_.wrench_in_sensor, gravity_in_sensor);
   }
   // Into the hand frame, about the hand origin.
-  Vector6d in_hand;
-  in_hand.head<3>() = r_hand_sensor * corrected_in_sensor.head<3>();
-  in_hand.tail<3>() = r_hand_sensor * corrected_in_sensor.tail<3>() +
-                      parameters_.pose_hand_sensor.translation().cross(in_hand.head<3>());
+  const Vector6d in_hand = wrenchAtFrame(parameters_.pose_hand_sensor, corrected_in_sensor);
   if (!in_hand.allFinite()) {
     ++diagnostics_.sensor_samples_rejected;
     return;

@@ -46,9 +46,9 @@
 #include "avatar_telemanip/OperatorArmConfig.h"
 #include "avatar_telemanip/control/ft_calibration.h"
 #include "avatar_telemanip/control/operator_arm_controller.h"
+#include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/ft_tare.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
-#include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/station_description.h"
@@ -215,11 +215,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     if (have_gravity && calibration_.correct(ft_buffer_.latest().wrench_in_sensor,
                                              gravity_in_sensor, wrench_in_sensor)) {
       // Carry the wrench from the sensor origin to the hand frame origin, hand axes.
-      const Eigen::Matrix3d& r = pose_hand_sensor_.linear();
-      const Eigen::Vector3d force_in_hand = r * wrench_in_sensor.head<3>();
-      state.ft_wrench_in_hand.head<3>() = force_in_hand;
-      state.ft_wrench_in_hand.tail<3>() =
-          r * wrench_in_sensor.tail<3>() + pose_hand_sensor_.translation().cross(force_in_hand);
+      state.ft_wrench_in_hand = control::wrenchAtFrame(pose_hand_sensor_, wrench_in_sensor);
     }
     const control::OperatorArmOutput& out = controller_->update(state);
     if (out.request_recover)

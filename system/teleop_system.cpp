@@ -18,6 +18,13 @@ namespace {
 
 constexpr std::int64_t kNsPerTick = 1000000;
 
+/// Gravity [m/s^2] in an arm's F/T sensor frame at the station's current state.
+Eigen::Vector3d gravityInSensor(const plant::StationSimulator& station, Side side) {
+  const Eigen::Matrix3d r_world_sensor =
+      (station.poseWorldBase(side) * station.poseBaseSensor(side)).linear();
+  return r_world_sensor.transpose() * Eigen::Vector3d(0.0, 0.0, -station.config().gravity_m_per_s2);
+}
+
 control::RobotMode operatorMode(plant::ArmMode mode) {
   switch (mode) {
     case plant::ArmMode::kMoving:
@@ -28,15 +35,6 @@ control::RobotMode operatorMode(plant::ArmMode mode) {
     default:
       return control::RobotMode::kReady;
   }
-}
-
-/// Carries a wrench at the sensor origin (sensor axes) to the hand frame origin (hand axes).
-Vector6d sensorToHand(const Eigen::Isometry3d& pose_hand_sensor, const Vector6d& w_sensor) {
-  const Eigen::Matrix3d& r = pose_hand_sensor.linear();
-  Vector6d w;
-  w.head<3>() = r * w_sensor.head<3>();
-  w.tail<3>() = r * w_sensor.tail<3>() + pose_hand_sensor.translation().cross(w.head<3>());
-  return w;
 }
 
 /// The hand sections of a nodelet parameter file: <side>_hand, or an empty node.
@@ -376,11 +374,7 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
     if (operator_->ftSampleReady(side)) {
       p.operator_ft_raw = operator_->ftSample(side);
     }
-    const Eigen::Isometry3d pose_world_sensor =
-        operator_->poseWorldBase(side) * operator_->poseBaseSensor(side);
-    const Eigen::Vector3d gravity_in_sensor =
-        pose_world_sensor.linear().transpose() *
-        Eigen::Vector3d(0.0, 0.0, -operator_->config().gravity_m_per_s2);
+    const Eigen::Vector3d gravity_in_sensor = gravityInSensor(*operator_, side);
 
     if (!impl_->operator_tared) {
       // Start-up tare while the arm stands braked (no command yet).
@@ -403,7 +397,8 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
     state.mode = operatorMode(arm.mode);
     Vector6d wrench_in_sensor;
     if (p.operator_calibration.correct(p.operator_ft_raw, gravity_in_sensor, wrench_in_sensor))
-      state.ft_wrench_in_hand = sensorToHand(p.operator_pose_hand_sensor, wrench_in_sensor);
+      state.ft_wrench_in_hand =
+          control::wrenchAtFrame(p.operator_pose_hand_sensor, wrench_in_sensor);
     rec.operator_wrench_in_hand = state.ft_wrench_in_hand;
 
     const control::OperatorArmOutput& out = operator_arm_[s]->update(state);
@@ -450,11 +445,7 @@ void TeleopSystem::stepAvatar(std::int64_t tick) {
       if (impl_->avatar_tared) {
         avatar_arm_[s]->submitForceTorque(sample);
       } else {
-        const Eigen::Isometry3d pose_world_sensor =
-            avatar_->poseWorldBase(side) * avatar_->poseBaseSensor(side);
-        const Eigen::Vector3d gravity_in_sensor =
-            pose_world_sensor.linear().transpose() *
-            Eigen::Vector3d(0.0, 0.0, -avatar_->config().gravity_m_per_s2);
+        const Eigen::Vector3d gravity_in_sensor = gravityInSensor(*avatar_, side);
         if (!p.avatar_calibrated &&
             p.avatar_tare->add(sample.wrench_in_sensor, gravity_in_sensor)) {
           avatar_arm_[s]->setForceTorqueCalibration(p.avatar_tare->result());

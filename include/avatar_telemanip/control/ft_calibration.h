@@ -25,6 +25,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "avatar_telemanip/plant/types.h"
 
@@ -77,6 +78,18 @@ struct FtCalibrationResult {
   Vector6d correct(const Vector6d& raw_wrench_in_sensor,
                    const Eigen::Vector3d& gravity_in_sensor) const;
 };
+
+/// A wrench measured at the sensor origin in sensor axes, carried to the origin of a frame F in
+/// F's axes; pose_frame_sensor is the sensor's pose in F [N; Nm]. Allocation-free.
+inline Vector6d wrenchAtFrame(const Eigen::Isometry3d& pose_frame_sensor,
+                              const Vector6d& wrench_in_sensor) {
+  const Eigen::Matrix3d& r = pose_frame_sensor.linear();
+  Vector6d w;
+  w.head<3>().noalias() = r * wrench_in_sensor.head<3>();
+  w.tail<3>().noalias() = r * wrench_in_sensor.tail<3>();
+  w.tail<3>() += pose_frame_sensor.translation().cross(w.head<3>());
+  return w;
+}
 
 class FtCalibration {
  public:
