@@ -383,6 +383,17 @@ StationSimulatorConfig StationSimulatorConfig::load(StationKind kind,
     c.ft[s].seed =
         1000 + 17 * static_cast<std::uint64_t>(s) + (kind == StationKind::kAvatar ? 0 : 5);
   }
+  if (const YAML::Node integrator = root["integrator"]) {
+    const std::string name = integrator.as<std::string>();
+    if (name == "semi_explicit_euler2") {
+      c.integrator = Integrator::kSemiExplicitEuler2;
+    } else if (name == "semi_explicit_euler") {
+      c.integrator = Integrator::kSemiExplicitEuler;
+    } else {
+      throw std::invalid_argument(station_file + ": integrator = '" + name +
+                                  "' must be semi_explicit_euler2 or semi_explicit_euler");
+    }
+  }
   if (kind == StationKind::kAvatar) {
     const YAML::Node table = root["table"];
     if (table) {

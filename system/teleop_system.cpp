@@ -1,6 +1,7 @@
 #include "avatar_telemanip/system/teleop_system.h"
 
 #include <cmath>
+#include <exception>
 #include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
@@ -193,6 +194,15 @@ struct TeleopSystem::Impl {
   std::vector<Side> sides;
   bool operator_tared = false;
   bool avatar_tared = false;
+  // Stepping on two threads: each station only receives during the tick, and what it sends waits
+  // here until both are done (a message sent at tick k arrives at k + delay >= k + 1, so this is
+  // the serial order's result).
+  bool defer_sends = false;
+  std::array<OperatorToAvatarMessage, kNumSides> to_avatar_outbox;
+  std::array<AvatarToOperatorMessage, kNumSides> to_operator_outbox;
+  std::array<bool, kNumSides> to_avatar_pending{};
+  std::array<bool, kNumSides> to_operator_pending{};
+  std::int64_t worker_tick = 0;
 };
 
 TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenario* objects_from)
@@ -301,9 +311,18 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
     p.currents_a = Eigen::VectorXd::Zero(mapping.channels());
     p.sim_targets_rad = Eigen::VectorXd::Zero(mapping.channels());
   }
+  if (config_.parallel_stations && config_.delay_operator_to_avatar_ticks >= 1 &&
+      config_.delay_avatar_to_operator_ticks >= 1) {
+    worker_ = std::make_unique<StepWorker>([this] {
+      stepAvatar(impl_->worker_tick);
+      avatar_->step();
+    });
+  }
 }
 
-TeleopSystem::~TeleopSystem() = default;
+TeleopSystem::~TeleopSystem() {
+  worker_.reset();  // before the stations it steps
+}
 
 void TeleopSystem::setScenario(const plant::Scenario* scenario, double start_time_s) {
   operator_->setScenario(scenario, start_time_s);
@@ -325,8 +344,66 @@ bool TeleopSystem::linkCut(std::int64_t tick) const {
 }
 
 void TeleopSystem::step() {
-  stepControllers();
-  stepPlants();
+  if (!worker_) {
+    stepControllers();
+    stepPlants();
+    return;
+  }
+  Impl& im = *impl_;
+  const std::int64_t now = avatar_->tick();
+  im.defer_sends = true;
+  im.worker_tick = now;
+  worker_->run();  // the avatar station: controllers, then its plant
+  std::exception_ptr error;
+  try {
+    stepOperator(now);
+    operator_->step();
+  } catch (...) {
+    error = std::current_exception();
+  }
+  try {
+    worker_->wait();
+  } catch (...) {
+    if (!error)
+      error = std::current_exception();
+  }
+  im.defer_sends = false;
+  if (error)
+    std::rethrow_exception(error);
+  for (int s = 0; s < kNumSides; ++s) {
+    Impl::Side& p = im.sides[s];
+    if (im.to_avatar_pending[s])
+      p.to_avatar.send(now, im.to_avatar_outbox[s]);
+    if (im.to_operator_pending[s])
+      p.to_operator.send(now, im.to_operator_outbox[s]);
+    im.to_avatar_pending[s] = false;
+    im.to_operator_pending[s] = false;
+  }
+  running_ = im.operator_tared && im.avatar_tared;
+}
+
+bool TeleopSystem::parallel() const {
+  return worker_ != nullptr;
+}
+
+void TeleopSystem::sendToAvatar(int side, std::int64_t tick, const OperatorToAvatarMessage& m) {
+  Impl& im = *impl_;
+  if (im.defer_sends) {
+    im.to_avatar_outbox[side] = m;
+    im.to_avatar_pending[side] = true;
+  } else {
+    im.sides[side].to_avatar.send(tick, m);
+  }
+}
+
+void TeleopSystem::sendToOperator(int side, std::int64_t tick, const AvatarToOperatorMessage& m) {
+  Impl& im = *impl_;
+  if (im.defer_sends) {
+    im.to_operator_outbox[side] = m;
+    im.to_operator_pending[side] = true;
+  } else {
+    im.sides[side].to_operator.send(tick, m);
+  }
 }
 
 void TeleopSystem::stepControllers() {
@@ -385,7 +462,7 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
       if (!p.operator_tare->done())
         all_tared = false;
       if (!linkCut(tick))
-        p.to_avatar.send(tick, msg);
+        sendToAvatar(s, tick, msg);
       continue;
     }
 
@@ -415,7 +492,7 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
       rec.pose_sent_command = msg.pose;
     }
     if (!linkCut(tick))
-      p.to_avatar.send(tick, msg);
+      sendToAvatar(s, tick, msg);
   }
   if (!impl_->operator_tared && all_tared)
     impl_->operator_tared = true;
@@ -481,7 +558,7 @@ void TeleopSystem::stepAvatar(std::int64_t tick) {
       if (!p.avatar_tare->done())
         all_tared = false;
       if (!linkCut(tick))
-        p.to_operator.send(tick, reply);
+        sendToOperator(s, tick, reply);
       continue;
     }
 
@@ -516,7 +593,7 @@ void TeleopSystem::stepAvatar(std::int64_t tick) {
     fb.q_rad = f.q_rad;
     fb.state = f.state;
     if (!linkCut(tick))
-      p.to_operator.send(tick, reply);
+      sendToOperator(s, tick, reply);
   }
   if (!impl_->avatar_tared && all_tared)
     impl_->avatar_tared = true;

@@ -10,6 +10,11 @@
 
 station: avatar
 
+# The simulator's integrator (plant/station_simulator.h): semi_explicit_euler2 refines the step
+# where light objects and the fingers meet stiff contact; the fixed-step semi_explicit_euler
+# costs about half but can blow up in hard contact (a forearm pressed on the table).
+integrator: semi_explicit_euler2
+
 torso:
   xyz: [0.0, 0.0, 1.10]  # in avatar/world [m]: shoulder height 1.10 m
   rpy: [0.0, 0.0, 0.0]

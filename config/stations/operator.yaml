@@ -13,6 +13,13 @@
 
 station: operator
 
+# The simulator's integrator (plant/station_simulator.h): semi_explicit_euler2 (error-controlled)
+# or semi_explicit_euler (fixed 1 ms step, one dynamics evaluation per tick: the station step
+# drops from about 217 to 99 us, but the human's coupling to the gloves then integrates
+# differently enough to move the tasks' contact forces by several newtons; the evaluations are
+# tuned with the error-controlled one).
+integrator: semi_explicit_euler2
+
 torso:
   xyz: [0.0, 0.0, 1.05]  # seated shoulder height [m]: seat 0.46 m + seated shoulder 0.59 m
   rpy: [0.0, 0.0, 0.0]
@@ -41,14 +48,11 @@ mounts:
            home: [-0.7545, 0.3519, -0.3844, -2.5827, 1.9715, 1.8104, -1.5609]}
     right: {xyz: [0.0, -0.10, 0.0], rpy: [0.0, 1.3089969389957472, -1.3089969389957472],
             home: [0.7545, 0.3519, 0.3844, -2.5827, -1.9715, 1.8104, 1.5609]}
-  # PLACEHOLDER, to be overwritten by the workspace-analysis tool (the mount that reaches the
-  # most recorded hand poses). For now a sensible guess: the base behind, outside and above
-  # the operator's shoulder (0.25 m back, 0.45 m out, 0.25 m up), joint1 axis pointing
-  # forward, outward and down (0.5, 0.5, -0.707), so the arm reaches the wrist from outside.
-  # In a coarse sweep of 56 such mounts it reached 79 of 81 chest-front hand poses (0.3-0.5 m
-  # forward, 0.05-0.25 m to the side, 0-0.4 m below the shoulders, three palm orientations),
-  # with larger joint-limit margins than the initial mount (78 of 81). At home every joint is
-  # at least 0.41 of its half-range from its limits.
+  # Written by the workspace-analysis tool (`bash scripts/workspace.sh --write-preset`): the
+  # mount that reaches the most of the 2,959 recorded hand poses of config/workspace/ (2,918,
+  # 98.6 %, against 2,727 for the initial mount; README's workspace table). The base sits
+  # behind, outside and above the operator's shoulder, so the arm reaches the wrist from
+  # outside.
   optimised:
     left: {xyz: [-0.1402, 0.3883, 0.2097], rpy: [-2.6155, -0.5385, -1.0617],
            home: [0.4999, -1.3738, -0.6635, -2.8104, 1.8573, 1.2516, -1.2955]}

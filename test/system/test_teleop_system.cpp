@@ -61,26 +61,40 @@ TEST(TeleopSystem, RejectsAConfigurationThatNamesItsMistake) {
   EXPECT_THROW(TeleopSystem s(c), std::invalid_argument);
 }
 
-TEST(TeleopSystem, TwoRunsWithTheSameInputsAreIdentical) {
+// Run 0 and 1 on one thread, run 2 with the stations on two threads: all three identical.
+TEST(TeleopSystem, TwoRunsWithTheSameInputsAreIdenticalOnOneThreadOrTwo) {
   const plant::Scenario motion = scenario("free_motion");
   std::vector<Vector7d> first;
-  for (int run = 0; run < 2; ++run) {
-    TeleopSystem s(baseConfig(), &motion);
+  for (int run = 0; run < 3; ++run) {
+    TeleopSystemConfig config = baseConfig();
+    config.parallel_stations = run == 2;
+    TeleopSystem s(config, &motion);
+    ASSERT_EQ(s.parallel(), run == 2);
     s.setScenario(&motion, 0.3);
     for (int k = 0; k < 1500; ++k) {
       s.step();
       if (k % 100 == 99) {
-        const Vector7d q = s.avatarStation().armState(Side::kRight).q;
-        if (run == 0) {
-          first.push_back(q);
-        } else {
-          ASSERT_EQ((q - first[static_cast<std::size_t>(k / 100)]).cwiseAbs().maxCoeff(), 0.0)
-              << "tick " << k;
+        for (const plant::StationSimulator* station : {&s.avatarStation(), &s.operatorStation()}) {
+          const Vector7d q = station->armState(Side::kRight).q;
+          if (run == 0) {
+            first.push_back(q);
+          } else {
+            const std::size_t i = static_cast<std::size_t>(2 * (k / 100)) +
+                                  (station == &s.avatarStation() ? 0 : 1);
+            ASSERT_EQ((q - first[i]).cwiseAbs().maxCoeff(), 0.0) << "run " << run << " tick " << k;
+          }
         }
       }
     }
     EXPECT_TRUE(s.running());
   }
+}
+
+TEST(TeleopSystem, AZeroDelayStepsOnOneThread) {
+  TeleopSystemConfig config = baseConfig();
+  config.delay_avatar_to_operator_ticks = 0;
+  TeleopSystem s(config);
+  EXPECT_FALSE(s.parallel());
 }
 
 TEST(TeleopSystem, ReachingTracksBetterThanThePaperAndThePredictionMatchesTheAvatar) {

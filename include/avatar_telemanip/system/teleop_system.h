@@ -26,6 +26,12 @@
 // both plants advance. Messages sent at tick k arrive at tick k + delay of their direction.
 // Nothing reads a clock: the same configuration gives the same run on any machine, at any load.
 //
+// Threading: with a delay of at least one tick each way, step() runs the avatar station
+// (controllers, hands, plant) on a worker thread while the caller's thread runs the operator
+// station; the links are written after both are done. The two stations share nothing within a
+// tick, so the result is the serial one; the rest of the interface is for the caller's thread
+// between steps.
+//
 // Time: both stations stamp with the same simulated clock (tick * 1 ms), as stations synchronised
 // by NTP/PTP would.
 //
@@ -52,6 +58,7 @@
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/plant/side.h"
 #include "avatar_telemanip/plant/station_simulator.h"
+#include "avatar_telemanip/system/step_worker.h"
 
 namespace avatar_telemanip {
 namespace system {
@@ -91,6 +98,10 @@ struct TeleopSystemConfig {
   bool hands_from_nodelet_config = true;
   std::array<control::AvatarHandParameters, kNumSides> avatar_hand{};
   std::array<control::OperatorHandParameters, kNumSides> operator_hand{};
+  /// Step the two stations on two threads (the avatar's on a worker) when both delays are at
+  /// least one tick: neither station then needs anything the other sends in the same tick, and
+  /// the run is the same as on one thread, bit for bit. With a zero delay step() stays serial.
+  bool parallel_stations = true;
   /// Simulator changes applied after StationSimulatorConfig::load() (tests).
   bool avatar_friction = true;
   bool operator_friction = true;
@@ -149,8 +160,11 @@ class TeleopSystem {
   /// human holds the first keyframe. (Objects are placed at construction.)
   void setScenario(const plant::Scenario* scenario, double start_time_s);
 
-  /// One 1 ms tick of the whole system: stepControllers(), then stepPlants().
+  /// One 1 ms tick of the whole system: stepControllers(), then stepPlants(); with
+  /// parallel() each station's half on its own thread, with the same result.
   void step();
+  /// True when step() runs the two stations on two threads (see parallel_stations).
+  bool parallel() const;
   /// The first half of step(): the links deliver, the four arm controllers and the hands answer
   /// the state the plants reported after the last step and send. Allocates nothing after
   /// construction (the real-time part).
@@ -187,6 +201,8 @@ class TeleopSystem {
   void stepOperator(std::int64_t tick);
   void stepAvatar(std::int64_t tick);
   bool linkCut(std::int64_t tick) const;
+  void sendToAvatar(int side, std::int64_t tick, const OperatorToAvatarMessage& message);
+  void sendToOperator(int side, std::int64_t tick, const AvatarToOperatorMessage& message);
 
   struct Impl;
   TeleopSystemConfig config_;
@@ -199,6 +215,7 @@ class TeleopSystem {
   std::unique_ptr<Impl> impl_;
   std::array<SideRecord, kNumSides> record_{};
   bool running_ = false;
+  std::unique_ptr<StepWorker> worker_;  // the avatar station's thread (parallel())
 };
 
 }  // namespace system
