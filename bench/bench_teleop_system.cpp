@@ -14,8 +14,8 @@
 //    lock-step in one thread (ticks 300 to 1300 of each pair: avatar arms fading in while the
 //    operator moves); time per tick per pair and its ratio to the 1-pair figure, in wall and in
 //    thread CPU time.
-//  - BM_OnePairPlantsOnTwoThreads: one pair with the avatar's plant stepped on a second thread
-//    while the operator's steps, beside BM_LockStepScaling's 1 pair (what two cores would give).
+//  - BM_OnePairPlantsOnTwoThreads: one pair stepped by step() on two threads (the avatar station
+//    on TeleopSystem's worker, as teleop_sim runs), beside BM_LockStepScaling's 1 pair.
 // A table after the run puts each figure beside its reference from the same run.
 //
 // Run from anywhere (Release build): build-<name>/devel/lib/avatar_telemanip/bench_teleop_system
@@ -26,14 +26,12 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <memory>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "avatar_telemanip/plant/scenario.h"
@@ -73,8 +71,9 @@ const at::plant::Scenario& scenario() {
   return s;
 }
 
-std::unique_ptr<TeleopSystem> makeSystem(std::int64_t warm_ticks) {
+std::unique_ptr<TeleopSystem> makeSystem(std::int64_t warm_ticks, bool parallel = false) {
   at::system::TeleopSystemConfig c;
+  c.parallel_stations = parallel;
   c.source_dir = sourceDir();
   c.urdf_dir = urdfDir();
   c.delay_operator_to_avatar_ticks = 1;
@@ -417,40 +416,23 @@ void BM_LockStepScaling(benchmark::State& state) {
 }
 BENCHMARK(BM_LockStepScaling)->Iterations(1000)->UseManualTime()->Unit(benchmark::kMillisecond);
 
-// What two cores would give: one pair as in BM_LockStepScaling's 1 pair (the same ticks), but the
-// two stations' plants advance at the same time, the avatar's on a second thread (a spinning
-// worker; the stations share nothing). step() = stepControllers() + max(avatar, operator plant).
+// Two threads: one pair as in BM_LockStepScaling's 1 pair (the same ticks), stepped by
+// TeleopSystem::step() with parallel_stations (the avatar station on TeleopSystem's worker
+// thread while the operator station steps on this one; the same run bit for bit).
 void BM_OnePairPlantsOnTwoThreads(benchmark::State& state) {
-  std::unique_ptr<TeleopSystem> s = makeSystem(kPairsWarmTick);
-  at::plant::StationSimulator& avatar = s->avatarStation();
-  std::atomic<int> go{0};  // 1: step the avatar station; 0: done; -1: quit
-  std::thread worker([&] {
-    for (;;) {
-      const int g = go.load(std::memory_order_acquire);
-      if (g < 0)
-        return;
-      if (g == 1) {
-        avatar.step();
-        go.store(0, std::memory_order_release);
-      } else {
-        std::this_thread::yield();
-      }
-    }
-  });
+  std::unique_ptr<TeleopSystem> s = makeSystem(kPairsWarmTick, true);
+  if (!s->parallel()) {
+    state.SkipWithError("the system does not step on two threads");
+    return;
+  }
   double sum_s = 0.0;
   for (auto _ : state) {
     const auto t0 = Clock::now();
-    s->stepControllers();
-    go.store(1, std::memory_order_release);
-    s->operatorStation().step();
-    while (go.load(std::memory_order_acquire) != 0)
-      std::this_thread::yield();
+    s->step();
     const auto t1 = Clock::now();
     sum_s += seconds(t0, t1);
     state.SetIterationTime(seconds(t0, t1));
   }
-  go.store(-1, std::memory_order_release);
-  worker.join();
   const double tick_us = 1e6 * sum_s / static_cast<double>(state.iterations());
   figures()["two_threads"] = tick_us;
   state.counters["rtf"] = 1e3 / tick_us;
@@ -519,7 +501,7 @@ void printTable() {
     }
     if (has("two_threads"))
       std::printf(
-          "| 1 pair, the plants on two threads; RTF %.2f | %.1f | 1 pair, one thread "
+          "| 1 pair, the stations on two threads; RTF %.2f | %.1f | 1 pair, one thread "
           "%.1f | %.2f |\n",
           1e3 / f["two_threads"], f["two_threads"], f["pairs1"], f["two_threads"] / f["pairs1"]);
   }
