@@ -383,6 +383,24 @@ StationSimulatorConfig StationSimulatorConfig::load(StationKind kind,
     c.ft[s].seed =
         1000 + 17 * static_cast<std::uint64_t>(s) + (kind == StationKind::kAvatar ? 0 : 5);
   }
+  if (const YAML::Node reflex = root["reflex"]) {
+    // Collision thresholds of the station's arms (FCI setCollisionBehavior), both sides.
+    for (int s = 0; s < kNumSides; ++s) {
+      ArmInterfaceParameters& a = c.arm[s];
+      if (reflex["external_torque_threshold_nm"])
+        a.external_torque_threshold_nm =
+            readVector7(reflex["external_torque_threshold_nm"],
+                        station_file + ": reflex.external_torque_threshold_nm");
+      if (reflex["external_force_threshold_n"])
+        a.external_force_threshold_n =
+            readVector3(reflex["external_force_threshold_n"],
+                        station_file + ": reflex.external_force_threshold_n");
+      if (reflex["external_moment_threshold_nm"])
+        a.external_moment_threshold_nm =
+            readVector3(reflex["external_moment_threshold_nm"],
+                        station_file + ": reflex.external_moment_threshold_nm");
+    }
+  }
   if (const YAML::Node integrator = root["integrator"]) {
     const std::string name = integrator.as<std::string>();
     if (name == "semi_explicit_euler2") {
@@ -1396,7 +1414,8 @@ void StationSimulator::step() {
     }
     // 2. The operator's intention for this tick.
     if (arm.human.isValid() && sim.scenario != nullptr) {
-      const IntendedHand intended = sim.scenario->sample(static_cast<Side>(side), t - sim.scenario_start_s);
+      const IntendedHand intended =
+          sim.scenario->sample(static_cast<Side>(side), t - sim.scenario_start_s);
       if (intended.scripted) {
         arm.intended.pose = sim.X_world_torso * intended.pose_torso_hand;
         arm.intended.linear_velocity =

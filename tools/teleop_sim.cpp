@@ -266,9 +266,10 @@ int main(int argc, char** argv) {
   std::ostringstream table;
   table << "| task | arm | mean error [mm] | min over shift [mm] | latency [ms] | max |q_pred - "
            "q_meas| [rad] | mean operator force [N] | min beta | stops (torque/vel/force/comm/"
-           "other) | real-time factor |\n"
-        << "|---|---|---|---|---|---|---|---|---|---|\n";
+           "other) | operator arm reflexes | real-time factor |\n"
+        << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::array<std::uint64_t, at::control::kSafetyStopKindCount> stops_total{};
+  std::uint64_t operator_reflexes_total = 0;
   // Means over the arms that perform the task (the commanded hand travels more than 5 cm); an
   // arm that only rests would flatter the mean.
   double sum_error = 0.0, sum_latency = 0.0;
@@ -306,6 +307,7 @@ int main(int argc, char** argv) {
     std::cout << "-- " << name << ": " << scenario.description() << " (" << scenario.durationS()
               << " s + " << o.lead_in_s << " s lead-in)" << std::endl;
     std::array<bool, 2> reflex_reported{};
+    std::array<std::uint64_t, 2> operator_reflexes{};
     const auto wall_start = std::chrono::steady_clock::now();
     for (std::int64_t k = 0; k < ticks; ++k) {
       system.step();
@@ -353,6 +355,15 @@ int main(int argc, char** argv) {
         }
         if (arm.mode != at::plant::ArmMode::kReflex)
           reflex_reported[s] = false;
+        const at::plant::ArmState& op_arm = system.operatorStation().armState(side);
+        if (op_arm.reflex_count > operator_reflexes[s]) {
+          std::cout << "   " << at::plant::toString(side)
+                    << " operator arm: reflex stop at t = " << t
+                    << " s: " << at::plant::toString(op_arm.reflex_reason) << " (joint/axis "
+                    << op_arm.reflex_joint << "), force the human applies " << x.effort_n << " N"
+                    << std::endl;
+          operator_reflexes[s] = op_arm.reflex_count;
+        }
         samples[s].push_back(x);
       }
       if ((k + 1) % 2000 == 0)
@@ -374,7 +385,7 @@ int main(int argc, char** argv) {
       char line[512];
       std::snprintf(
           line, sizeof(line),
-          "| %s | %s | %.2f | %.2f | %d | %.3f | %.2f | %.2f | %llu/%llu/%llu/%llu/%llu | "
+          "| %s | %s | %.2f | %.2f | %d | %.3f | %.2f | %.2f | %llu/%llu/%llu/%llu/%llu | %llu | "
           "%.2f |\n",
           name.c_str(), at::plant::toString(side), r.mean_error_mm, r.min_error_mm, r.latency_ms,
           r.max_prediction_error_rad, r.mean_effort_n, r.min_beta,
@@ -382,7 +393,9 @@ int main(int argc, char** argv) {
           static_cast<unsigned long long>(stops.by_kind[1]),
           static_cast<unsigned long long>(stops.by_kind[2]),
           static_cast<unsigned long long>(stops.by_kind[3]),
-          static_cast<unsigned long long>(stops.by_kind[4]), rtf);
+          static_cast<unsigned long long>(stops.by_kind[4]),
+          static_cast<unsigned long long>(operator_reflexes[s]), rtf);
+      operator_reflexes_total += operator_reflexes[s];
       table << line;
       std::cout << "   " << at::plant::toString(side) << ": mean error " << r.mean_error_mm
                 << " mm over " << r.evaluated << " ticks, latency " << r.latency_ms << " ms"
@@ -412,7 +425,8 @@ int main(int argc, char** argv) {
   }
   std::cout << "Safety stops in all tasks (Table 3): torque " << stops_total[0] << ", velocity "
             << stops_total[1] << ", force " << stops_total[2] << ", communication "
-            << stops_total[3] << ", other " << stops_total[4] << ".\n"
+            << stops_total[3] << ", other " << stops_total[4]
+            << "; reflex stops of the operator arms: " << operator_reflexes_total << ".\n"
             << "Data: " << o.output_dir << "/<task>.csv (1 kHz), " << o.output_dir
             << "/error_vs_shift.csv\n";
   return 0;

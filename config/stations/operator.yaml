@@ -20,6 +20,17 @@ station: operator
 # tuned with the error-controlled one).
 integrator: semi_explicit_euler2
 
+# Collision thresholds of both operator arms (FCI setCollisionBehavior) on the estimated external
+# joint torques [Nm] and the external wrench per base axis [N], [Nm]. A person moves these arms by
+# pushing them (weightless motion is driven by the person's force) and holds against the
+# displayed force, so the nominal thresholds (20 N) would stop the arm in ordinary use; these
+# stay above a firm push (the simulated human holds up to about 60 N) and below the robot's
+# torque limits. Joint position and velocity reflexes stay as on the avatar.
+reflex:
+  external_torque_threshold_nm: [60, 60, 50, 50, 12, 12, 12]
+  external_force_threshold_n: [80, 80, 80]
+  external_moment_threshold_nm: [30, 30, 30]
+
 torso:
   xyz: [0.0, 0.0, 1.05]  # seated shoulder height [m]: seat 0.46 m + seated shoulder 0.59 m
   rpy: [0.0, 0.0, 0.0]
