@@ -10,7 +10,7 @@ add_compile_options(-Wall -Wextra)
 
 set(ROS_COMPONENTS
   roscpp roslib nodelet pluginlib std_msgs std_srvs geometry_msgs sensor_msgs visualization_msgs
-  dynamic_reconfigure diagnostic_updater tf2_ros message_generation)
+  dynamic_reconfigure diagnostic_updater tf2_ros interactive_markers message_generation)
 find_package(catkin REQUIRED COMPONENTS ${ROS_COMPONENTS})
 find_package(Eigen3 REQUIRED)
 find_package(Simbody REQUIRED)

@@ -2,7 +2,13 @@
   <class name="avatar_telemanip/StationPlant" type="avatar_telemanip::nodelets::StationPlantNodelet"
          base_class_type="nodelet::Nodelet">
     <description>Simulated station (Simbody): two arms behind 1 kHz torque interfaces, wrist
-      F/T sensors, hands or the simulated operator; real-time mode paced by the wall clock.</description>
+      F/T sensors, hands or the simulated operator; real time (paced by the wall clock) or
+      synchronized over /clock (sync: deterministic, with the link between the stations).</description>
+  </class>
+  <class name="avatar_telemanip/LinkRelay" type="avatar_telemanip::nodelets::LinkRelayNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>The network between the stations in real time with a delay and drops: what one
+      station sends the other passes a delay queue (sim.launch delay_ms, drop).</description>
   </class>
   <class name="avatar_telemanip/AvatarArm" type="avatar_telemanip::nodelets::AvatarArmNodelet"
          base_class_type="nodelet::Nodelet">
@@ -24,6 +30,13 @@
          base_class_type="nodelet::Nodelet">
     <description>Operator side of one hand: forwards the glove readings to the avatar station and
       applies its brake states to the glove (released when they go stale).</description>
+  </class>
+  <class name="avatar_telemanip/VrController" type="avatar_telemanip::nodelets::VrControllerNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Operator mode 3 ("VR controller"): an rviz interactive marker per hand; the avatar
+      hand follows the marker's relative motion while the mouse is held on it (a clutch), and a
+      click or menu entry toggles a set open and closed hand pose. Publishes the hand pose commands
+      and glove states of both sides at 1 kHz, as the operator station does.</description>
   </class>
   <class name="avatar_telemanip/LatencyPublisher" type="avatar_telemanip::nodelets::LatencyPublisher"
          base_class_type="nodelet::Nodelet">

@@ -24,6 +24,7 @@
   <depend>dynamic_reconfigure</depend>
   <depend>diagnostic_updater</depend>
   <depend>tf2_ros</depend>
+  <depend>interactive_markers</depend>
   <depend>urdfdom</depend>
   <depend>eigen</depend>
   <depend>simbody</depend>

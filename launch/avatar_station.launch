@@ -3,7 +3,14 @@
        the avatar plant; its robot description and robot_state_publisher. Runs alone on its own
        computer (ROS_MASTER_URI / ROS_IP as usual). -->
   <arg name="sim" default="true" doc="true: the simulated plant; false: hardware drivers provide the robot topics"/>
-  <arg name="sync" default="false" doc="reserved: synchronized runs are the ROS-free harness"/>
+  <arg name="sync" default="false" doc="true: synchronized over /clock (deterministic, faster than real time; use_sim_time)"/>
+  <arg name="link_delay_ms" default="0" doc="one-way delay [ms] of what arrives from the other station (sync: ticks, at least 1; real time: a relay's delay queue)"/>
+  <arg name="link_drop" default="0" doc="fraction [0, 1] of the messages from the other station that the link drops (deterministic per tick)"/>
+  <arg name="publish_clock" default="true" doc="sync: this station's plant publishes /clock"/>
+  <arg name="sync_timeout" default="1.0" doc="sync: wall-clock bound [s] after which a tick proceeds without a stalled input"/>
+  <arg name="rt_link" value="$(eval not arg('sync') and (float(arg('link_delay_ms')) > 0 or float(arg('link_drop')) > 0))"/>
+  <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (the controllers tare their F/T sensors and fade in first)"/>
+  <arg name="scenario" default="" doc="a name of config/scenarios/*.yaml (empty: none): the avatar world holds the objects it places"/>
   <arg name="manager" default="manager"/>
   <arg name="num_worker_threads" default="4"/>
   <arg name="output" default="screen"/>
@@ -16,12 +23,27 @@
     <rosparam command="load" ns="station" file="$(find avatar_telemanip)/config/stations/avatar.yaml"/>
     <rosparam command="load" file="$(find avatar_telemanip)/config/nodelets/avatar.yaml"/>
     <param name="plant/sync" value="$(arg sync)"/>
+    <param if="$(arg sync)" name="/use_sim_time" value="true"/>
+    <param name="plant/link_delay_ms" value="$(arg link_delay_ms)"/>
+    <param name="plant/link_drop" value="$(arg link_drop)"/>
+    <param name="plant/publish_clock" value="$(arg publish_clock)"/>
+    <param name="plant/sync_timeout" value="$(arg sync_timeout)"/>
+    <param name="plant/scenario" value="$(arg scenario)"/>
+    <param name="plant/scenario_start" value="$(arg scenario_start)"/>
 
     <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="$(arg output)">
-      <param name="num_worker_threads" value="$(arg num_worker_threads)"/>
+      <!-- sync: one worker, so callbacks run in the order they were queued (deterministic). -->
+      <param name="num_worker_threads" value="$(eval 1 if arg('sync') else arg('num_worker_threads'))"/>
     </node>
     <node if="$(arg sim)" pkg="nodelet" type="nodelet" name="plant" output="$(arg output)"
           args="load avatar_telemanip/StationPlant $(arg manager)"/>
+    <!-- Real time with link delay or drop: what the operator sends passes a delaying relay. -->
+    <node if="$(arg rt_link)" pkg="nodelet" type="nodelet" name="link_relay" output="$(arg output)"
+          args="load avatar_telemanip/LinkRelay $(arg manager)">
+      <param name="direction" value="to_avatar"/>
+      <param name="delay_ms" value="$(arg link_delay_ms)"/>
+      <param name="drop" value="$(arg link_drop)"/>
+    </node>
     <node pkg="nodelet" type="nodelet" name="left_arm" output="$(arg output)"
           args="load avatar_telemanip/AvatarArm $(arg manager)"/>
     <node pkg="nodelet" type="nodelet" name="right_arm" output="$(arg output)"

@@ -1,18 +1,40 @@
 <launch>
-  <!-- Both stations in simulation, in real time (paced by the wall clock), on one master.
-       The synchronized, deterministic runs (sync:=true, link delay and drop, scenarios) are
-       driven by the ROS-free harness (system/, scripts/run_main.sh), not by these nodelets. -->
+  <!-- Both stations in simulation on one master: in real time (paced by the wall clock, for
+       rviz), or synchronized (sync:=true: /clock advances 1 ms when every input of the step is
+       there; the avatar plant publishes it; deterministic and faster than real time), with the
+       link's delay and drop per direction. -->
   <arg name="rviz" default="false"/>
-  <arg name="sync" default="false" doc="reserved: the plant nodelets refuse true (see above)"/>
+  <arg name="sync" default="false" doc="true: synchronized over /clock (deterministic, faster than real time); false: real time"/>
+  <arg name="delay_ms" default="0" doc="one-way link delay [ms], both directions (up to 30 ms as the paper tested)"/>
+  <arg name="delay_to_avatar_ms" default="$(arg delay_ms)" doc="operator -> avatar [ms]"/>
+  <arg name="delay_to_operator_ms" default="$(arg delay_ms)" doc="avatar -> operator [ms]"/>
+  <arg name="drop" default="0" doc="fraction [0, 1] of the link's messages dropped, both directions"/>
+  <arg name="drop_to_avatar" default="$(arg drop)"/>
+  <arg name="drop_to_operator" default="$(arg drop)"/>
+  <arg name="sync_timeout" default="1.0" doc="sync: wall-clock bound [s] after which a tick proceeds without a stalled input"/>
   <arg name="mount" default="" doc="operator arm mount preset: initial or optimised"/>
+  <arg name="scenario" default="" doc="a name of config/scenarios/*.yaml (empty: none): the simulated human follows it, the avatar world holds its objects"/>
+  <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (after the controllers' F/T tare and fade-in)"/>
   <arg name="output" default="screen"/>
 
   <include file="$(find avatar_telemanip)/launch/avatar_station.launch">
     <arg name="sync" value="$(arg sync)"/>
+    <arg name="scenario" value="$(arg scenario)"/>
+    <arg name="scenario_start" value="$(arg scenario_start)"/>
+    <arg name="link_delay_ms" value="$(arg delay_to_avatar_ms)"/>
+    <arg name="link_drop" value="$(arg drop_to_avatar)"/>
+    <arg name="publish_clock" value="true"/>
+    <arg name="sync_timeout" value="$(arg sync_timeout)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
   <include file="$(find avatar_telemanip)/launch/operator_station.launch">
     <arg name="sync" value="$(arg sync)"/>
+    <arg name="scenario" value="$(arg scenario)"/>
+    <arg name="scenario_start" value="$(arg scenario_start)"/>
+    <arg name="link_delay_ms" value="$(arg delay_to_operator_ms)"/>
+    <arg name="link_drop" value="$(arg drop_to_operator)"/>
+    <arg name="publish_clock" value="false"/>
+    <arg name="sync_timeout" value="$(arg sync_timeout)"/>
     <arg name="mount" value="$(arg mount)"/>
     <arg name="output" value="$(arg output)"/>
   </include>

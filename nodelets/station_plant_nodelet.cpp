@@ -1,11 +1,18 @@
 // avatar_telemanip/StationPlant: one simulated station (plant::StationSimulator) behind the robot
-// contract, in real time (paced by the wall clock, for people watching in rviz).
+// contract, in real time (paced by the wall clock, for people watching in rviz) or synchronized
+// over /clock (deterministic and faster than real time, for tests and evaluation).
 //
-// Parameters (private): station (avatar | operator), sync (false; the synchronized,
-// deterministic mode is driven by the ROS-free harness of system/, which steps both stations and
-// the link between them without ROS), joint_state_rate (100 Hz), overrun_resync (0.01 s).
+// Parameters (private): station (avatar | operator), joint_state_rate (100 Hz), overrun_resync
+// (0.01 s, real time), scenario (a name of config/scenarios/*.yaml, "" none: the operator's
+// simulated human follows it, the avatar world holds the objects it places; a scenario without
+// objects leaves the bare table), scenario_start (0 s: simulator time of the scenario's t = 0),
+// objects_rate (100 Hz); synchronized mode: sync (false), sync_timeout (1 s wall),
+// sync_start_timeout (60 s wall), publish_clock (true), link_delay_ms (1 ms; one tick at least),
+// link_drop (0, fraction of the remote messages dropped), link_drop_seed (1), link_ns ("" for
+// the avatar, "link" for the operator: where this station's controllers talk to the other
+// station), remote_ns ("/operator" or "/avatar": the other plant).
 // The URDF is the robot_description parameter of the nodelet's namespace (the station's);
-// config/ is found through ros::package::getPath.
+// config/ is found through ros::package::getPath. The plant sets ~object_names (list of strings).
 //
 // Topics (in the station namespace), per side: <side>/arm_command (in, ArmCommand),
 // <side>/arm_state (ArmState, 1 kHz), <side>/ft_raw (WrenchStamped, 500 Hz, sensor frame),
@@ -13,23 +20,47 @@
 // Hands: avatar, per side with a hand: <side>/hand_command (in, HandCommand: channel targets),
 // <side>/hand_state (HandState, 1 kHz: channel positions and motor currents, in the order of
 // config/hands/<hand>.yaml); operator: <side>/glove_state (GloveState, 1 kHz: the 20 glove
-// readings, header.seq = tick), <side>/glove_brakes (in, FingerBrakes).
+// readings, header.seq = tick), <side>/glove_brakes (in, FingerBrakes). Avatar: objects
+// (geometry_msgs/PoseArray, 100 Hz, frame avatar/world, in the order of ~object_names).
+// Synchronized: /clock (rosgraph_msgs/Clock, when publish_clock), link_frames (out, LinkFrame:
+// what this station's controllers sent the other station in answer to one tick) and
+// <remote_ns>/link_frames (in); the remote messages are republished on <link_ns>/<side>/...
+// (avatar: hand_pose_command, glove_state; operator: feedback, finger_brakes), the controllers'
+// messages to the other station are taken from there (avatar: feedback, finger_brakes; operator:
+// hand_pose_command, glove_state).
+//
+// Synchronized mode (DESIGN.md, Time): tick k is stepped when every input of the step is there:
+// the controllers' answers to the states of tick k - 1 (ArmCommand.tick, HandCommand and
+// glove-brake stamps) and the remote plant's frames up to tick k - link_delay. The manager runs
+// one worker thread (the launch files set it), so callbacks run in the order they were queued:
+// the plant publishes the remote messages due at k, then the states of k, then queues a marker
+// on its own queue; when the marker runs, every controller of the manager has answered, and a
+// second marker runs after the plant has taken those answers. The frame of tick k then goes to
+// the other station. An input is waited for once it has answered (a controller taring its F/T
+// sensor does not answer yet); one that does not come within sync_timeout (wall clock) makes the
+// step proceed as a missed tick (throttled warning, counted in diagnostics) and is not waited for
+// again until it answers again. The first tick waits until the controllers and the remote plant
+// are connected (at most sync_start_timeout). Stamps and /clock are tick * 1 ms.
 //
 // Threading model:
-//  - the loop thread (std::thread, steady clock, sleep_until) owns the simulator: it takes the
-//    newest command per arm from a wait-free RealtimeBuffer, steps 1 ms, and publishes from
-//    message pools (no allocation, no lock, no string building on that path);
-//  - the nodelet's callback threads receive ArmCommand, HandCommand and FingerBrakes (converted
-//    to fixed-size values and written into wait-free buffers) and serve recover (a request flag
-//    the loop takes at the top of the next tick; the service thread waits for the loop's answer);
-//  - a ros::Timer publishes diagnostics from counters the loop updates atomically.
+//  - real time: the loop thread (std::thread, steady clock, sleep_until) owns the simulator: it
+//    takes the newest command per arm from a wait-free RealtimeBuffer, steps 1 ms, and publishes
+//    from message pools (no allocation, no lock, no string building on that path); the
+//    nodelet's callback threads receive ArmCommand, HandCommand and FingerBrakes (converted to
+//    fixed-size values and written into wait-free buffers) and serve recover (a request flag the
+//    loop takes at the top of the next tick; the service thread waits for the loop's answer);
+//    a ros::Timer publishes diagnostics from counters the loop updates atomically;
+//  - synchronized: no thread of its own; everything (steps, inputs, recover, diagnostics on a
+//    wall timer) runs on the nodelet's single-threaded callback queue.
 #include <unistd.h>
 #include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -37,25 +68,34 @@
 #include <vector>
 
 #include <diagnostic_updater/diagnostic_updater.h>
+#include <geometry_msgs/PoseArray.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <nodelet/nodelet.h>
+#include <ros/callback_queue_interface.h>
 #include <ros/package.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/JointState.h>
 #include <std_srvs/Trigger.h>
 #include <urdf_parser/urdf_parser.h>
+#include <boost/make_shared.hpp>
 #include <pluginlib/class_list_macros.hpp>
 
 #include "avatar_telemanip/ArmCommand.h"
 #include "avatar_telemanip/ArmState.h"
+#include "avatar_telemanip/AvatarFeedback.h"
 #include "avatar_telemanip/FingerBrakes.h"
 #include "avatar_telemanip/GloveState.h"
 #include "avatar_telemanip/HandCommand.h"
+#include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/HandState.h"
+#include "avatar_telemanip/LinkFrame.h"
 #include "avatar_telemanip/control/realtime_buffer.h"
+#include "avatar_telemanip/nodelets/link_drop.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
+#include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/plant/station_simulator.h"
 
 namespace avatar_telemanip {
@@ -77,6 +117,24 @@ struct FingerCommand {
   std::array<double, kMaxCommandSize> target_rad{};  // [rad]
   int size = 0;
 };
+
+/// A callback the plant puts on its own (single-threaded) queue: it runs after everything queued
+/// before it. Preallocated once and queued again each tick.
+class QueuedCall : public ros::CallbackInterface {
+ public:
+  explicit QueuedCall(std::function<void()> f) : f_(std::move(f)) {}
+  CallResult call() override {
+    f_();
+    return Success;
+  }
+
+ private:
+  std::function<void()> f_;
+};
+
+std::int64_t tickOfStamp(const ros::Time& stamp) {
+  return static_cast<std::int64_t>(linkTickOfStampNs(stamp.toNSec()));
+}
 
 /// StationSimulatorConfig::load reads the URDF from a file: hand it the parameter's text through
 /// a temporary file.
@@ -149,17 +207,18 @@ class StationPlantNodelet : public nodelet::Nodelet {
         throw ParameterError("parameter '" + qualified(pnh, "station") + "' = '" + station_ +
                              "' must be avatar or operator");
       }
-      bool sync = false;
-      readOptional(pnh, "sync", sync);
-      if (sync) {
-        throw ParameterError("parameter '" + qualified(pnh, "sync") +
-                             "' = true: the synchronized mode is run by the ROS-free harness "
-                             "(system/), not by this nodelet");
-      }
+      readOptional(pnh, "sync", sync_);
+      readSyncParameters(pnh);
       readOptional(pnh, "joint_state_rate", joint_state_rate_hz_);
       checkRange(pnh, "joint_state_rate", joint_state_rate_hz_, 1.0, 1000.0);
       readOptional(pnh, "overrun_resync", overrun_resync_s_);
       checkRange(pnh, "overrun_resync", overrun_resync_s_, 0.001, 1.0);
+      readOptional(pnh, "objects_rate", objects_rate_hz_);
+      checkRange(pnh, "objects_rate", objects_rate_hz_, 1.0, 1000.0);
+      std::string scenario_name;
+      readOptional(pnh, "scenario", scenario_name);
+      readOptional(pnh, "scenario_start", scenario_start_s_);
+      checkRange(pnh, "scenario_start", scenario_start_s_, 0.0, 3600.0);
 
       const std::string urdf_xml = readRequired<std::string>(nh, "robot_description");
       const std::string source_dir = ros::package::getPath("avatar_telemanip");
@@ -176,8 +235,23 @@ class StationPlantNodelet : public nodelet::Nodelet {
         throw;
       }
       std::remove(urdf_path.c_str());
+      if (!scenario_name.empty()) {
+        scenario_ = std::make_unique<plant::Scenario>(loadScenario(pnh, source_dir, scenario_name));
+        // Avatar: the world holds the objects the scenario places (none: the bare table), as
+        // the synchronized harness builds it.
+        if (station_ == "avatar") {
+          if (scenario_->objects().empty())
+            config.objects.clear();
+          else
+            config.applyScenario(*scenario_);
+        }
+      }
       config.validate();
       simulator_ = std::make_unique<plant::StationSimulator>(config);
+      // Operator: the simulated human follows the scenario from the plant's start (simulator
+      // time 0) plus scenario_start.
+      if (scenario_ && station_ == "operator")
+        simulator_->setScenario(scenario_.get(), scenario_start_s_);
       buildJointStateMap(urdf_xml);
     } catch (const std::exception& e) {
       NODELET_FATAL("StationPlant: %s", e.what());
@@ -217,12 +291,23 @@ class StationPlantNodelet : public nodelet::Nodelet {
     joints_prototype.position.assign(joint_names_.size(), 0.0);
     joints_prototype.velocity.assign(joint_names_.size(), 0.0);
     joint_pool_.init(8, joints_prototype);
+    std::vector<std::string> object_names;
+    for (int i = 0; i < simulator_->objectCount(); ++i)
+      object_names.push_back(simulator_->objectName(i));
+    if (!object_names.empty()) {
+      geometry_msgs::PoseArray objects_prototype;
+      objects_prototype.header.frame_id = station_ + "/world";
+      objects_prototype.poses.resize(object_names.size());
+      objects_pool_.init(8, objects_prototype);
+    }
+    pnh.setParam("object_names", object_names);
 
     // --- wiring ------------------------------------------------------------------------
     for (int s = 0; s < plant::kNumSides; ++s) {
       const std::string side = plant::toString(static_cast<plant::Side>(s));
       Arm& arm = arms_[s];
-      arm.state_pub = nh.advertise<ArmState>(side + "/arm_state", 10);
+      // Synchronized: a recorder over TCP may lag a few hundred ticks behind a fast run.
+      arm.state_pub = nh.advertise<ArmState>(side + "/arm_state", sync_ ? 2000 : 10);
       arm.ft_pub = nh.advertise<geometry_msgs::WrenchStamped>(side + "/ft_raw", 10);
       arm.command_sub = nh.subscribe<ArmCommand>(
           side + "/arm_command", 10,
@@ -249,17 +334,52 @@ class StationPlantNodelet : public nodelet::Nodelet {
                                              boost::placeholders::_1, boost::placeholders::_2));
     }
     joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
+    if (simulator_->objectCount() > 0)
+      objects_pub_ = nh.advertise<geometry_msgs::PoseArray>("objects", 10);
 
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID(station_ + "_plant");
     diagnostics_->add("plant", this, &StationPlantNodelet::diagnose);
-    diagnostics_timer_ = nh.createTimer(
-        ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->force_update(); });
+    if (sync_) {
+      // Wall clock: a stalled run still reports.
+      diagnostics_wall_timer_ =
+          nh.createWallTimer(ros::WallDuration(1.0),
+                             [this](const ros::WallTimerEvent&) { diagnostics_->force_update(); });
+    } else {
+      diagnostics_timer_ = nh.createTimer(
+          ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->force_update(); });
+    }
 
-    running_.store(true);
-    loop_ = std::thread(&StationPlantNodelet::loop, this);
-    NODELET_INFO("StationPlant: %s station in real time, %zu joint states", station_.c_str(),
-                 joint_names_.size());
+    joint_state_every_ = std::max(1, static_cast<int>(1000.0 / joint_state_rate_hz_ + 0.5));
+    objects_every_ = std::max(1, static_cast<int>(1000.0 / objects_rate_hz_ + 0.5));
+    if (sync_) {
+      setUpSync(nh);
+    } else {
+      running_.store(true);
+      loop_ = std::thread(&StationPlantNodelet::loop, this);
+    }
+    NODELET_INFO("StationPlant: %s station %s, %zu joint states, %d objects%s%s", station_.c_str(),
+                 sync_ ? "synchronized over /clock" : "in real time", joint_names_.size(),
+                 simulator_->objectCount(), scenario_ ? ", scenario " : "",
+                 scenario_ ? scenario_->name().c_str() : "");
+  }
+
+  /// config/scenarios/<name>.yaml; a name that is not a file or a file with a bad field stops
+  /// the nodelet with a message naming the parameter (and the field).
+  static plant::Scenario loadScenario(const ros::NodeHandle& pnh,
+                                      const std::string& source_dir,
+                                      const std::string& name) {
+    const std::string path = source_dir + "/config/scenarios/" + name + ".yaml";
+    if (!std::ifstream(path).good()) {
+      throw ParameterError("parameter '" + qualified(pnh, "scenario") + "' = '" + name +
+                           "': no file " + path + " (a name of config/scenarios/*.yaml)");
+    }
+    try {
+      return plant::Scenario::fromFile(path);
+    } catch (const plant::ScenarioError& e) {
+      throw ParameterError("parameter '" + qualified(pnh, "scenario") + "' = '" + name +
+                           "': " + e.what());
+    }
   }
 
   /// joint_states: every movable joint of the URDF, from the arms, the finger channels, or the
@@ -324,8 +444,16 @@ class StationPlantNodelet : public nodelet::Nodelet {
                                         : msg->tau.size());
     for (int i = 0; i < command.size; ++i)
       command.tau_nm[i] = msg->tau[i];
-    arms_[side].commands->write(command);
     arms_[side].commands_received.fetch_add(1, std::memory_order_relaxed);
+    if (sync_) {
+      SyncInputs& in = sync_inputs_[side];
+      in.command = command;
+      in.command_tick = static_cast<std::int64_t>(msg->tick);
+      in.command_expected.arrived();
+      tryAdvance();
+      return;
+    }
+    arms_[side].commands->write(command);
   }
 
   void onHandCommand(int side, const HandCommand::ConstPtr& msg) {
@@ -334,6 +462,14 @@ class StationPlantNodelet : public nodelet::Nodelet {
     command.size = static_cast<int>(std::min<std::size_t>(msg->target_rad.size(), kMaxCommandSize));
     for (int i = 0; i < command.size; ++i)
       command.target_rad[i] = msg->target_rad[i];
+    if (sync_) {
+      SyncInputs& in = sync_inputs_[side];
+      in.fingers = command;
+      in.fingers_tick = tickOfStamp(msg->header.stamp);
+      in.fingers_expected.arrived();
+      tryAdvance();
+      return;
+    }
     arms_[side].finger_commands->write(command);
   }
 
@@ -341,11 +477,27 @@ class StationPlantNodelet : public nodelet::Nodelet {
     std::array<bool, plant::kNumFingers> brakes{};
     for (int f = 0; f < plant::kNumFingers; ++f)
       brakes[f] = msg->brake[f];
+    if (sync_) {
+      SyncInputs& in = sync_inputs_[side];
+      in.brakes = brakes;
+      in.brakes_tick = tickOfStamp(msg->header.stamp);
+      in.brakes_expected.arrived();
+      tryAdvance();
+      return;
+    }
     arms_[side].glove_brakes->write(brakes);
   }
 
   bool onRecover(int side, std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
     Arm& arm = arms_[side];
+    if (sync_) {
+      // The callback queue's one thread owns the simulator: recover between two ticks.
+      const bool ok = simulator_->arm(static_cast<plant::Side>(side)).recover();
+      res.success = ok;
+      res.message = ok ? "recovered: the arm stays braked until the next command"
+                       : "the arm was not stopped by a reflex";
+      return true;
+    }
     arm.recover_result.store(0);
     arm.recover_request.store(1);
     for (int i = 0; i < 500 && arm.recover_result.load() == 0; ++i) {
@@ -359,6 +511,370 @@ class StationPlantNodelet : public nodelet::Nodelet {
     return true;
   }
 
+  // --- synchronized mode (all on the nodelet's callback queue) ---------------------------
+  void readSyncParameters(const ros::NodeHandle& pnh) {
+    readOptional(pnh, "sync_timeout", sync_timeout_s_);
+    checkRange(pnh, "sync_timeout", sync_timeout_s_, 0.001, 10.0);
+    readOptional(pnh, "sync_start_timeout", sync_start_timeout_s_);
+    checkRange(pnh, "sync_start_timeout", sync_start_timeout_s_, 0.0, 3600.0);
+    readOptional(pnh, "publish_clock", publish_clock_);
+    double delay_ms = 1.0;
+    readOptional(pnh, "link_delay_ms", delay_ms);
+    checkRange(pnh, "link_delay_ms", delay_ms, 0.0, 10000.0);
+    // A message answers a state and reaches the other station with its next state at the
+    // earliest: 0 ms is one tick.
+    link_delay_ticks_ = std::max<std::int64_t>(1, std::llround(delay_ms));
+    readOptional(pnh, "link_drop", link_drop_);
+    checkRange(pnh, "link_drop", link_drop_, 0.0, 1.0);
+    int seed = 1;
+    readOptional(pnh, "link_drop_seed", seed);
+    link_drop_seed_ = static_cast<std::uint64_t>(seed);
+    const bool avatar = station_ == "avatar";
+    link_ns_ = avatar ? "" : "link";
+    readOptional(pnh, "link_ns", link_ns_);
+    remote_ns_ = avatar ? "/operator" : "/avatar";
+    readOptional(pnh, "remote_ns", remote_ns_);
+  }
+
+  static std::string join(const std::string& ns, const std::string& name) {
+    return ns.empty() ? name : ns + "/" + name;
+  }
+
+  /// Wiring of the synchronized mode. This station's controllers talk to the other station on
+  /// <link_ns>/<side>/...: the plant collects what they send there in answer to the states of
+  /// tick k into one LinkFrame (link_frames, to the remote plant) and republishes the remote
+  /// plant's frames there, link_delay_ms ticks after the tick they answer.
+  void setUpSync(ros::NodeHandle& nh) {
+    const bool avatar = station_ == "avatar";
+    const int ring = static_cast<int>(2 * link_delay_ticks_ + 64);
+    remote_frames_.assign(static_cast<std::size_t>(ring), LinkFrame::ConstPtr());
+    const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
+    for (int s = 0; s < plant::kNumSides; ++s) {
+      const std::string side = plant::toString(static_cast<plant::Side>(s));
+      SyncSide& ss = sync_sides_[s];
+      if (avatar) {
+        // Out: feedback and brakes; in: pose commands and glove samples.
+        ss.out_a = nh.subscribe<AvatarFeedback>(
+            join(link_ns_, side + "/feedback"), 10,
+            boost::bind(&StationPlantNodelet::onOutFeedback, this, s, boost::placeholders::_1));
+        ss.out_b = nh.subscribe<FingerBrakes>(
+            join(link_ns_, side + "/finger_brakes"), 10,
+            boost::bind(&StationPlantNodelet::onOutBrakes, this, s, boost::placeholders::_1));
+        ss.in_a = nh.advertise<HandPoseCommand>(join(link_ns_, side + "/hand_pose_command"), 10);
+        ss.in_b = nh.advertise<GloveState>(join(link_ns_, side + "/glove_state"), 10);
+        HandPoseCommand pose;
+        ss.pose_pool.init(8, pose);
+        GloveState glove;
+        glove.joints_rad.assign(plant::kGloveJoints, 0.0);
+        ss.glove_pool.init(8, glove);
+      } else {
+        ss.out_a = nh.subscribe<HandPoseCommand>(
+            join(link_ns_, side + "/hand_pose_command"), 10,
+            boost::bind(&StationPlantNodelet::onOutPose, this, s, boost::placeholders::_1));
+        ss.out_b = nh.subscribe<GloveState>(
+            join(link_ns_, side + "/glove_state"), 10,
+            boost::bind(&StationPlantNodelet::onOutGlove, this, s, boost::placeholders::_1));
+        ss.in_a = nh.advertise<AvatarFeedback>(join(link_ns_, side + "/feedback"), 10);
+        ss.in_b = nh.advertise<FingerBrakes>(join(link_ns_, side + "/finger_brakes"), 10);
+        AvatarFeedback feedback;
+        ss.feedback_pool.init(8, feedback);
+        FingerBrakes brakes;
+        ss.brakes_pool.init(8, brakes);
+      }
+    }
+    LinkFrame frame_prototype;
+    for (int s = 0; s < plant::kNumSides; ++s)
+      frame_prototype.glove[s].joints_rad.assign(plant::kGloveJoints, 0.0);
+    frame_pool_.init(16, frame_prototype);
+    out_frame_ = frame_pool_.acquire();
+    frame_pub_ = nh.advertise<LinkFrame>("link_frames", 100);
+    frame_sub_ = nh.subscribe<LinkFrame>(remote_ns_ + "/link_frames", 100,
+                                         &StationPlantNodelet::onRemoteFrame, this, fast);
+    if (publish_clock_)
+      clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    marker_ = boost::make_shared<QueuedCall>([this]() { onControllersAnswered(); });
+    marker2_ = boost::make_shared<QueuedCall>([this]() { onAnswersTaken(); });
+    queue_ = nh.getCallbackQueue();
+    sync_started_wall_ = ros::WallTime::now();
+    watchdog_ = nh.createWallTimer(ros::WallDuration(std::min(0.01, sync_timeout_s_ / 4.0)),
+                                   &StationPlantNodelet::onWatchdog, this);
+  }
+
+  /// The connections the first tick waits for (bounded by sync_start_timeout): the controllers'
+  /// and the remote plant's. Writes what is missing into `missing`.
+  bool syncConnected(std::string& missing) const {
+    missing.clear();
+    auto need = [&missing](bool ok, const std::string& what) {
+      if (!ok)
+        missing += (missing.empty() ? "" : ", ") + what;
+    };
+    for (int s = 0; s < plant::kNumSides; ++s) {
+      const Arm& arm = arms_[s];
+      const SyncSide& ss = sync_sides_[s];
+      const std::string side = plant::toString(static_cast<plant::Side>(s));
+      need(arm.state_pub.getNumSubscribers() > 0 && arm.command_sub.getNumPublishers() > 0,
+           side + " arm controller");
+      if (arm.hand_state_pub)
+        need(arm.hand_state_pub.getNumSubscribers() > 0 &&
+                 arm.hand_command_sub.getNumPublishers() > 0,
+             side + " hand controller");
+      if (arm.glove_state_pub)
+        need(arm.glove_state_pub.getNumSubscribers() > 0 &&
+                 arm.glove_brakes_sub.getNumPublishers() > 0,
+             side + " glove controller");
+      need(ss.in_a.getNumSubscribers() > 0 && ss.in_b.getNumSubscribers() > 0 &&
+               ss.out_a.getNumPublishers() > 0 && ss.out_b.getNumPublishers() > 0,
+           side + " link topics");
+    }
+    need(frame_pub_.getNumSubscribers() > 0 && frame_sub_.getNumPublishers() > 0,
+         "the remote plant (" + remote_ns_ + "/link_frames)");
+    return missing.empty();
+  }
+
+  void onWatchdog(const ros::WallTimerEvent&) {
+    const ros::WallTime now = ros::WallTime::now();
+    if (pending_tick_ < 0) {
+      std::string missing;
+      const bool connected = syncConnected(missing);
+      const double waited_s = (now - sync_started_wall_).toSec();
+      if (connected || waited_s > sync_start_timeout_s_) {
+        if (!connected) {
+          NODELET_WARN("StationPlant: synchronized start after %.1f s without %s", waited_s,
+                       missing.c_str());
+          remote_lost_ = frame_sub_.getNumPublishers() == 0;
+        }
+        run_started_wall_ = now;
+        syncTick(0);
+      } else {
+        NODELET_INFO_THROTTLE(2.0, "StationPlant: synchronized start waits for %s",
+                              missing.c_str());
+      }
+      return;
+    }
+    // Until the remote plant's first frame came (it may still be starting), the start bound.
+    const double bound_s = remote_received_tick_ < 0 && !remoteReady(pending_tick_ + 1)
+                               ? sync_start_timeout_s_
+                               : sync_timeout_s_;
+    if (!local_closed_ || (now - waiting_since_).toSec() < bound_s)
+      return;
+    // Stalled: proceed as a missed tick and say which input did not come.
+    // Each missing input is not waited for again until it answers again.
+    stalled_ticks_.fetch_add(1, std::memory_order_relaxed);
+    const std::int64_t k = pending_tick_;
+    if (!remoteReady(k + 1)) {
+      stalled_remote_.fetch_add(1, std::memory_order_relaxed);
+      remote_lost_ = true;
+    }
+    for (int s = 0; s < plant::kNumSides; ++s) {
+      SyncInputs& in = sync_inputs_[s];
+      if (in.command_expected.waitedFor() && in.command_tick != k) {
+        stalled_arm_[s].fetch_add(1, std::memory_order_relaxed);
+        in.command_expected.lost = true;
+      }
+      const bool fingers = in.fingers_expected.waitedFor() && in.fingers_tick != k;
+      const bool brakes = in.brakes_expected.waitedFor() && in.brakes_tick != k;
+      if (fingers || brakes) {
+        stalled_hand_[s].fetch_add(1, std::memory_order_relaxed);
+        in.fingers_expected.lost = in.fingers_expected.lost || fingers;
+        in.brakes_expected.lost = in.brakes_expected.lost || brakes;
+      }
+    }
+    if ((now - last_stall_warning_).toSec() >= 1.0) {
+      last_stall_warning_ = now;
+      NODELET_WARN(
+          "StationPlant %s: tick %lld proceeded after %.0f ms without every input: a missed tick "
+          "(missed so far: %llu; stalled by the left arm %llu, right arm %llu, left hand %llu, "
+          "right hand %llu, remote station %llu)",
+          station_.c_str(), static_cast<long long>(k + 1), 1000.0 * sync_timeout_s_,
+          static_cast<unsigned long long>(stalled_ticks_.load()),
+          static_cast<unsigned long long>(stalled_arm_[0].load()),
+          static_cast<unsigned long long>(stalled_arm_[1].load()),
+          static_cast<unsigned long long>(stalled_hand_[0].load()),
+          static_cast<unsigned long long>(stalled_hand_[1].load()),
+          static_cast<unsigned long long>(stalled_remote_.load()));
+    }
+    syncTick(k + 1);
+  }
+
+  /// The remote frames a station needs before it publishes the states of tick `next`.
+  bool remoteReady(std::int64_t next) const {
+    const std::int64_t due = next - link_delay_ticks_;
+    return remote_lost_ || due < 0 || remote_received_tick_ >= due;
+  }
+
+  bool localReady(std::int64_t k) const {
+    for (int s = 0; s < plant::kNumSides; ++s) {
+      const SyncInputs& in = sync_inputs_[s];
+      if (in.command_expected.waitedFor() && in.command_tick != k)
+        return false;
+      if (in.fingers_expected.waitedFor() && in.fingers_tick != k)
+        return false;
+      if (in.brakes_expected.waitedFor() && in.brakes_tick != k)
+        return false;
+    }
+    return true;
+  }
+
+  void tryAdvance() {
+    if (pending_tick_ < 0 || !local_closed_)
+      return;
+    if (localReady(pending_tick_) && remoteReady(pending_tick_ + 1))
+      syncTick(pending_tick_ + 1);
+  }
+
+  /// One synchronized tick: apply the answers to tick k - 1, step, hand the remote messages
+  /// due at k to the controllers, then the states of k (in this order on the controllers'
+  /// queues), then queue the marker that runs after the controllers answered.
+  void syncTick(std::int64_t k) {
+    const ros::WallTime start = ros::WallTime::now();
+    if (pending_tick_ >= 0)
+      wait_wall_s_ += (start - closed_at_).toSec();
+    if (k > 0) {
+      const std::int64_t answered = k - 1;
+      for (int s = 0; s < plant::kNumSides; ++s) {
+        const plant::Side side = static_cast<plant::Side>(s);
+        SyncInputs& in = sync_inputs_[s];
+        if (in.command_tick == answered) {
+          simulator_->arm(side).setTorqueCommand(
+              Eigen::Map<const Eigen::VectorXd>(in.command.tau_nm.data(), in.command.size));
+        }
+        if (arms_[s].hand_state_pub && in.fingers_tick == answered) {
+          const bool ok = in.fingers.size == arms_[s].finger_targets.size() &&
+                          simulator_->setFingerTargets(
+                              side, Eigen::Map<const Eigen::VectorXd>(in.fingers.target_rad.data(),
+                                                                      in.fingers.size));
+          if (!ok)
+            arms_[s].hand_commands_refused.fetch_add(1, std::memory_order_relaxed);
+        }
+        if (arms_[s].glove_state_pub && in.brakes_tick == answered)
+          simulator_->setGloveBrakes(side, in.brakes);
+      }
+      simulator_->step();
+    }
+    const std::int64_t tick = simulator_->tick();
+    ros::Time stamp;
+    stamp.fromNSec(static_cast<std::uint64_t>(tick) * 1000000u);
+    if (clock_pub_ && tick > 0) {
+      clock_msg_.clock = stamp;
+      clock_pub_.publish(clock_msg_);
+    }
+    deliverRemote(tick);
+    publishState(stamp, tick % joint_state_every_ == 0, tick % objects_every_ == 0);
+    pending_tick_ = tick;
+    local_closed_ = false;
+    waiting_since_ = ros::WallTime::now();
+    step_wall_s_ += (waiting_since_ - start).toSec();
+    queue_->addCallback(marker_, reinterpret_cast<std::uint64_t>(this));
+  }
+
+  /// Runs after every callback queued before it: the controllers have answered tick k and their
+  /// answers are queued; the second marker runs after those.
+  void onControllersAnswered() {
+    queue_->addCallback(marker2_, reinterpret_cast<std::uint64_t>(this));
+  }
+
+  void onAnswersTaken() {
+    const ros::WallTime now = ros::WallTime::now();
+    answer_wall_s_ += (now - waiting_since_).toSec();
+    closed_at_ = now;
+    out_frame_->tick = static_cast<std::uint64_t>(pending_tick_);
+    frame_pub_.publish(boost::shared_ptr<const LinkFrame>(out_frame_));
+    out_frame_ = frame_pool_.acquire();
+    for (int s = 0; s < plant::kNumSides; ++s) {
+      out_frame_->pose_valid[s] = false;
+      out_frame_->glove_valid[s] = false;
+      out_frame_->feedback_valid[s] = false;
+      out_frame_->brakes_valid[s] = false;
+    }
+    local_closed_ = true;
+    tryAdvance();
+  }
+
+  // What this station's controllers send the other station: into the open frame.
+  void onOutPose(int side, const HandPoseCommand::ConstPtr& msg) {
+    out_frame_->pose[side] = *msg;
+    out_frame_->pose_valid[side] = true;
+  }
+  void onOutGlove(int side, const GloveState::ConstPtr& msg) {
+    out_frame_->glove[side] = *msg;
+    out_frame_->glove_valid[side] = true;
+  }
+  void onOutFeedback(int side, const AvatarFeedback::ConstPtr& msg) {
+    out_frame_->feedback[side] = *msg;
+    out_frame_->feedback_valid[side] = true;
+  }
+  void onOutBrakes(int side, const FingerBrakes::ConstPtr& msg) {
+    out_frame_->brakes[side] = *msg;
+    out_frame_->brakes_valid[side] = true;
+  }
+
+  void onRemoteFrame(const LinkFrame::ConstPtr& msg) {
+    const std::int64_t tick = static_cast<std::int64_t>(msg->tick);
+    frames_received_.fetch_add(1, std::memory_order_relaxed);
+    if (tick <= delivered_up_to_) {
+      // Past its tick (the run went on without it): handed over with the next tick.
+      late_frames_.fetch_add(1, std::memory_order_relaxed);
+      if (late_count_ < static_cast<int>(late_.size()))
+        late_[static_cast<std::size_t>(late_count_++)] = msg;
+    } else {
+      remote_frames_[static_cast<std::size_t>(tick) % remote_frames_.size()] = msg;
+    }
+    remote_received_tick_ = std::max(remote_received_tick_, tick);
+    remote_lost_ = false;
+    tryAdvance();
+  }
+
+  /// The remote frames of ticks up to k - delay, in tick order, to this station's controllers.
+  void deliverRemote(std::int64_t k) {
+    for (int i = 0; i < late_count_; ++i) {
+      relay(*late_[static_cast<std::size_t>(i)]);
+      late_[static_cast<std::size_t>(i)].reset();
+    }
+    late_count_ = 0;
+    const std::int64_t due = k - link_delay_ticks_;
+    for (std::int64_t t = delivered_up_to_ + 1; t <= due; ++t) {
+      LinkFrame::ConstPtr& slot =
+          remote_frames_[static_cast<std::size_t>(t) % remote_frames_.size()];
+      if (slot && static_cast<std::int64_t>(slot->tick) == t)
+        relay(*slot);
+      slot.reset();
+    }
+    delivered_up_to_ = std::max(delivered_up_to_, due);
+  }
+
+  bool dropped(std::uint64_t tick, int stream, int side) {
+    if (link_drop_ <= 0.0 || linkDropDraw(link_drop_seed_, tick, stream, side) >= link_drop_)
+      return false;
+    messages_dropped_.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
+
+  void relay(const LinkFrame& frame) {
+    for (int s = 0; s < plant::kNumSides; ++s) {
+      SyncSide& ss = sync_sides_[s];
+      if (frame.pose_valid[s] && !dropped(frame.tick, 0, s)) {
+        boost::shared_ptr<HandPoseCommand> m = ss.pose_pool.acquire();
+        *m = frame.pose[s];
+        ss.in_a.publish(boost::shared_ptr<const HandPoseCommand>(m));
+      }
+      if (frame.glove_valid[s] && !dropped(frame.tick, 1, s)) {
+        boost::shared_ptr<GloveState> m = ss.glove_pool.acquire();
+        *m = frame.glove[s];
+        ss.in_b.publish(boost::shared_ptr<const GloveState>(m));
+      }
+      if (frame.feedback_valid[s] && !dropped(frame.tick, 0, s)) {
+        boost::shared_ptr<AvatarFeedback> m = ss.feedback_pool.acquire();
+        *m = frame.feedback[s];
+        ss.in_a.publish(boost::shared_ptr<const AvatarFeedback>(m));
+      }
+      if (frame.brakes_valid[s] && !dropped(frame.tick, 1, s)) {
+        boost::shared_ptr<FingerBrakes> m = ss.brakes_pool.acquire();
+        *m = frame.brakes[s];
+        ss.in_b.publish(boost::shared_ptr<const FingerBrakes>(m));
+      }
+    }
+  }
+
   // --- the loop thread -------------------------------------------------------------------
   void loop() {
     using Clock = std::chrono::steady_clock;
@@ -367,6 +883,7 @@ class StationPlantNodelet : public nodelet::Nodelet {
         std::chrono::duration<double>(overrun_resync_s_));
     const int joint_state_every =
         std::max(1, static_cast<int>(1000.0 / joint_state_rate_hz_ + 0.5));
+    const int objects_every = std::max(1, static_cast<int>(1000.0 / objects_rate_hz_ + 0.5));
     auto next = Clock::now();
     std::int64_t ticks = 0;
     while (running_.load(std::memory_order_relaxed) && ros::ok()) {
@@ -378,12 +895,19 @@ class StationPlantNodelet : public nodelet::Nodelet {
         overruns_.fetch_add(1, std::memory_order_relaxed);
       }
       std::this_thread::sleep_until(next);
-      tick(ticks % joint_state_every == 0);
+      tick(ticks % joint_state_every == 0, ticks % objects_every == 0);
       ++ticks;
     }
   }
 
-  void tick(bool publish_joints) {
+  void tick(bool publish_joints, bool publish_objects) {
+    takeRealTimeInputs();
+    simulator_->step();
+    publishState(ros::Time::now(), publish_joints, publish_objects);
+  }
+
+  /// Real time: the newest command of each input, handed over by the callback threads.
+  void takeRealTimeInputs() {
     for (int s = 0; s < plant::kNumSides; ++s) {
       Arm& arm = arms_[s];
       plant::ArmInterface& iface = simulator_->arm(static_cast<plant::Side>(s));
@@ -407,9 +931,10 @@ class StationPlantNodelet : public nodelet::Nodelet {
       if (arm.glove_brakes->pull())
         simulator_->setGloveBrakes(static_cast<plant::Side>(s), arm.glove_brakes->latest());
     }
-    simulator_->step();
-    const ros::Time stamp = ros::Time::now();
+  }
 
+  /// Everything the station reports after a step, stamped `stamp`.
+  void publishState(const ros::Time& stamp, bool publish_joints, bool publish_objects) {
     for (int s = 0; s < plant::kNumSides; ++s) {
       const plant::Side side = static_cast<plant::Side>(s);
       Arm& arm = arms_[s];
@@ -497,7 +1022,28 @@ class StationPlantNodelet : public nodelet::Nodelet {
       }
       joint_pub_.publish(boost::shared_ptr<const sensor_msgs::JointState>(msg));
     }
+    if (publish_objects && objects_pub_)
+      publishObjects(stamp);
     ticks_done_.fetch_add(1, std::memory_order_relaxed);
+  }
+
+  /// The objects' poses in the station world, in the order of the object_names parameter.
+  void publishObjects(const ros::Time& stamp) {
+    boost::shared_ptr<geometry_msgs::PoseArray> msg = objects_pool_.acquire();
+    msg->header.stamp = stamp;
+    for (int i = 0; i < simulator_->objectCount(); ++i) {
+      const Eigen::Isometry3d pose = simulator_->objectPoseInWorld(i);
+      const Eigen::Quaterniond q(pose.linear());
+      geometry_msgs::Pose& p = msg->poses[static_cast<std::size_t>(i)];
+      p.position.x = pose.translation().x();
+      p.position.y = pose.translation().y();
+      p.position.z = pose.translation().z();
+      p.orientation.w = q.w();
+      p.orientation.x = q.x();
+      p.orientation.y = q.y();
+      p.orientation.z = q.z();
+    }
+    objects_pub_.publish(boost::shared_ptr<const geometry_msgs::PoseArray>(msg));
   }
 
   // --- diagnostics (timer thread) --------------------------------------------------------
@@ -532,8 +1078,35 @@ class StationPlantNodelet : public nodelet::Nodelet {
     status.add("loop rate [Hz]", rate_hz);
     status.add("ticks", ticks);
     status.add("overruns (resynchronised)", overruns_.load());
+    if (sync_) {
+      status.add("sync: tick", pending_tick_);
+      status.add("sync: real-time factor", rate_hz / 1000.0);
+      status.add("sync: missed ticks (stalled inputs)", stalled_ticks_.load());
+      for (int s = 0; s < plant::kNumSides; ++s) {
+        const std::string side = plant::toString(static_cast<plant::Side>(s));
+        status.add("sync: stalled by the " + side + " arm controller", stalled_arm_[s].load());
+        status.add("sync: stalled by the " + side + " hand", stalled_hand_[s].load());
+      }
+      status.add("sync: stalled by the remote station", stalled_remote_.load());
+      status.add("sync: link delay [ticks]", link_delay_ticks_);
+      const double n = static_cast<double>(std::max<std::int64_t>(1, pending_tick_));
+      status.add("sync: wall time per tick, step and publish [ms]", 1000.0 * step_wall_s_ / n);
+      status.add("sync: wall time per tick, controllers answering [ms]",
+                 1000.0 * answer_wall_s_ / n);
+      status.add("sync: wall time per tick, waiting for inputs [ms]", 1000.0 * wait_wall_s_ / n);
+      status.add("sync: remote frames received", frames_received_.load());
+      status.add("sync: remote frames late", late_frames_.load());
+      status.add("sync: remote messages dropped", messages_dropped_.load());
+    }
+    const bool new_stalls = stalled_ticks_.load() > last_diag_stalled_;
+    last_diag_stalled_ = stalled_ticks_.load();
     if (reflex) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "an arm is stopped by a reflex");
+    } else if (sync_ && new_stalls) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                     "synchronized: ticks proceeded without every input");
+    } else if (sync_) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::OK, "synchronized");
     } else if (rate_hz < 900.0) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "loop below 1 kHz");
     } else {
@@ -542,20 +1115,92 @@ class StationPlantNodelet : public nodelet::Nodelet {
   }
 
   std::string station_;
-  double joint_state_rate_hz_ = 100.0;  // [Hz]
-  double overrun_resync_s_ = 0.01;      // [s]
+  double joint_state_rate_hz_ = 100.0;         // [Hz]
+  double overrun_resync_s_ = 0.01;             // [s]
+  double objects_rate_hz_ = 100.0;             // [Hz]
+  double scenario_start_s_ = 0.0;              // [s] simulator time of the scenario's t = 0
+  std::unique_ptr<plant::Scenario> scenario_;  // outlives the simulator's use of it
   std::unique_ptr<plant::StationSimulator> simulator_;
   std::array<Arm, plant::kNumSides> arms_;
   std::vector<std::string> joint_names_;
   std::vector<JointSource> joint_sources_;
   ros::Publisher joint_pub_;
   MessagePool<sensor_msgs::JointState> joint_pool_;
+  ros::Publisher objects_pub_;
+  MessagePool<geometry_msgs::PoseArray> objects_pool_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
+  ros::WallTimer diagnostics_wall_timer_;
   std::uint64_t last_diag_ticks_ = 0;
+  std::uint64_t last_diag_stalled_ = 0;
   ros::WallTime last_diag_time_;
   std::atomic<std::uint64_t> ticks_done_{0};
   std::atomic<std::uint64_t> overruns_{0};
+  // Synchronized mode (touched only by the callback queue's one thread, except the counters).
+  // An input is waited for once it has answered (a controller taring its F/T sensor does not
+  // answer yet) and until it stalled (then it is waited for again when it answers again).
+  struct Expected {
+    bool answered = false;
+    bool lost = false;
+    void arrived() {
+      answered = true;
+      lost = false;
+    }
+    bool waitedFor() const { return answered && !lost; }
+  };
+  struct SyncInputs {
+    TorqueCommand command;
+    std::int64_t command_tick = -1;  // the ArmState.tick it answers
+    Expected command_expected;
+    FingerCommand fingers;
+    std::int64_t fingers_tick = -1;
+    Expected fingers_expected;
+    std::array<bool, plant::kNumFingers> brakes{};
+    std::int64_t brakes_tick = -1;
+    Expected brakes_expected;
+  };
+  struct SyncSide {
+    ros::Subscriber out_a, out_b;  // what the controllers send the remote station
+    ros::Publisher in_a, in_b;     // what the remote station sent, delayed
+    MessagePool<HandPoseCommand> pose_pool;
+    MessagePool<GloveState> glove_pool;
+    MessagePool<AvatarFeedback> feedback_pool;
+    MessagePool<FingerBrakes> brakes_pool;
+  };
+  bool sync_ = false;
+  double sync_timeout_s_ = 1.0;         // [s] wall clock
+  double sync_start_timeout_s_ = 60.0;  // [s] wall clock
+  bool publish_clock_ = true;
+  std::int64_t link_delay_ticks_ = 1;  // [ticks] incoming
+  double link_drop_ = 0.0;             // fraction of incoming messages dropped
+  std::uint64_t link_drop_seed_ = 1;
+  std::string link_ns_, remote_ns_;
+  int joint_state_every_ = 10;  // [ticks]
+  int objects_every_ = 10;      // [ticks]
+  std::array<SyncInputs, plant::kNumSides> sync_inputs_;
+  std::array<SyncSide, plant::kNumSides> sync_sides_;
+  MessagePool<LinkFrame> frame_pool_;
+  boost::shared_ptr<LinkFrame> out_frame_;
+  ros::Publisher frame_pub_, clock_pub_;
+  ros::Subscriber frame_sub_;
+  rosgraph_msgs::Clock clock_msg_;
+  std::vector<LinkFrame::ConstPtr> remote_frames_;  // ring by tick
+  std::array<LinkFrame::ConstPtr, 8> late_;
+  int late_count_ = 0;
+  std::int64_t remote_received_tick_ = -1;
+  std::int64_t delivered_up_to_ = -1;
+  std::int64_t pending_tick_ = -1;  // the tick whose states are out; -1 before the start
+  bool local_closed_ = false;       // its answers are in (the markers ran)
+  bool remote_lost_ = false;        // the remote stalled: not waited for until a frame comes
+  ros::WallTime last_stall_warning_;
+  ros::CallbackQueueInterface* queue_ = nullptr;
+  boost::shared_ptr<QueuedCall> marker_, marker2_;
+  ros::WallTimer watchdog_;
+  ros::WallTime sync_started_wall_, run_started_wall_, waiting_since_, closed_at_;
+  double step_wall_s_ = 0.0, answer_wall_s_ = 0.0, wait_wall_s_ = 0.0;  // [s] totals
+  std::atomic<std::uint64_t> stalled_ticks_{0}, stalled_remote_{0}, frames_received_{0},
+      late_frames_{0}, messages_dropped_{0};
+  std::array<std::atomic<std::uint64_t>, plant::kNumSides> stalled_arm_{}, stalled_hand_{};
   std::atomic<bool> running_{false};
   std::thread loop_;
 };

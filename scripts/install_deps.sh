@@ -21,6 +21,7 @@ PKGS=(
   libyaml-cpp-dev
   python3-numpy python3-matplotlib python3-yaml
   rviz tf2-tools xvfb libgl1-mesa-dri python3-pil
+  libinteractive-markers-dev python3-interactive-markers python3-visualization-msgs
 )
 
 missing=()

@@ -3,7 +3,7 @@
 # (cfg/AvatarArm.cfg), whose start values can be set here under each arm.
 plant:
   station: avatar
-  sync: false              # real time; synchronized runs are the ROS-free harness (system/)
+  sync: false              # the launch files set it from their sync arg (true: stepped over /clock)
   joint_state_rate: 100.0  # [Hz] joint_states for robot_state_publisher and rviz
   overrun_resync: 0.01     # [s] a loop further behind than this drops the backlog
 # Feed-forward of the operator's hand motion (control::AvatarArmParameters): the controller's

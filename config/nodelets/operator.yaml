@@ -3,7 +3,7 @@
 # dynamic_reconfigure (cfg/OperatorArm.cfg), whose start values can be set here under each arm.
 plant:
   station: operator
-  sync: false              # real time; synchronized runs are the ROS-free harness (system/)
+  sync: false              # the launch files set it from their sync arg (true: stepped over /clock)
   joint_state_rate: 100.0  # [Hz]
   overrun_resync: 0.01     # [s]
 left_arm:
