@@ -443,8 +443,14 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
     // The glove streams to the avatar from the first tick (the OperatorHand nodelet forwards it
     // whatever the arm does); the pose command joins once the arm runs.
     OperatorToAvatarMessage msg;
-    const plant::GloveReadings& glove = operator_->gloveReadings(side);
-    msg.glove.assign(glove.data(), static_cast<std::size_t>(glove.size()));
+    control::VrController* vr = vr_[s];
+    if (vr) {
+      vr->update(kControlPeriodS);
+      msg.glove.assign(vr->gloveRad().data(), static_cast<std::size_t>(vr->gloveRad().size()));
+    } else {
+      const plant::GloveReadings& glove = operator_->gloveReadings(side);
+      msg.glove.assign(glove.data(), static_cast<std::size_t>(glove.size()));
+    }
     msg.glove.stamp_ns = now_ns;
     msg.glove.sequence = ++p.glove_sequence;
 
@@ -486,6 +492,19 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
     msg.pose_valid = out.pose_command_valid;
     if (out.pose_command_valid) {
       msg.pose = out.pose_command;
+      msg.pose.publisher_id = p.publisher_id;
+      msg.pose.publisher_count = 1;
+      rec.pose_sent = true;
+      rec.pose_sent_command = msg.pose;
+    }
+    if (vr) {
+      // Mode 3: the controller's pose replaces the arm's (same frame, stamp and stream).
+      msg.pose_valid = true;
+      msg.pose.position_torso_hand_m = vr->positionTorsoHandM();
+      msg.pose.orientation_torso_hand = vr->orientationTorsoHand();
+      msg.pose.frame_id = control::FixedName(config_.operator_arm.pose_frame_id);
+      msg.pose.stamp_ns = now_ns;
+      msg.pose.sequence = msg.glove.sequence;
       msg.pose.publisher_id = p.publisher_id;
       msg.pose.publisher_count = 1;
       rec.pose_sent = true;

@@ -55,6 +55,7 @@
 #include "avatar_telemanip/control/hand_mapping.h"
 #include "avatar_telemanip/control/operator_arm_controller.h"
 #include "avatar_telemanip/control/operator_hand_controller.h"
+#include "avatar_telemanip/control/vr_controller.h"
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/plant/side.h"
 #include "avatar_telemanip/plant/station_simulator.h"
@@ -160,6 +161,12 @@ class TeleopSystem {
   /// human holds the first keyframe. (Objects are placed at construction.)
   void setScenario(const plant::Scenario* scenario, double start_time_s);
 
+  /// Operator mode 3 (VR controller): while set, the side's pose command and glove sample come
+  /// from `vr` (updated once per tick on the operator's side) instead of the operator arm and
+  /// glove, as the VrController nodelet replaces them; nullptr: the operator station's own. `vr`
+  /// must outlive the system or the next call.
+  void setVrController(Side side, control::VrController* vr) { vr_[index(side)] = vr; }
+
   /// One 1 ms tick of the whole system: stepControllers(), then stepPlants(); with
   /// parallel() each station's half on its own thread, with the same result.
   void step();
@@ -214,6 +221,7 @@ class TeleopSystem {
   std::array<std::unique_ptr<control::OperatorHandController>, kNumSides> operator_hand_;
   std::unique_ptr<Impl> impl_;
   std::array<SideRecord, kNumSides> record_{};
+  std::array<control::VrController*, kNumSides> vr_{};  // mode 3 per side (not owned)
   bool running_ = false;
   std::unique_ptr<StepWorker> worker_;  // the avatar station's thread (parallel())
 };
