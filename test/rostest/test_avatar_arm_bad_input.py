@@ -13,14 +13,29 @@ instead of starting a fade):
  - wrong_frame: header.frame_id "world" instead of "torso";
  - stale_stamp: stamped 0.5 s before the last valid command;
  - future_stamp: stamped 1 s ahead (the tolerance is 0.02 s);
- - second_publisher: another node (rostopic pub) commands the same topic at 100 Hz.
+ - second_publisher: another node (rostopic pub) commands the same topic at 100 Hz;
+ - duplicate_sequence: once the arm has applied a valid command (its feedback names that
+   sequence number), the same sequence number and stamp again (a replay), before the next valid
+   command;
+ - reordered_sequence: a command held back while the next one is sent; once the arm has applied
+   that next one, the held-back command arrives (its sequence number and stamp are older).
+The valid stream pauses around each duplicated or reordered command, so that the arm checks
+that command against the one it just applied (within one tick, the newest command replaces an
+unchecked one).
 Asserted from <side>/feedback and /diagnostics: the arm kept following and applied valid commands
 only (the feedback's last_command_seq never names a bad one; second_publisher: it holds and
 applies none, reports the conflict and names the other publisher, and fades in again once that
 one has gone),
 the hand moved less than 2 mm, and the diagnostics counter of the rejection reason rose while no
-other rejection counter did. Last, valid commands at the bad commands' pose move the hand (more
-than 5 mm in 1 s): the arm and the measurement were alive.
+other rejection counter did.
+A flood (case flood) is not bad input: this node commands the arm FLOOD_HZ (10 kHz) valid
+commands for FLOOD_S toward a pose 3 cm away. Asserted: the arm keeps following (no hold, no
+fade), the hand reaches the flood's pose, the applied sequence numbers never go back, the
+arm checks at most one command per tick (commands accepted no more than its ticks, no rejection
+counted), the flood's last command is applied within APPLY_TIMEOUT_S (no backlog), and its
+loop keeps its rate (ticks per second of the flood from diagnostics).
+Last (bad input cases), valid commands at the bad commands' pose move the hand (more than 5 mm
+in 1 s): the arm and the measurement were alive.
 """
 import math
 import os
@@ -28,6 +43,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 import unittest
 
 import rospy
@@ -43,6 +59,12 @@ BAD_PHASE_S = 1.0          # [s]
 BAD_OFFSET_M = 0.03        # [m] the pose a bad command asks for, from the current one
 MAX_HAND_MOTION_M = 0.002  # [m]
 TORSO = "torso"            # the commands' frame (HandPoseCommand.msg)
+FLOOD_HZ = 10000.0         # [Hz] commands of the flood
+FLOOD_S = 3.0              # [s]
+FLOOD_BATCH_S = 0.0005     # [s] the flood sends what is due every 0.5 ms (catching up when late)
+MAX_FLOOD_GOAL_ERROR_M = 0.003  # [m] the hand to the flood's pose at its end
+MIN_LOOP_RATE_SHARE = 0.9  # of 1 kHz: controller ticks per second during the flood
+APPLY_TIMEOUT_S = 0.05     # [s] a valid command is applied within this (command timeout 0.1 s)
 
 DIAGNOSTICS_STATES = {
     "holding": AvatarFeedback.STATE_HOLDING,
@@ -58,15 +80,20 @@ REJECTION_KEYS = {
     "stale_stamp": "rejected: stamp older than the last accepted",
     "future_stamp": "rejected: stamp in the future",
     "second_publisher": "rejected: more than one publisher",
+    "duplicate_sequence": "rejected: duplicate sequence number",
+    "reordered_sequence": "rejected: stamp older than the last accepted",
+    "flood": None,
 }
+ALL_REJECTION_KEYS = sorted(set(k for k in REJECTION_KEYS.values() if k))
 
 
 class ArmStation(object):
     """The operator's side of one avatar arm: command stream, feedback, hand pose, diagnostics."""
 
-    def __init__(self, side, feedback=True):
+    def __init__(self, side, feedback=True, queue_size=50):
         """feedback=False: no 1 kHz feedback subscription (less load on this node); the state
-        then comes from the diagnostics (1 Hz)."""
+        then comes from the diagnostics (1 Hz). queue_size=None: commands are written to the
+        connection in publish() (none dropped in this node)."""
         self.side = side
         self.ns = "/avatar/%s/" % side
         self.lock = threading.Lock()
@@ -80,10 +107,13 @@ class ArmStation(object):
         self.applied_seqs = set()  # feedback last_command_seq since the last clear_states()
         self.diagnostics = []  # (receipt time [s], {key: value}) of this arm's status
         self.streaming = False
+        self.paused = False  # the stream thread skips its commands
+        self.stream_lock = threading.Lock()  # held by the stream thread while it publishes
+        self.applied_went_back = False  # feedback last_command_seq decreased
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
-        self.pub = rospy.Publisher(self.ns + "hand_pose_command", HandPoseCommand, queue_size=50,
-                                   tcp_nodelay=True)
+        self.pub = rospy.Publisher(self.ns + "hand_pose_command", HandPoseCommand,
+                                   queue_size=queue_size, tcp_nodelay=True)
         if feedback:
             rospy.Subscriber(self.ns + "feedback", AvatarFeedback, self.on_feedback,
                              queue_size=100, tcp_nodelay=True)
@@ -94,6 +124,8 @@ class ArmStation(object):
     # --- subscriptions ------------------------------------------------------------------------
     def on_feedback(self, msg):
         with self.lock:
+            if self.feedback is not None and msg.last_command_seq < self.feedback.last_command_seq:
+                self.applied_went_back = True
             self.feedback = msg
             self.feedback_count += 1
             self.states_seen.add(msg.state)
@@ -120,6 +152,7 @@ class ArmStation(object):
         with self.lock:
             self.states_seen = set()
             self.applied_seqs = set()
+            self.applied_went_back = False
 
     def seen_states(self):
         with self.lock:
@@ -200,10 +233,42 @@ class ArmStation(object):
         rate = rospy.Rate(STREAM_HZ)
         try:
             while self.streaming and not rospy.is_shutdown():
-                self.publish_valid()
+                with self.stream_lock:
+                    if not self.paused:
+                        self.publish_valid()
                 rate.sleep()
         except (rospy.ROSException, rospy.ROSInterruptException):
             pass  # shutting down
+
+    def pause_stream(self):
+        """The stream thread sends nothing until resume_stream() (none is in flight on return)."""
+        with self.stream_lock:
+            self.paused = True
+
+    def resume_stream(self):
+        self.paused = False
+
+    def wait_applied(self, seq, timeout_s=APPLY_TIMEOUT_S):
+        """Waits until the arm's feedback names seq as the last command applied."""
+        deadline = rospy.get_time() + timeout_s
+        while rospy.get_time() < deadline and not rospy.is_shutdown():
+            with self.lock:
+                if self.feedback is not None and self.feedback.last_command_seq == seq:
+                    return True
+            rospy.sleep(0.0005)
+        return False
+
+    def wait_ticks(self, ticks, timeout_s=APPLY_TIMEOUT_S):
+        """Waits for `ticks` more feedback messages (controller ticks)."""
+        with self.lock:
+            target = self.feedback_count + ticks
+        deadline = rospy.get_time() + timeout_s
+        while rospy.get_time() < deadline and not rospy.is_shutdown():
+            with self.lock:
+                if self.feedback_count >= target:
+                    return True
+            rospy.sleep(0.0005)
+        return False
 
     # --- the common start -----------------------------------------------------------------------
     def start_following(self, test, timeout_s=40.0):
@@ -243,7 +308,8 @@ class AvatarArmBadInput(unittest.TestCase):
     def setUp(self):
         self.case = rospy.get_param("~case")
         self.assertIn(self.case, REJECTION_KEYS)
-        self.station = ArmStation(rospy.get_param("~side", "right"))
+        self.station = ArmStation(rospy.get_param("~side", "right"),
+                                  queue_size=None if self.case == "flood" else 50)
         self.other = None
         self.bad_seqs = set()
 
@@ -276,6 +342,111 @@ class AvatarArmBadInput(unittest.TestCase):
                                         stamp=rospy.Time.now() + rospy.Duration(1.0))
         self.fail("no single bad command for case %r" % self.case)
 
+    def send_out_of_sequence(self):
+        """One duplicated or reordered command (see the module's comment); True when it was sent
+        right after the arm applied the valid command it repeats or follows."""
+        s = self.station
+        s.pause_stream()
+        try:
+            with s.lock:
+                position, orientation = offset(s.goal, BAD_OFFSET_M)
+                if self.case == "reordered_sequence":
+                    held = s.make_command(position, orientation)  # sequence n, the older stamp
+                    valid = s.make_command(*s.goal)  # sequence n + 1
+                    valid.header.stamp = held.header.stamp + rospy.Duration(0.0001)
+                else:
+                    valid = s.make_command(*s.goal)
+                s.last_valid_stamp = valid.header.stamp
+                s.pub.publish(valid)
+            applied = s.wait_applied(valid.seq)
+            if self.case == "reordered_sequence":
+                bad = held
+                self.bad_seqs.add(bad.seq)
+            else:
+                bad = HandPoseCommand()
+                bad.header.stamp = valid.header.stamp
+                bad.header.frame_id = valid.header.frame_id
+                bad.seq = valid.seq
+                p, o = bad.pose_torso_hand.position, bad.pose_torso_hand.orientation
+                p.x, p.y, p.z = position
+                o.x, o.y, o.z, o.w = orientation
+            s.pub.publish(bad)
+            s.wait_ticks(3)  # the arm takes it before the next valid command
+            return applied
+        finally:
+            s.resume_stream()
+
+    def flood(self, goal, sent):
+        """Publishes FLOOD_HZ * FLOOD_S valid commands at goal, each when due (FLOOD_HZ on
+        average, catching up when late); sent = [count, duration [s], last sequence number]."""
+        s = self.station
+        total = int(FLOOD_HZ * FLOOD_S)
+        with s.lock:
+            msg = s.make_command(*goal)  # one message, serialized by each publish()
+        start = rospy.get_time()
+        while sent[0] < total and not rospy.is_shutdown():
+            due = min(total, int((rospy.get_time() - start) * FLOOD_HZ) + 1)
+            while sent[0] < due:
+                with s.lock:
+                    s.seq += 1
+                    msg.seq = s.seq
+                    msg.header.stamp = rospy.Time.now()
+                    s.last_valid_stamp = msg.header.stamp
+                    s.pub.publish(msg)
+                sent[0] += 1
+            time.sleep(FLOOD_BATCH_S)
+        sent[1] = rospy.get_time() - start
+        sent[2] = msg.seq
+
+    def check_flood(self):
+        s = self.station
+        reference = s.start_following(self)
+        goal = offset(reference, BAD_OFFSET_M)
+        before = s.diagnostics_after(rospy.get_time())
+        self.assertIsNotNone(before)
+        s.stop_stream()
+        s.clear_states()
+        sent = [0, 0.0, 0]
+        t0 = rospy.get_time()
+        flood = threading.Thread(target=self.flood, args=(goal, sent))
+        flood.start()
+        flood.join()
+        t1 = rospy.get_time()
+        last_applied = s.wait_applied(sent[2])
+        end_pose = s.hand_pose()
+        states = s.seen_states()
+        applied = s.seen_applied_seqs()
+        s.start_stream(goal)  # the operator goes on at the flood's pose
+        after = s.diagnostics_after(t1)
+        self.assertIsNotNone(after)
+        diagnostics = s.diagnostics_between(t0 + 1.0, t1)
+        rate_hz = sent[0] / sent[1]
+        error = distance(end_pose, goal)
+        accepted = int(after["commands accepted"]) - int(before["commands accepted"])
+        ticks = int(after["ticks"]) - int(before["ticks"])
+        loop_rates = [float(d["loop rate [Hz]"]) for d in diagnostics]
+        rospy.loginfo("flood: %d commands in %.3f s (%.0f Hz); arm states %s; %d distinct "
+                      "commands applied; %d accepted in %d ticks; loop rate during the flood %s Hz;"
+                      " hand %.2f mm from the flood's pose", sent[0], sent[1], rate_hz,
+                      sorted(states), len(applied), accepted, ticks,
+                      ["%.0f" % r for r in loop_rates], 1e3 * error)
+        self.assertGreaterEqual(rate_hz, FLOOD_HZ * 0.99, "the flood reaches 10 kHz")
+        self.assertEqual(states, {AvatarFeedback.STATE_FOLLOWING},
+                         "the arm keeps following through the flood")
+        self.assertFalse(s.applied_went_back, "the applied sequence numbers never go back")
+        self.assertLess(error, MAX_FLOOD_GOAL_ERROR_M, "the hand reaches the flood's pose")
+        self.assertLessEqual(accepted, ticks, "at most one command per tick is taken")
+        self.assertTrue(last_applied, "the flood's last command is applied within %.0f ms (no "
+                        "backlog)" % (1e3 * APPLY_TIMEOUT_S))
+        self.assertGreater(len(applied), 0.1 * 1000.0 * FLOOD_S,
+                           "the arm applies the flood's commands as they come")
+        self.assertLessEqual(len(applied), ticks)
+        for key in ALL_REJECTION_KEYS:
+            self.assertEqual(after[key], before[key], "no %s" % key)
+        self.assertTrue(loop_rates, "diagnostics during the flood")
+        self.assertGreaterEqual(min(loop_rates), MIN_LOOP_RATE_SHARE * 1000.0,
+                                "the arm's loop keeps its rate through the flood")
+
     def start_second_publisher(self, pose):
         (x, y, z), (qx, qy, qz, qw) = offset(pose, BAD_OFFSET_M)
         message = ("{header: {stamp: now, frame_id: %s}, seq: 1, pose_torso_hand: "
@@ -303,6 +474,9 @@ class AvatarArmBadInput(unittest.TestCase):
         return worst, steps
 
     def test_bad_command_is_rejected_counted_and_the_hand_stays(self):
+        if self.case == "flood":
+            self.check_flood()
+            return
         s = self.station
         reference = s.start_following(self)
         before = s.diagnostics_after(rospy.get_time())
@@ -348,8 +522,16 @@ class AvatarArmBadInput(unittest.TestCase):
             after = s.diagnostics_after(end)
             sent = None
         else:
-            worst, sent = self.watch_hand(
-                reference, BAD_PHASE_S, lambda: s.publish(self.bad_command))
+            if self.case in ("duplicate_sequence", "reordered_sequence"):
+                in_time = []
+                worst, sent = self.watch_hand(
+                    reference, BAD_PHASE_S, lambda: in_time.append(self.send_out_of_sequence()))
+                self.assertGreater(sum(in_time), 0.9 * len(in_time),
+                                   "the valid command before the %s one is applied in time"
+                                   % self.case)
+            else:
+                worst, sent = self.watch_hand(
+                    reference, BAD_PHASE_S, lambda: s.publish(self.bad_command))
             end = rospy.get_time()
             worst_after, _ = self.watch_hand(reference, 0.3, None)
             during = s.seen_states()
@@ -372,7 +554,7 @@ class AvatarArmBadInput(unittest.TestCase):
             self.assertLessEqual(rejected, sent)
             self.assertGreaterEqual(rejected, sent // 2)
             self.assertEqual(after["state"], "following")
-        for other in REJECTION_KEYS.values():
+        for other in ALL_REJECTION_KEYS:
             if other != key:
                 self.assertEqual(after[other], before[other], "no %s" % other)
         self.assertGreater(int(after["commands accepted"]), int(before["commands accepted"]),
