@@ -22,7 +22,8 @@
 //  - ft_raw and hand_pose_command callbacks (multi-threaded queue; one subscription never runs
 //    concurrently with itself): converted to fixed-size samples and handed over wait-free;
 //  - the dynamic_reconfigure thread: setTuning();
-//  - a diagnostics timer: readDiagnostics() (wait-free snapshot);
+//  - a diagnostics timer: readDiagnostics() (wait-free snapshot) and the update cost histogram
+//    (steady clock around update(); median, p99 and max over the 1 s since the previous report);
 //  - a recovery thread: calls the plant's recover service when the loop raised the flag.
 #include <array>
 #include <atomic>
@@ -47,13 +48,14 @@
 #include "avatar_telemanip/AvatarFeedback.h"
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/control/avatar_arm_controller.h"
+#include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/ft_tare.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
-#include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
 #include "avatar_telemanip/nodelets/station_description.h"
+#include "avatar_telemanip/nodelets/tick_cost_histogram.h"
 
 namespace avatar_telemanip {
 namespace nodelets {
@@ -172,7 +174,11 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     state.external_wrench_in_hand = fromMsg(msg->wrench_ext_hand);
     state.mode = fromMsgMode(msg->mode);
     state.reflex = fromMsgReflex(msg->reflex);
+    const auto update_start = std::chrono::steady_clock::now();
     const control::AvatarArmOutput& out = controller_->update(state);
+    update_cost_.record(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::steady_clock::now() - update_start)
+                            .count());
 
     boost::shared_ptr<ArmCommand> command = command_pool_.acquire();
     command->header.stamp = msg->header.stamp;
@@ -320,6 +326,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     status.add("F/T force bias [N]", tare_->result().force_bias_n.norm());
     status.add("translational stiffness [N/m]", d.tuning_applied.translational_stiffness_n_per_m);
     status.add("message pool misses", command_pool_.misses() + feedback_pool_.misses());
+    addWindow(status, "update cost", update_cost_.takeWindow());
     if (d.state == control::AvatarArmState::kStopped) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "stopped by a safety reflex");
     } else if (d.publisher_conflict) {
@@ -339,6 +346,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   control::RealtimeBuffer<ForceTorqueRaw> tare_buffer_;
   std::atomic<bool> started_{false};
   ros::WallTime tare_done_at_;
+  TickCostHistogram update_cost_;  // controller_->update() [ns], written by the robot's thread
 
   ros::Subscriber state_sub_, ft_sub_, pose_sub_;
   ros::Publisher command_pub_, feedback_pub_;

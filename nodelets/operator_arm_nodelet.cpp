@@ -17,6 +17,11 @@
 // seq +1 per pose), <side>/telemetry (std_msgs/Float64MultiArray, rate-gated; the layout's label
 // names the fields).
 //
+// Feedback sequence numbers: the avatar arm numbers its feedback from 1 each time it starts. A
+// new connection on the feedback topic (the avatar station restarted) continues the numbering
+// after the last sample taken, so the controller's check "newer than the last accepted" holds
+// within a connection without refusing a restarted avatar for as long as the previous one ran.
+//
 // The F/T wrench: tared at start-up (the arm stands braked until the first command; the glove
 // adapter's weight is known from the URDF, the rest of the mean reading is the bias, including
 // whatever the resting hand applies), then every tick corrected for bias and load at the measured
@@ -25,9 +30,13 @@
 // Threading model: arm_state on the nodelet's single-threaded queue runs update() and publishes
 // from message pools (no allocation, no lock, no strings); ft_raw and feedback arrive on the
 // multi-threaded queue and are handed over wait-free; reconfigure and diagnostics have their own
-// threads (setting values through the controller's wait-free hand-overs).
+// threads (setting values through the controller's wait-free hand-overs). The cost of update() is
+// timed (steady clock) into a wait-free histogram; diagnostics report its median, p99 and max over
+// the 1 s since the previous report, and likewise the age of the F/T sample each tick used (the
+// state's stamp minus the sample's).
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <string>
 
@@ -52,6 +61,7 @@
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/station_description.h"
+#include "avatar_telemanip/nodelets/tick_cost_histogram.h"
 
 namespace avatar_telemanip {
 namespace nodelets {
@@ -76,6 +86,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
  private:
   struct ForceTorqueRaw {
     Vector6d wrench_in_sensor = Vector6d::Zero();
+    std::int64_t stamp_ns = 0;  // [ns] the sample's header stamp
   };
 
   void onInit() override {
@@ -217,7 +228,13 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       // Carry the wrench from the sensor origin to the hand frame origin, hand axes.
       state.ft_wrench_in_hand = control::wrenchAtFrame(pose_hand_sensor_, wrench_in_sensor);
     }
+    if (ft_buffer_.latest().stamp_ns > 0)
+      ft_age_.record(state.stamp_ns - ft_buffer_.latest().stamp_ns);
+    const auto update_start = std::chrono::steady_clock::now();
     const control::OperatorArmOutput& out = controller_->update(state);
+    update_cost_.record(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::steady_clock::now() - update_start)
+                            .count());
     if (out.request_recover)
       recover_caller_.request();
 
@@ -281,14 +298,23 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   void onForceTorque(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
     ForceTorqueRaw raw;
     raw.wrench_in_sensor = fromMsg(msg->wrench);
+    raw.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
     ft_buffer_.write(raw);
   }
 
-  void onFeedback(const AvatarFeedback::ConstPtr& msg) {
+  void onFeedback(const ros::MessageEvent<const AvatarFeedback>& event) {
+    const AvatarFeedback::ConstPtr& msg = event.getConstMessage();
+    const boost::shared_ptr<ros::M_string>& connection = event.getConnectionHeaderPtr();
+    if (connection != feedback_connection_) {
+      // Held, so that a later connection cannot reuse the address.
+      feedback_connection_ = connection;
+      feedback_sequence_offset_ = feedback_sequence_last_;
+    }
     control::AvatarFeedback& f = feedback_scratch_;
     f.frame_id.assign(msg->header.frame_id.data(), msg->header.frame_id.size());
     f.joint_count = kArmDof;
-    f.sequence = msg->header.seq;
+    f.sequence = feedback_sequence_offset_ + msg->header.seq;
+    feedback_sequence_last_ = std::max(feedback_sequence_last_, f.sequence);
     f.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
     f.last_command_stamp_ns = static_cast<std::int64_t>(msg->last_command_stamp.toNSec());
     f.sensor_wrench_in_hand = fromMsg(msg->wrench_sensor_hand);
@@ -356,6 +382,8 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     status.add("F/T force bias [N]", tare_->result().force_bias_n.norm());
     status.add("message pool misses",
                command_pool_.misses() + pose_pool_.misses() + telemetry_pool_.misses());
+    addWindow(status, "update cost", update_cost_.takeWindow());
+    addWindow(status, "F/T sample age", ft_age_.takeWindow());
     if (controller_status == control::OperatorControllerStatus::kBadState ||
         controller_status == control::OperatorControllerStatus::kNonFiniteTerm) {
       status.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
@@ -381,6 +409,8 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   control::FtCalibration calibration_;
   std::atomic<bool> started_{false};  // the tare is done
   control::RealtimeBuffer<ForceTorqueRaw> ft_buffer_;
+  TickCostHistogram update_cost_;  // controller_->update() [ns], written by the robot's thread
+  TickCostHistogram ft_age_;       // [ns] the state's stamp minus that of the F/T sample it used
 
   ros::Subscriber state_sub_, ft_sub_, feedback_sub_;
   ros::Publisher command_pub_, pose_pub_, telemetry_pub_;
@@ -389,6 +419,9 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   MessagePool<std_msgs::Float64MultiArray> telemetry_pool_;
   control::OperatorRobotState state_scratch_;
   control::AvatarFeedback feedback_scratch_;
+  boost::shared_ptr<ros::M_string> feedback_connection_;  // of the last feedback sample
+  std::uint64_t feedback_sequence_offset_ = 0;  // added to the connection's sequence numbers
+  std::uint64_t feedback_sequence_last_ = 0;    // the largest sequence handed on
   Eigen::VectorXd q_scratch_, qd_scratch_;
 
   boost::recursive_mutex reconfigure_mutex_;
