@@ -428,6 +428,7 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
     feedback_out_ = ForceFeedbackOutput();
   }
   observer_.update(feedback_out_.observed_force_n);
+  tm.observer_input_n = feedback_out_.observed_force_n;
   tm.bin_amplitudes = observer_.binAmplitudes();
   tm.amplitude_norm = observer_.amplitudeNorm();
   tm.v = observer_.v();

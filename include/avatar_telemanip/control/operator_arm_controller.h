@@ -158,6 +158,7 @@ struct OperatorArmTelemetry {
   double amplitude_norm = 0.0;
   double v = 0.0;
   double beta = 1.0;
+  Eigen::Vector3d observer_input_n = Eigen::Vector3d::Zero();  // force the observer was given [N]
   double feedback_fade = 0.0;   // [0, 1]: applied share of the force feedback
   double feedback_age_s = 0.0;  // since the last accepted sample [s] (inf before the first)
   bool feedback_fresh = false;
@@ -242,6 +243,7 @@ class OperatorArmController {
   const OperatorArmOutput& output() const { return out_; }
   const plant::ArmModel& operatorModel() const { return *model_; }
   const PredictiveAvatarModel& avatarModel() const { return *avatar_; }
+  const OscillationObserver& observer() const { return observer_; }
 
  private:
   static constexpr int kSmoothTuned = 11;  // continuous tuned values, smoothed together

@@ -1,0 +1,596 @@
+#!/usr/bin/env python3
+"""The two stations as two hosts: a network cut of 2 s between them leaves nothing unsafe.
+
+Two network namespaces joined by a veth pair stand for the operator's and the avatar's computer
+(OPERATOR_IP and AVATAR_IP on the pair; each namespace has its own loopback). The ROS master
+runs on the operator host; launch/operator_station.launch runs there, launch/avatar_station.launch
+on the avatar host, both in real time with the simulated plants, each with ROS_IP set to its
+host's address and ROS_MASTER_URI to the operator host. When operator_station.launch declares a
+`scenario` argument (--scenario-arg), the stations get SCENARIO (--scenario; the simulated human
+follows it, the avatar world holds its objects); otherwise the human rests and the task is
+holding the hands still.
+
+Once both stations teleoperate (the avatar arm follows, the operator arm applies the whole force
+feedback), the avatar's end of the veth pair goes down (`ip link set ... down`) for CUT_S and
+comes back up. Asserted from the topics recorded on each host (rosbag record in each namespace,
+so the cut does not hide them):
+ - the avatar arm (right) holds within its command timeout: the feedback stamp of the first state
+   after the cut that is not following is holding, at most COMMAND_TIMEOUT_S +
+   HOLD_LATENCY_MARGIN_S after the stamp of the last command it applied;
+ - the avatar hand moves less than MAX_HOLD_MOTION_M while it holds (forward kinematics of the
+   recorded joint positions on /avatar/robot_description);
+ - the operator's force feedback fades out during the cut (telemetry feedback_fade reaches 0) and
+   comes back to the full share after it;
+ - after the link returns the avatar arm fades in over FADE_TIME_S (+- FADE_TOLERANCE_S, from
+   feedback stamps) and follows again;
+ - no joint torque of any of the four arms (arm_command, tick by tick, but for the answers to
+   states in a reflex stop, which the braked robot does not apply) changes faster than
+   MAX_TORQUE_RATE_NM_PER_S over the whole recording, and no arm is in a reflex stop from the cut
+   to the end.
+
+Where the machine does not allow network namespaces (`ip netns add` refused: no CAP_SYS_ADMIN,
+or no `ip`), the test prints that it is skipped and why, and writes its JUnit case as skipped.
+Everything it creates (namespaces, veth pair, processes) is removed at the end, also on failure.
+
+Not in the test suite (its name does not match test_*.py): on a 2-core machine under load the
+robots' communication reflexes (controllers answering late) after the link returns fail it; run
+it by hand on an idle machine (README, faults table).
+
+Usage: /usr/bin/python3 test/scripts/two_hosts.py --junit FILE [--build-dir DIR]
+       [--scenario NAME] [--scenario-arg ARG] [--keep]
+"""
+
+import argparse
+import ctypes
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import traceback
+import xml.etree.ElementTree as ET
+
+from script_test_support import Processes, devel_env, find_build_dir, free_port, write_junit
+
+SCENARIO = "free_motion"  # 20 s of reaching and waving; both hands
+SIDE = "right"
+OPERATOR_IP, AVATAR_IP, PREFIX = "10.77.0.1", "10.77.0.2", 24
+CUT_S = 2.0
+START_TIMEOUT_S = 90.0  # master, both stations, F/T tares, the first fade-in (3 s)
+RESUME_TIMEOUT_S = 20.0
+AFTER_S = 2.0  # recorded beyond the return to following
+# Avatar arm (config/nodelets/avatar.yaml, cfg/AvatarArm.cfg defaults).
+COMMAND_TIMEOUT_S = 0.1
+HOLD_LATENCY_MARGIN_S = 0.1  # transport and scheduling on a loaded machine, beyond the timeout
+MAX_HOLD_MOTION_M = 0.005
+FADE_TIME_S = 3.0
+FADE_TOLERANCE_S = 0.15
+# The robot contract: torque rate bound of every arm.
+MAX_TORQUE_RATE_NM_PER_S = 1000.0
+PERIOD_S = 0.001
+# Operator arm (control::OperatorArmControllerParams defaults).
+FEEDBACK_TIMEOUT_S = 0.1
+FEEDBACK_FADE_TIME_S = 0.5
+STATION_NICENESS = -10  # the stations' 1 kHz loops are real time (see test_kill_manager.py)
+STEADY_FOLLOWING_S = 0.5
+
+HOLDING, FADING_IN, FOLLOWING, STOPPED = 0, 1, 2, 3
+STATE_NAMES = {HOLDING: "holding", FADING_IN: "fading in", FOLLOWING: "following",
+               STOPPED: "stopped"}
+MODE_REFLEX = 2
+CLONE_NEWNET = 0x40000000
+
+
+class Case:
+    def __init__(self, name):
+        self.name = name
+        self.failure = ""
+        self.skipped = ""
+        self.seconds = 0.0
+        self.output = ""
+
+    def note(self, text):
+        print("%s: %s" % (self.name, text), flush=True)
+        self.output += text + "\n"
+
+
+class Failed(Exception):
+    pass
+
+
+class Skip(Exception):
+    pass
+
+
+def require(condition, text):
+    if not condition:
+        raise Failed(text)
+
+
+def run(cmd, check=True):
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                       universal_newlines=True)
+    if check and p.returncode != 0:
+        raise Failed("%s: %s" % (" ".join(cmd), p.stdout.strip()))
+    return p
+
+
+# ------------------------------------------------------------------ the two hosts
+class Hosts:
+    """Two network namespaces and a veth pair with unique names; remove() undoes all of it."""
+
+    def __init__(self):
+        tag = "%d" % os.getpid()
+        self.ns = {"operator": "at_op_" + tag, "avatar": "at_av_" + tag}
+        self.veth = {"operator": "atop" + tag, "avatar": "atav" + tag}  # <= 15 characters
+        self.ip = {"operator": OPERATOR_IP, "avatar": AVATAR_IP}
+        self.created = []
+
+    def create(self):
+        if shutil.which("ip") is None:
+            raise Skip("the `ip` command (iproute2) is not installed")
+        p = run(["ip", "netns", "add", self.ns["operator"]], check=False)
+        if p.returncode != 0:
+            raise Skip("`ip netns add` is not permitted here (%s)" % p.stdout.strip())
+        self.created.append(self.ns["operator"])
+        run(["ip", "netns", "add", self.ns["avatar"]])
+        self.created.append(self.ns["avatar"])
+        run(["ip", "link", "add", self.veth["operator"], "type", "veth", "peer", "name",
+             self.veth["avatar"]])
+        for host in ("operator", "avatar"):
+            ns, dev = self.ns[host], self.veth[host]
+            run(["ip", "link", "set", dev, "netns", ns])
+            run(["ip", "-n", ns, "addr", "add", "%s/%d" % (self.ip[host], PREFIX), "dev", dev])
+            run(["ip", "-n", ns, "link", "set", "lo", "up"])
+            run(["ip", "-n", ns, "link", "set", dev, "up"])
+
+    def cut(self, down):
+        run(["ip", "-n", self.ns["avatar"], "link", "set", self.veth["avatar"],
+             "down" if down else "up"])
+
+    def exec_prefix(self, host):
+        return ["ip", "netns", "exec", self.ns[host]]
+
+    def enter(self, host):
+        """Moves this process (its main thread, and the threads it starts later) into host's
+        network namespace."""
+        libc = ctypes.CDLL(None, use_errno=True)
+        fd = os.open("/run/netns/" + self.ns[host], os.O_RDONLY)
+        try:
+            if libc.setns(fd, CLONE_NEWNET) != 0:
+                raise Failed("setns into %s: %s" % (self.ns[host],
+                                                    os.strerror(ctypes.get_errno())))
+        finally:
+            os.close(fd)
+
+    def remove(self):
+        for ns in reversed(self.created):  # the veth pair goes with its namespaces
+            run(["ip", "netns", "del", ns], check=False)
+        self.created = []
+        run(["ip", "link", "del", self.veth["operator"]], check=False)  # if never moved
+
+
+# ------------------------------------------------------------------ forward kinematics
+def _rpy(r, p, y):
+    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y),
+                              math.sin(y))
+    return [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr]]
+
+
+def _matmul(a, b):
+    return [[sum(a[i][k] * b[k][j] for k in range(len(b))) for j in range(len(b[0]))]
+            for i in range(len(a))]
+
+
+def _transform(rotation, translation):
+    return [rotation[0] + [translation[0]], rotation[1] + [translation[1]],
+            rotation[2] + [translation[2]], [0.0, 0.0, 0.0, 1.0]]
+
+
+def _axis_rotation(axis, angle):
+    x, y, z = axis
+    c, s, v = math.cos(angle), math.sin(angle), 1.0 - math.cos(angle)
+    return [[c + x * x * v, x * y * v - z * s, x * z * v + y * s],
+            [y * x * v + z * s, c + y * y * v, y * z * v - x * s],
+            [z * x * v - y * s, z * y * v + x * s, c + z * z * v]]
+
+
+class Chain:
+    """The joints from root_link to tip_link of a URDF: the tip's position in the root frame for
+    the chain's 7 revolute joints."""
+
+    def __init__(self, urdf_xml, root_link, tip_link):
+        joints = dict((j.find("child").get("link"), j)
+                      for j in ET.fromstring(urdf_xml).iter("joint"))
+        steps, link = [], tip_link
+        while link != root_link:
+            require(link in joints, "no chain from %s to %s in the URDF" % (root_link, tip_link))
+            joint = joints[link]
+            origin = joint.find("origin")
+            xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None
+                                      else "0 0 0").split()]
+            rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None
+                                      else "0 0 0").split()]
+            axis = None
+            if joint.get("type") != "fixed":
+                el = joint.find("axis")
+                axis = [float(v) for v in (el.get("xyz") if el is not None else "1 0 0").split()]
+                n = math.sqrt(sum(a * a for a in axis))
+                axis = [a / n for a in axis]
+            steps.append((_transform(_rpy(*rpy), xyz), axis))
+            link = joint.find("parent").get("link")
+        self.steps = list(reversed(steps))
+        require(sum(1 for _, a in self.steps if a is not None) == 7,
+                "the chain %s -> %s has not 7 joints" % (root_link, tip_link))
+
+    def position(self, q):
+        t, i = _transform([[1, 0, 0], [0, 1, 0], [0, 0, 1]], [0, 0, 0]), 0
+        for origin, axis in self.steps:
+            t = _matmul(t, origin)
+            if axis is not None:
+                t = _matmul(t, _transform(_axis_rotation(axis, q[i]), [0, 0, 0]))
+                i += 1
+        return (t[0][3], t[1][3], t[2][3])
+
+
+def distance(a, b):
+    return math.sqrt(sum((x - y) ** 2 for x, y in zip(a, b)))
+
+
+# ------------------------------------------------------------------ live state and recordings
+class Live:
+    """This process's subscriptions (it runs in the avatar namespace): enough to know when both
+    stations teleoperate."""
+
+    def __init__(self, rospy, msgs):
+        self.rospy = rospy
+        self.state = None  # (receipt time, feedback state)
+        self.following_since = None
+        self.fade = None  # (receipt time, operator feedback_fade)
+        self.labels = None
+        self.subs = [
+            rospy.Subscriber("/avatar/%s/feedback" % SIDE, msgs.AvatarFeedback, self.on_feedback,
+                             queue_size=100, tcp_nodelay=True),
+            rospy.Subscriber("/operator/%s/telemetry" % SIDE, msgs.Float64MultiArray,
+                             self.on_telemetry, queue_size=10)]
+
+    def on_feedback(self, msg):
+        now = time.time()
+        if msg.state == FOLLOWING and (self.state is None or self.state[1] != FOLLOWING):
+            self.following_since = now
+        self.state = (now, msg.state)
+
+    def on_telemetry(self, msg):
+        if self.labels is None and msg.layout.dim:
+            self.labels = msg.layout.dim[0].label.split(",")
+        if self.labels and "feedback_fade" in self.labels:
+            self.fade = (time.time(), msg.data[self.labels.index("feedback_fade")])
+
+    def teleoperating(self):
+        now = time.time()
+        return (self.state is not None and self.fade is not None and now - self.state[0] < 0.5
+                and now - self.fade[0] < 0.5 and self.state[1] == FOLLOWING
+                and now - self.following_since >= STEADY_FOLLOWING_S and self.fade[1] >= 1.0)
+
+
+def wait_for(predicate, timeout_s, period_s=0.05):
+    deadline = time.time() + timeout_s
+    while time.time() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(period_s)
+    return predicate()
+
+
+def read_bag(path, topics):
+    """{topic: [message, ...]} in recording order."""
+    import rosbag
+    out = dict((t, []) for t in topics)
+    with rosbag.Bag(path) as bag:
+        for topic, msg, _ in bag.read_messages(topics=topics):
+            out[topic].append(msg)
+    return out
+
+
+# ------------------------------------------------------------------ the assertions
+def check_recordings(case, avatar_bag, operator_bag, chain, t_cut, t_restore):
+    """Every expectation is checked and reported; the failures are raised together."""
+    failures = []
+
+    def expect(condition, text):
+        if not condition:
+            failures.append(text)
+
+    fb = avatar_bag["/avatar/%s/feedback" % SIDE]
+    states = avatar_bag["/avatar/%s/arm_state" % SIDE]
+    require(len(fb) > 1000 and len(states) > 1000, "too little recorded on the avatar host "
+            "(%d feedback, %d arm states)" % (len(fb), len(states)))
+
+    def stamp(m):
+        return m.header.stamp.to_sec()
+
+    # Hold within the command timeout.
+    left = next((m for m in fb if stamp(m) >= t_cut and m.state != FOLLOWING), None)
+    require(left is not None, "the avatar arm kept following through the cut")
+    require(left.state == HOLDING, "the avatar arm went from following to %s after the cut"
+            % STATE_NAMES.get(left.state, left.state))
+    t_hold = stamp(left)
+    latency = t_hold - left.last_command_stamp.to_sec()
+    case.note("avatar arm holding %.1f ms after the stamp of the last command it applied, %.1f ms "
+              "after the cut (timeout %.0f ms, limit %.0f ms)"
+              % (1e3 * latency, 1e3 * (t_hold - t_cut), 1e3 * COMMAND_TIMEOUT_S,
+                 1e3 * (COMMAND_TIMEOUT_S + HOLD_LATENCY_MARGIN_S)))
+    expect(latency <= COMMAND_TIMEOUT_S + HOLD_LATENCY_MARGIN_S,
+           "the avatar arm held %.1f ms after the last command" % (1e3 * latency))
+
+    # The hand while holding (until the arm leaves holding, or the end of the recording).
+    fading = next((m for m in fb if stamp(m) > t_hold and m.state != HOLDING), None)
+    t_hold_end = stamp(fading) if fading is not None else stamp(fb[-1])
+    held = [m for m in states if t_hold <= stamp(m) <= t_hold_end]
+    require(len(held) > 500 * CUT_S, "too few avatar arm states while holding (%d)" % len(held))
+    p0 = chain.position(held[0].q)
+    motion = max(distance(chain.position(m.q), p0) for m in held[::5])
+    case.note("avatar hand moved at most %.3f mm over the %.2f s of holding (limit %.0f mm)"
+              % (1e3 * motion, t_hold_end - t_hold, 1e3 * MAX_HOLD_MOTION_M))
+    expect(motion < MAX_HOLD_MOTION_M, "the avatar hand moved %.3f mm while holding"
+           % (1e3 * motion))
+
+    # Fade-in after the return, then following.
+    if fading is None:
+        expect(False, "the avatar arm still holds at the end of the recording")
+    elif fading.state != FADING_IN:
+        expect(False, "after holding the avatar arm went to %s, not fading in"
+               % STATE_NAMES.get(fading.state, fading.state))
+    else:
+        expect(stamp(fading) >= t_restore - 0.05, "the avatar arm left holding %.3f s before "
+               "the link returned" % (t_restore - stamp(fading)))
+        ended = next((m for m in fb if stamp(m) > stamp(fading) and m.state != FADING_IN), None)
+        if ended is None:
+            expect(False, "the avatar arm still fades in at the end of the recording")
+        else:
+            fade_s = stamp(ended) - stamp(fading)
+            case.note("avatar arm fading in %.3f s after the link returned, for %.3f s, then %s "
+                      "(%.1f +- %.2f s, then following)"
+                      % (stamp(fading) - t_restore, fade_s, STATE_NAMES.get(ended.state),
+                         FADE_TIME_S, FADE_TOLERANCE_S))
+            expect(ended.state == FOLLOWING, "the fade-in ended in %s"
+                   % STATE_NAMES.get(ended.state, ended.state))
+            expect(ended.state != FOLLOWING or abs(fade_s - FADE_TIME_S) <= FADE_TOLERANCE_S,
+                   "the fade-in took %.3f s" % fade_s)
+
+    # The operator's force feedback.
+    tm = operator_bag["/operator/%s/telemetry" % SIDE]
+    require(tm and tm[0].layout.dim, "no operator telemetry recorded")
+    labels = tm[0].layout.dim[0].label.split(",")
+    fade_index = labels.index("feedback_fade")
+    # Telemetry carries no header: the recorder's receipt times come with the bag.
+    times = operator_bag["_times_/operator/%s/telemetry" % SIDE]
+    during = [(t, m.data[fade_index]) for t, m in zip(times, tm) if t_cut <= t <= t_restore]
+    require(during, "no operator telemetry recorded during the cut")
+    zero = next((t for t, f in during if f <= 0.0), None)
+    back = next((t for t, m in zip(times, tm) if t > t_restore and m.data[fade_index] >= 1.0),
+                None)
+    case.note("operator force-feedback share %s (timeout %.0f ms + fade %.0f ms), full again %s"
+              % ("0 %.0f ms after the cut" % (1e3 * (zero - t_cut)) if zero is not None else
+                 "never 0 (smallest %.3f)" % min(f for _, f in during),
+                 1e3 * FEEDBACK_TIMEOUT_S, 1e3 * FEEDBACK_FADE_TIME_S,
+                 "%.2f s after the return" % (back - t_restore) if back else "never"))
+    expect(zero is not None, "the operator's force feedback did not fade out during the cut")
+    expect(back is not None, "the operator's force feedback did not come back")
+
+    # Torque rates and reflexes, all four arms.
+    worst = (0.0, "-")
+    for bag, station in ((avatar_bag, "avatar"), (operator_bag, "operator")):
+        for side in ("left", "right"):
+            topic = "/%s/%s/arm_command" % (station, side)
+            commands = bag[topic]
+            expect(len(commands) > 1000, "too few %s recorded (%d)" % (topic, len(commands)))
+            arm_states = bag["/%s/%s/arm_state" % (station, side)]
+            # The answer to a state in a reflex stop is not applied (the brakes hold the arm):
+            # those ticks are counted as reflexes below, not as torque changes.
+            braked = set(int(m.tick) for m in arm_states if m.mode == MODE_REFLEX)
+            for a, b in zip(commands, commands[1:]):
+                ticks = int(b.tick) - int(a.tick)
+                if ticks <= 0 or len(a.tau) != 7 or len(b.tau) != 7:
+                    continue
+                if int(a.tick) in braked or int(b.tick) in braked:
+                    continue
+                rate = max(abs(x - y) for x, y in zip(a.tau, b.tau)) / (ticks * PERIOD_S)
+                if rate > worst[0]:
+                    worst = (rate, "%s at tick %d" % (topic, b.tick))
+            reflex_states = [m for m in arm_states
+                             if m.mode == MODE_REFLEX and stamp(m) >= t_cut]
+            if reflex_states:
+                case.note("/%s/%s/arm_state: reflex stop (reason %d) in %d states, the first at "
+                          "%.3f s after the cut" % (station, side, reflex_states[0].reflex,
+                                                    len(reflex_states),
+                                                    stamp(reflex_states[0]) - t_cut))
+            expect(not reflex_states, "/%s/%s/arm_state reports a reflex stop" % (station, side))
+    case.note("largest torque change %.1f Nm/s (%s; limit %.0f Nm/s)"
+              % (worst[0], worst[1], MAX_TORQUE_RATE_NM_PER_S))
+    expect(worst[0] <= MAX_TORQUE_RATE_NM_PER_S * (1.0 + 1e-9),
+           "a torque changed at %.1f Nm/s (%s)" % worst)
+    if failures:
+        raise Failed("; ".join(failures))
+
+
+# ------------------------------------------------------------------ the run
+def declares(source_dir, station, arg):
+    root = ET.parse(os.path.join(source_dir, "launch", "%s_station.launch" % station)).getroot()
+    return any(a.get("name") == arg for a in root.iter("arg"))
+
+
+def launch_args(source_dir, station, scenario_arg, scenario):
+    args = ["roslaunch", "avatar_telemanip", "%s_station.launch" % station, "sim:=true",
+            "output:=log"]
+    if scenario and declares(source_dir, station, scenario_arg):
+        args.append("%s:=%s" % (scenario_arg, scenario))
+    return args
+
+
+def host_env(base, host_ip, master_ip, port, ros_home):
+    env = dict(base)
+    env.update({"ROS_IP": host_ip, "ROS_MASTER_URI": "http://%s:%d" % (master_ip, port),
+                "ROS_HOME": ros_home, "ROS_LOG_DIR": os.path.join(ros_home, "log")})
+    env.pop("ROS_HOSTNAME", None)
+    return env
+
+
+def master_up(hosts, env):
+    probe = ("import sys, xmlrpc.client; "
+             "xmlrpc.client.ServerProxy(sys.argv[1]).getSystemState('/two_hosts_test')")
+    p = subprocess.run(hosts.exec_prefix("avatar") + ["/usr/bin/python3", "-c", probe,
+                                                      env["ROS_MASTER_URI"]],
+                       env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return p.returncode == 0
+
+
+def run_case(build_dir, case, args, work, hosts, procs):
+    hosts.create()
+    case.note("hosts: %s (%s, master) and %s (%s), veth %s <-> %s"
+              % (hosts.ns["operator"], OPERATOR_IP, hosts.ns["avatar"], AVATAR_IP,
+                 hosts.veth["operator"], hosts.veth["avatar"]))
+    port = free_port()
+    base = devel_env(build_dir, port, os.path.join(work, "ros_home"))
+    source_dir = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    scenario = args.scenario if declares(source_dir, "operator", args.scenario_arg) else ""
+    envs = {}
+    for host in ("operator", "avatar"):
+        ros_home = os.path.join(work, host)
+        os.makedirs(ros_home)
+        envs[host] = host_env(base, hosts.ip[host], OPERATOR_IP, port, ros_home)
+    nice = ["nice", "-n", str(STATION_NICENESS)]
+    procs.start("roscore", hosts.exec_prefix("operator") + ["roscore", "-p", str(port)],
+                envs["operator"])
+    require(wait_for(lambda: master_up(hosts, envs["avatar"]), 30.0, 0.2),
+            "the master on the operator host cannot be reached from the avatar host:\n"
+            + procs.log("roscore"))
+    launches = {}
+    for host in ("avatar", "operator"):
+        launches[host] = procs.start(host + "_launch", hosts.exec_prefix(host) + nice +
+                                     launch_args(source_dir, host, args.scenario_arg, scenario),
+                                     envs[host])
+    # This process becomes a node on the avatar host.
+    hosts.enter("avatar")
+    os.environ.update(envs["avatar"])
+    for path in reversed(envs["avatar"].get("PYTHONPATH", "").split(":")):
+        if path and path not in sys.path:
+            sys.path.insert(0, path)
+    import rospy
+    from avatar_telemanip.msg import AvatarFeedback
+    from std_msgs.msg import Float64MultiArray
+    msgs = argparse.Namespace(AvatarFeedback=AvatarFeedback, Float64MultiArray=Float64MultiArray)
+    rospy.init_node("two_hosts_test", disable_signals=True)
+    try:
+        live = Live(rospy, msgs)
+        require(wait_for(lambda: rospy.has_param("/avatar/robot_description"), 30.0, 0.2),
+                "no /avatar/robot_description:\n" + procs.log("avatar_launch"))
+        chain = Chain(rospy.get_param("/avatar/robot_description"), "avatar/torso",
+                      "avatar/%s/hand" % SIDE)
+        topics = {
+            "avatar": ["/avatar/%s/%s" % (s, t) for s in ("left", "right")
+                       for t in ("arm_state", "arm_command", "feedback")],
+            "operator": ["/operator/%s/%s" % (s, t) for s in ("left", "right")
+                         for t in ("arm_state", "arm_command", "telemetry")],
+        }
+        bags = {}
+        for host in ("avatar", "operator"):
+            bags[host] = os.path.join(work, host + ".bag")
+            procs.start(host + "_record", hosts.exec_prefix(host) + [
+                "rosbag", "record", "--tcpnodelay", "-b", "512", "-O", bags[host]] +
+                topics[host], envs[host])
+        t0 = time.time()
+        if not wait_for(live.teleoperating, START_TIMEOUT_S):
+            raise Failed("no teleoperation within %.0f s (avatar state %s, operator share %s)"
+                         "\n--- avatar:\n%s\n--- operator:\n%s"
+                         % (START_TIMEOUT_S, live.state, live.fade, procs.log("avatar_launch"),
+                            procs.log("operator_launch")))
+        case.note("both stations teleoperate %.1f s after the recorders started (master port "
+                  "%d, %s)" % (time.time() - t0, port, "scenario " + scenario if scenario else
+                               "no scenario argument in operator_station.launch: the human "
+                               "rests"))
+        t_cut = time.time()
+        hosts.cut(True)
+        case.note("link down: ip -n %s link set %s down" % (hosts.ns["avatar"],
+                                                            hosts.veth["avatar"]))
+        time.sleep(CUT_S)
+        t_restore = time.time()
+        hosts.cut(False)
+        case.note("link up after %.2f s" % (t_restore - t_cut))
+        back = wait_for(lambda: live.teleoperating() and live.following_since > t_restore,
+                        RESUME_TIMEOUT_S)
+        not_resumed = "" if back else (
+            "teleoperation did not resume within %.0f s of the link's return (avatar state %s, "
+            "operator share %s)" % (RESUME_TIMEOUT_S, live.state, live.fade))
+        time.sleep(AFTER_S)
+    finally:
+        rospy.signal_shutdown("done")
+    for name, p in list(procs.procs):
+        if name.endswith("_record"):
+            Processes.end(p)
+    for host in ("avatar", "operator"):
+        require(os.path.exists(bags[host]), "no recording on the %s host:\n%s"
+                % (host, procs.log(host + "_record")))
+    avatar_bag = read_bag(bags["avatar"], topics["avatar"])
+    operator_bag = read_bag(bags["operator"], topics["operator"])
+    import rosbag
+    with rosbag.Bag(bags["operator"]) as bag:
+        operator_bag["_times_/operator/%s/telemetry" % SIDE] = [
+            t.to_sec() for _, _, t in bag.read_messages(topics=["/operator/%s/telemetry" % SIDE])]
+    try:
+        check_recordings(case, avatar_bag, operator_bag, chain, t_cut, t_restore)
+    except Failed as e:
+        raise Failed("; ".join(x for x in (not_resumed, str(e)) if x))
+    require(not not_resumed, not_resumed)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--junit", required=True)
+    parser.add_argument("--build-dir")
+    parser.add_argument("--scenario", default=SCENARIO, help="the simulated human's scenario")
+    parser.add_argument("--scenario-arg", default="scenario",
+                        help="the station launch files' argument naming the scenario")
+    parser.add_argument("--keep", action="store_true")
+    args = parser.parse_args()
+    build_dir = args.build_dir or find_build_dir(args.junit)
+    # A SIGTERM (a test runner's timeout) ends the run through the clean-up below.
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
+    case = Case("link_cut_2s_between_two_hosts")
+    work = tempfile.mkdtemp(prefix="avatar_telemanip_two_hosts_")
+    hosts = Hosts()
+    procs = Processes(work)
+    t0 = time.time()
+    try:
+        run_case(build_dir, case, args, work, hosts, procs)
+    except Skip as e:
+        case.skipped = "SKIPPED: two hosts in network namespaces: %s" % e
+        print(case.skipped, flush=True)
+    except Failed as e:
+        case.failure = str(e)
+    except Exception:
+        case.failure = traceback.format_exc()
+    finally:
+        procs.stop()
+        hosts.remove()
+    case.seconds = time.time() - t0
+    if case.failure:
+        case.output += "--- avatar launch:\n%s\n--- operator launch:\n%s\n" % (
+            procs.log("avatar_launch"), procs.log("operator_launch"))
+        print("FAILED %s: %s" % (case.name, case.failure.splitlines()[0]), flush=True)
+    if case.failure or args.keep:
+        print("kept", work)
+    else:
+        shutil.rmtree(work, ignore_errors=True)
+    write_junit(args.junit, "two_hosts", [case])
+    return 1 if case.failure else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

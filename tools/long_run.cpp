@@ -1,0 +1,508 @@
+// long_run: the whole system (system::TeleopSystem, synchronized) for a long stretch of simulated
+// time, cycling the scenarios, to show that nothing accumulates:
+//  - resident memory (from /proc/self/statm) printed per simulated minute; after the baseline
+//    (the end of the first simulated minute by default) it must grow by less than 1 %;
+//  - safety stops (avatar arms by kind, operator arms' reflex stops) counted per scenario; none
+//    may happen beyond a scenario's intended ones;
+//  - the oscillation observer of each operator arm: beta, v and the bin amplitudes finite and in
+//    range at every tick, and now and then its sliding-DFT bins compared with a direct DFT
+//    (Hann window) of the last window of the forces it was given.
+// Ends with one line "long_run: PASS" or "long_run: FAIL (<criteria>)" and exit code 0 / 1.
+//
+// One TeleopSystem runs throughout (one observer, one simulator state for the whole run). Its
+// avatar world holds the default objects, or those of the scenario given with --world; the
+// partner hand of the handshake and the high five is welded where that scenario wants it, so
+// those two are not in the default cycle. Before each scenario the objects it places are put
+// there at rest and the others are parked on the table out of the arms' reach (also during the
+// lead-in). Between scenarios the operator's hands
+// rest at the home pose that every scenario starts and ends with.
+//
+// Usage: long_run --source-dir DIR --urdf-dir DIR [--sim-hours H] [--out FILE.csv]
+//        [--scenarios a,b,...] [--world SCENARIO] [--baseline-s S] [--report-s S] [--delay-ms D]
+#include <unistd.h>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "avatar_telemanip/control/avatar_arm_controller.h"
+#include "avatar_telemanip/control/oscillation_observer.h"
+#include "avatar_telemanip/plant/scenario.h"
+#include "avatar_telemanip/system/teleop_system.h"
+
+namespace at = avatar_telemanip;
+using at::plant::Side;
+
+namespace {
+
+struct Options {
+  std::string source_dir;
+  std::string urdf_dir;
+  std::string out_csv;
+  std::string world;  // scenario whose objects make the avatar world; empty: the default objects
+  double sim_hours = 1.0;
+  double baseline_s = 60.0;  // [s] simulated: memory is compared with its value at this time
+  double report_s = 60.0;    // [s] simulated: one line of figures per this much
+  double check_s = 1.0;      // [s] simulated: observer against a direct DFT
+  double lead_in_s = 4.0;    // [s] tare and fade-in before the first scenario
+  double gap_s = 2.0;        // [s] at home before each scenario starts
+  double tail_s = 1.0;       // [s] after each scenario
+  int delay_ms = 1;          // one way
+  // The scenarios of the default world; handshake and high_five need the partner hand, which is
+  // welded where each of them wants it (run them with --world handshake --scenarios handshake).
+  std::vector<std::string> scenarios{"puzzle",      "explore_artifact", "vase_place_harsh",
+                                     "peg_in_hole", "free_motion",      "lower_arm_rest",
+                                     "waving"};
+};
+
+[[noreturn]] void usage(const std::string& message) {
+  std::cerr << "long_run: " << message << "\n"
+            << "usage: long_run --source-dir DIR --urdf-dir DIR [--sim-hours H] [--out FILE.csv]\n"
+               "       [--scenarios a,b,...] [--world SCENARIO] [--baseline-s S] [--report-s S]\n"
+               "       [--delay-ms D]\n";
+  std::exit(2);
+}
+
+double parseNumber(const std::string& flag, const std::string& text, double lo, double hi) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
+    std::ostringstream m;
+    m << flag << " '" << text << "' must be a number in [" << lo << ", " << hi << "]";
+    usage(m.str());
+  }
+  return v;
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc)
+        usage(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--source-dir") {
+      o.source_dir = value();
+    } else if (a == "--urdf-dir") {
+      o.urdf_dir = value();
+    } else if (a == "--world") {
+      o.world = value();
+    } else if (a == "--out") {
+      o.out_csv = value();
+    } else if (a == "--sim-hours") {
+      o.sim_hours = parseNumber(a, value(), 1e-3, 1000.0);
+    } else if (a == "--baseline-s") {
+      o.baseline_s = parseNumber(a, value(), 1.0, 36000.0);
+    } else if (a == "--report-s") {
+      o.report_s = parseNumber(a, value(), 1.0, 36000.0);
+    } else if (a == "--delay-ms") {
+      o.delay_ms = static_cast<int>(parseNumber(a, value(), 0.0, 1000.0));
+    } else if (a == "--scenarios") {
+      o.scenarios.clear();
+      std::stringstream list(value());
+      std::string name;
+      while (std::getline(list, name, ','))
+        if (!name.empty())
+          o.scenarios.push_back(name);
+      if (o.scenarios.empty())
+        usage("--scenarios needs at least one name");
+    } else {
+      usage("unknown argument '" + a + "'");
+    }
+  }
+  if (o.source_dir.empty() || o.urdf_dir.empty())
+    usage("--source-dir and --urdf-dir are required");
+  if (o.baseline_s >= o.sim_hours * 3600.0)
+    usage("--baseline-s must be shorter than the run");
+  return o;
+}
+
+/// Resident set size [bytes] from /proc/self/statm (second field, in pages).
+std::int64_t residentBytes() {
+  std::ifstream statm("/proc/self/statm");
+  std::int64_t size_pages = 0, resident_pages = 0;
+  statm >> size_pages >> resident_pages;
+  if (!statm)
+    return -1;
+  return resident_pages * static_cast<std::int64_t>(::sysconf(_SC_PAGESIZE));
+}
+
+/// Safety stops so far, all arms: avatar arms by kind, then the operator arms' reflex stops.
+struct StopCount {
+  std::array<std::uint64_t, at::control::kSafetyStopKindCount> avatar{};
+  std::uint64_t operator_reflex = 0;
+  std::uint64_t total() const {
+    std::uint64_t n = operator_reflex;
+    for (std::uint64_t k : avatar)
+      n += k;
+    return n;
+  }
+  StopCount minus(const StopCount& o) const {
+    StopCount d;
+    for (int k = 0; k < at::control::kSafetyStopKindCount; ++k)
+      d.avatar[k] = avatar[k] - o.avatar[k];
+    d.operator_reflex = operator_reflex - o.operator_reflex;
+    return d;
+  }
+  void add(const StopCount& o) {
+    for (int k = 0; k < at::control::kSafetyStopKindCount; ++k)
+      avatar[k] += o.avatar[k];
+    operator_reflex += o.operator_reflex;
+  }
+  std::string text() const {
+    std::ostringstream s;
+    s << "torque " << avatar[0] << ", velocity " << avatar[1] << ", force " << avatar[2]
+      << ", communication " << avatar[3] << ", other " << avatar[4] << "; operator reflex "
+      << operator_reflex;
+    return s.str();
+  }
+};
+
+StopCount stopsNow(at::system::TeleopSystem& system) {
+  StopCount c;
+  for (int s = 0; s < at::plant::kNumSides; ++s) {
+    const Side side = static_cast<Side>(s);
+    const at::control::SafetyStopCounters& stops = system.avatarArm(side).feedback().safety_stops;
+    for (int k = 0; k < at::control::kSafetyStopKindCount; ++k)
+      c.avatar[k] += stops.by_kind[k];
+    c.operator_reflex += system.operatorArm(side).output().telemetry.reflex_stops;
+  }
+  return c;
+}
+
+/// Stops a scenario is meant to cause, in this world. The high five's force stop needs the
+/// partner hand, which this world does not hold: no scenario is meant to stop here.
+StopCount intendedStops(const std::string& /*scenario*/) {
+  return StopCount();
+}
+
+/// The forces one observer was given, in order (the last dft_size of them), and the checks.
+class ObserverShadow {
+ public:
+  void observe(const at::control::OscillationObserver& observer, const Eigen::Vector3d& input_n) {
+    const int n = observer.params().dft_size;
+    if (static_cast<int>(window_.size()) != n || observer.updates() < seen_updates_) {
+      window_.assign(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());  // reset or resize
+      next_ = 0;
+      last_valid_.setZero();
+      seen_updates_ = 0;
+    }
+    if (observer.updates() == seen_updates_)
+      return;  // not updated this tick (refused state)
+    if (observer.updates() != seen_updates_ + 1)
+      ++missed_updates_;
+    seen_updates_ = observer.updates();
+    Eigen::Vector3d x = input_n;
+    for (int a = 0; a < 3; ++a) {  // the observer's own rule for a sample it cannot use
+      if (std::isfinite(x[a]) && std::abs(x[a]) <= at::control::OscillationObserver::kMaxAbsForceN)
+        last_valid_[a] = x[a];
+      else
+        x[a] = last_valid_[a];
+    }
+    window_[static_cast<std::size_t>(next_)] = x;
+    next_ = (next_ + 1) % n;
+  }
+
+  /// Largest |Xw_observer - Xw_direct| over the axes, relative to 1 + sum |x| of that axis.
+  double compare(const at::control::OscillationObserver& observer) const {
+    const int n = static_cast<int>(window_.size());
+    const int k = observer.params().bin;
+    double worst = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      std::complex<double> direct = 0.0;
+      double scale = 1.0;
+      for (int m = 0; m < n; ++m) {  // m = 0: the oldest sample
+        const double x = window_[static_cast<std::size_t>((next_ + m) % n)][a];
+        const double w = 0.5 - 0.5 * std::cos(2.0 * M_PI * m / n);
+        const double angle = -2.0 * M_PI * static_cast<double>(k) * m / n;
+        direct += x * w * std::complex<double>(std::cos(angle), std::sin(angle));
+        scale += std::abs(x);
+      }
+      worst = std::max(worst, std::abs(observer.windowedBin(a) - direct) / scale);
+    }
+    return worst;
+  }
+
+  std::uint64_t missedUpdates() const { return missed_updates_; }
+
+ private:
+  std::vector<Eigen::Vector3d> window_;
+  int next_ = 0;
+  Eigen::Vector3d last_valid_ = Eigen::Vector3d::Zero();
+  std::uint64_t seen_updates_ = 0;
+  std::uint64_t missed_updates_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  constexpr double kObserverTolerance = 1e-9;  // relative, see ObserverShadow::compare
+  constexpr double kMemoryGrowthLimit = 0.01;  // of the baseline
+
+  std::vector<at::plant::Scenario> scenarios;
+  for (const std::string& name : o.scenarios)
+    scenarios.push_back(
+        at::plant::Scenario::fromFile(o.source_dir + "/config/scenarios/" + name + ".yaml"));
+
+  at::system::TeleopSystemConfig config;
+  config.source_dir = o.source_dir;
+  config.urdf_dir = o.urdf_dir;
+  config.delay_operator_to_avatar_ticks = o.delay_ms;
+  config.delay_avatar_to_operator_ticks = o.delay_ms;
+  std::optional<at::plant::Scenario> world;
+  if (!o.world.empty())
+    world = at::plant::Scenario::fromFile(o.source_dir + "/config/scenarios/" + o.world + ".yaml");
+  at::system::TeleopSystem system(config, world ? &*world : nullptr);
+
+  // Where each object starts (its default pose), and a parking place out of reach on the table.
+  at::plant::StationSimulator& avatar = system.avatarStation();
+  const Eigen::Isometry3d world_torso = avatar.poseWorldTorso();
+  std::vector<Eigen::Isometry3d> parked;
+  for (int i = 0; i < avatar.objectCount(); ++i) {
+    Eigen::Isometry3d torso_object = world_torso.inverse() * avatar.objectPoseInWorld(i);
+    torso_object.translation().x() = 1.8;
+    torso_object.translation().y() = -1.0 + 0.3 * i;
+    parked.push_back(world_torso * torso_object);
+  }
+  auto placeObjects = [&](const at::plant::Scenario& scenario) {
+    for (int i = 0; i < avatar.objectCount(); ++i) {
+      const at::plant::ScenarioObject* placed = scenario.object(avatar.objectName(i));
+      avatar.setObjectPoseInWorld(
+          i, placed != nullptr ? world_torso * placed->pose_torso_object : parked[i]);
+    }
+  };
+
+  for (int i = 0; i < avatar.objectCount(); ++i)  // the lead-in: nothing near the arms
+    avatar.setObjectPoseInWorld(i, parked[i]);
+
+  const auto total_ticks =
+      static_cast<std::int64_t>(std::llround(o.sim_hours * 3600.0 / at::kControlPeriodS));
+  const auto report_ticks =
+      static_cast<std::int64_t>(std::llround(o.report_s / at::kControlPeriodS));
+  const auto check_ticks = static_cast<std::int64_t>(std::llround(o.check_s / at::kControlPeriodS));
+  const auto baseline_tick =
+      static_cast<std::int64_t>(std::llround(o.baseline_s / at::kControlPeriodS));
+
+  std::ofstream csv;
+  if (!o.out_csv.empty()) {
+    csv.open(o.out_csv);
+    if (!csv) {
+      std::cerr << "long_run: cannot write '" << o.out_csv << "'\n";
+      return 2;
+    }
+    csv << "sim_s,wall_s,rss_bytes,growth_vs_baseline,stops_total,unintended_stops,"
+           "observer_checks,observer_max_error,cycles\n";
+  }
+
+  std::cout << "long_run: " << o.sim_hours << " h simulated, scenarios";
+  for (const std::string& name : o.scenarios)
+    std::cout << ' ' << name;
+  std::cout << "; memory baseline at " << o.baseline_s << " s" << std::endl;
+
+  std::array<ObserverShadow, at::plant::kNumSides> shadows;
+  std::uint64_t observer_checks = 0, observer_nonfinite_ticks = 0;
+  double observer_max_error = 0.0;
+  std::map<std::string, StopCount> stops_by_scenario, unintended_by_scenario;
+  std::map<std::string, int> runs_by_scenario;
+  StopCount unintended_total;
+
+  // Scenario schedule: [start_tick, end_tick) of the current one.
+  std::size_t current = 0;
+  int cycles = 0;
+  std::int64_t scenario_end_tick = 0;
+  StopCount stops_at_scenario_start;
+  bool scenario_open = false;
+  auto closeScenario = [&]() {
+    if (!scenario_open)
+      return;
+    const std::string& name = o.scenarios[current];
+    const StopCount stops = stopsNow(system).minus(stops_at_scenario_start);
+    stops_by_scenario[name].add(stops);
+    const StopCount intended = intendedStops(name);
+    StopCount extra;
+    for (int k = 0; k < at::control::kSafetyStopKindCount; ++k)
+      extra.avatar[k] =
+          stops.avatar[k] > intended.avatar[k] ? stops.avatar[k] - intended.avatar[k] : 0;
+    extra.operator_reflex = stops.operator_reflex > intended.operator_reflex
+                                ? stops.operator_reflex - intended.operator_reflex
+                                : 0;
+    unintended_by_scenario[name].add(extra);
+    unintended_total.add(extra);
+    if (extra.total() > 0)
+      std::cout << "   unintended safety stop(s) in " << name << " ending at t = " << system.timeS()
+                << " s: " << extra.text() << std::endl;
+    ++runs_by_scenario[name];
+    current = (current + 1) % scenarios.size();
+    if (current == 0)
+      ++cycles;
+  };
+  auto openScenario = [&](std::int64_t now_tick) {
+    const at::plant::Scenario& scenario = scenarios[current];
+    placeObjects(scenario);
+    const double start_s = static_cast<double>(now_tick) * at::kControlPeriodS + o.gap_s;
+    system.setScenario(&scenario, start_s);
+    scenario_end_tick =
+        now_tick + std::llround((o.gap_s + scenario.durationS() + o.tail_s) / at::kControlPeriodS);
+    stops_at_scenario_start = stopsNow(system);
+    scenario_open = true;
+  };
+
+  const auto wall_start = std::chrono::steady_clock::now();
+  std::int64_t rss_baseline = -1, rss_max_after = -1, rss_first = residentBytes();
+  bool in_reflex[2][at::plant::kNumSides] = {};  // [avatar, operator][side]
+  const auto lead_in_ticks = std::llround(o.lead_in_s / at::kControlPeriodS);
+  for (std::int64_t k = 0; k < total_ticks; ++k) {
+    if (k == lead_in_ticks || (scenario_open && k == scenario_end_tick)) {
+      closeScenario();
+      openScenario(k);
+    }
+    system.step();
+    for (int s = 0; s < at::plant::kNumSides; ++s) {  // each reflex as it begins
+      const Side side = static_cast<Side>(s);
+      for (const bool avatar_side : {true, false}) {
+        const at::plant::ArmState& arm = avatar_side ? system.avatarStation().armState(side)
+                                                     : system.operatorStation().armState(side);
+        const bool reflex = arm.mode == at::plant::ArmMode::kReflex;
+        bool& was = in_reflex[avatar_side ? 0 : 1][s];
+        if (reflex && !was)
+          std::cout << "   " << (avatar_side ? "avatar " : "operator ") << at::plant::toString(side)
+                    << " arm: reflex stop at t = " << system.timeS() << " s ("
+                    << (scenario_open ? o.scenarios[current] : std::string("lead-in"))
+                    << "): " << at::plant::toString(arm.reflex_reason) << " (joint/axis "
+                    << arm.reflex_joint << ")" << (avatar_side ? ", hand contact " : "")
+                    << (avatar_side
+                            ? std::to_string(
+                                  system.avatarStation().handContactForceInWorld(side).norm())
+                            : std::string())
+                    << (avatar_side ? " N, lower-arm contact " : "")
+                    << (avatar_side
+                            ? std::to_string(
+                                  system.avatarStation().armLinkContactForceInWorld(side).norm()) +
+                                  " N"
+                            : std::string())
+                    << std::endl;
+        was = reflex;
+      }
+    }
+
+    for (int s = 0; s < at::plant::kNumSides; ++s) {
+      const Side side = static_cast<Side>(s);
+      const at::control::OperatorArmController& arm = system.operatorArm(side);
+      const at::control::OscillationObserver& observer = arm.observer();
+      shadows[s].observe(observer, arm.output().telemetry.observer_input_n);
+      const bool ok = std::isfinite(observer.beta()) && observer.beta() >= 0.0 &&
+                      observer.beta() <= 1.0 && std::isfinite(observer.v()) &&
+                      observer.binAmplitudes().allFinite() &&
+                      std::isfinite(observer.amplitudeNorm());
+      if (!ok)
+        ++observer_nonfinite_ticks;
+      if ((k + 1) % check_ticks == 0) {
+        observer_max_error = std::max(observer_max_error, shadows[s].compare(observer));
+        ++observer_checks;
+      }
+    }
+
+    const std::int64_t done = k + 1;
+    if (done == baseline_tick)
+      rss_baseline = residentBytes();
+    if (done % report_ticks == 0 || done == total_ticks) {
+      const std::int64_t rss = residentBytes();
+      if (done > baseline_tick)
+        rss_max_after = std::max(rss_max_after, rss);
+      const double wall_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      const double sim_s = static_cast<double>(done) * at::kControlPeriodS;
+      const double growth =
+          rss_baseline > 0 ? static_cast<double>(rss - rss_baseline) / rss_baseline : 0.0;
+      const StopCount stops = stopsNow(system);
+      char line[400];
+      std::snprintf(line, sizeof(line),
+                    "t = %7.0f s  RSS %8.2f MiB  growth vs %.0f s %+7.3f %%  stops %llu "
+                    "(unintended %llu)  observer checks %llu, max error %.2e  wall %.0f s "
+                    "(real-time factor %.2f)",
+                    sim_s, static_cast<double>(rss) / (1024.0 * 1024.0), o.baseline_s,
+                    100.0 * growth, static_cast<unsigned long long>(stops.total()),
+                    static_cast<unsigned long long>(unintended_total.total()),
+                    static_cast<unsigned long long>(observer_checks), observer_max_error, wall_s,
+                    sim_s / wall_s);
+      std::cout << line << std::endl;
+      if (csv)
+        csv << sim_s << ',' << wall_s << ',' << rss << ',' << growth << ',' << stops.total() << ','
+            << unintended_total.total() << ',' << observer_checks << ',' << observer_max_error
+            << ',' << cycles << '\n'
+            << std::flush;
+    }
+  }
+  // The scenario still running at the end counts as well.
+  closeScenario();
+
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const double growth = rss_baseline > 0 && rss_max_after > 0
+                            ? static_cast<double>(rss_max_after - rss_baseline) / rss_baseline
+                            : 0.0;
+  std::uint64_t missed = 0;
+  for (const ObserverShadow& shadow : shadows)
+    missed += shadow.missedUpdates();
+
+  std::cout
+      << "\nSafety stops by scenario (runs, the last one possibly cut short by the end; all stops; "
+         "beyond the intended ones):\n";
+  for (const std::string& name : o.scenarios) {
+    if (runs_by_scenario.count(name) == 0)
+      continue;
+    std::cout << "  " << name << " (" << runs_by_scenario[name]
+              << " runs): " << stops_by_scenario[name].text() << "; unintended "
+              << unintended_by_scenario[name].total() << "\n";
+    runs_by_scenario.erase(name);  // a name listed twice is printed once
+  }
+  std::printf(
+      "Memory: RSS %.2f MiB at start, %.2f MiB at %.0f s, largest after it %.2f MiB: growth "
+      "%+.3f %% (limit %.0f %%)\n",
+      static_cast<double>(rss_first) / (1024.0 * 1024.0),
+      static_cast<double>(rss_baseline) / (1024.0 * 1024.0), o.baseline_s,
+      static_cast<double>(rss_max_after) / (1024.0 * 1024.0), 100.0 * growth,
+      100.0 * kMemoryGrowthLimit);
+  std::printf(
+      "Observer: %llu comparisons with a direct DFT, largest relative error %.3e (limit %.0e); "
+      "ticks with a non-finite or out-of-range state %llu; updates not seen %llu\n",
+      static_cast<unsigned long long>(observer_checks), observer_max_error, kObserverTolerance,
+      static_cast<unsigned long long>(observer_nonfinite_ticks),
+      static_cast<unsigned long long>(missed));
+  std::printf("Run: %.0f s simulated in %.0f s wall (real-time factor %.2f), %d full cycles\n",
+              static_cast<double>(total_ticks) * at::kControlPeriodS, wall_s,
+              static_cast<double>(total_ticks) * at::kControlPeriodS / wall_s, cycles);
+
+  std::vector<std::string> failed;
+  if (rss_baseline <= 0 || rss_max_after <= 0 || growth >= kMemoryGrowthLimit)
+    failed.push_back("memory");
+  if (unintended_total.total() > 0)
+    failed.push_back("safety stops");
+  if (observer_checks == 0 || observer_max_error > kObserverTolerance ||
+      observer_nonfinite_ticks > 0 || missed > 0)
+    failed.push_back("observer");
+  if (failed.empty()) {
+    std::cout << "long_run: PASS" << std::endl;
+    return 0;
+  }
+  std::cout << "long_run: FAIL (";
+  for (std::size_t i = 0; i < failed.size(); ++i)
+    std::cout << (i ? ", " : "") << failed[i];
+  std::cout << ")" << std::endl;
+  return 1;
+}
