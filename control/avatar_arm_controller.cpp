@@ -167,6 +167,8 @@ void AvatarArmParameters::validate() const {
   requireRange("engage_time_s", engage_time_s, 0.0, 10.0, "s");
   requireRange("fault_decay_time_s", fault_decay_time_s, 0.001, 10.0, "s");
   requireRange("control_period_s", control_period_s, 1e-4, 0.01, "s");
+  requireRange("sensor_filter_cutoff_hz", sensor_filter_cutoff_hz, 0.1, 0.49 / control_period_s,
+               "Hz");
 }
 
 AvatarArmController::AvatarArmController(const plant::ArmModel& model,
@@ -182,7 +184,8 @@ AvatarArmController::AvatarArmController(const plant::ArmModel& model,
       command_twist_filter_(parameters.goal_velocity_cutoff_hz, parameters.control_period_s),
       command_acceleration_filter_(parameters.goal_acceleration_cutoff_hz,
                                    parameters.control_period_s),
-      derivative_lag_s_(1.0 / (2.0 * M_PI * parameters.goal_velocity_cutoff_hz)) {
+      derivative_lag_s_(1.0 / (2.0 * M_PI * parameters.goal_velocity_cutoff_hz)),
+      hand_acceleration_filter_(parameters.sensor_filter_cutoff_hz, parameters.control_period_s) {
   if (model_->dof() != kArmDof) {
     throw std::invalid_argument("AvatarArmController: the model has " +
                                 std::to_string(model_->dof()) + " joints, expected " +
@@ -298,11 +301,23 @@ const AvatarArmOutput& AvatarArmController::update(const AvatarArmRobotState& st
     fault_ticks_ = 0;
     engagement_ = 0.0;
     has_previous_jacobian_ = false;
+    has_previous_hand_velocity_ = false;
+    hand_acceleration_filter_.reset();
     // A fault in the middle of a reflex stop does not end the stop (it would count it again and
     // restart its wait): the stopped branch below holds the pose it finds when the robot runs.
     if (state_ != AvatarArmState::kStopped)
       enterHolding(law_input_.position_m, law_input_.orientation);
   }
+
+  // The hand's linear acceleration as the sensor sees it (its low-pass), for the inertial force
+  // of the end-effector.
+  const Eigen::Vector3d hand_velocity_m_per_s =
+      law_input_.jacobian.topRows<3>() * state.qd_rad_per_s;
+  if (has_previous_hand_velocity_ && dt_s > 0.0)
+    hand_acceleration_filter_.update((hand_velocity_m_per_s - previous_hand_velocity_m_per_s_) /
+                                     dt_s);
+  previous_hand_velocity_m_per_s_ = hand_velocity_m_per_s;
+  has_previous_hand_velocity_ = true;
 
   applyTuningStep();
   takeCommand(now_ns);
@@ -443,7 +458,12 @@ void AvatarArmController::takeSensorSample() {
   }
   const Eigen::Matrix3d& r_hand_sensor = parameters_.pose_hand_sensor.linear();
   const Eigen::Matrix3d r_base_sensor = pose_base_hand_.linear() * r_hand_sensor;
-  const Eigen::Vector3d gravity_in_sensor = r_base_sensor.transpose() * model_->gravityInBase();
+  // The load's weight and, with sensor_inertia_compensation, its inertial force: a load
+  // accelerating with a reads as if gravity were g - a.
+  Eigen::Vector3d apparent_gravity_in_base = model_->gravityInBase();
+  if (parameters_.sensor_inertia_compensation)
+    apparent_gravity_in_base -= hand_acceleration_filter_.value();
+  const Eigen::Vector3d gravity_in_sensor = r_base_sensor.transpose() * apparent_gravity_in_base;
   Vector6d corrected_in_sensor = sensor_scratch_.wrench_in_sensor;
   if (calibration_) {
     corrected_in_sensor =

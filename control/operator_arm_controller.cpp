@@ -140,6 +140,7 @@ void OperatorArmControllerParams::validate() const {
   require(inRange(fault_decay_time_s, 1e-6, 10.0), o, "fault_decay_time_s", "in (0, 10] [s]");
   require(inRange(reflex_wait_s, 1e-3, 60.0), o, "reflex_wait_s", "in (0, 60] [s]");
   require(inRange(recover_retry_s, 1e-3, 60.0), o, "recover_retry_s", "in (0, 60] [s]");
+  require(inRange(resume_time_s, 1e-3, 10.0), o, "resume_time_s", "in (0, 10] [s]");
   require(inRange(tuning_time_constant_s, 0.0, 10.0), o, "tuning_time_constant_s",
           "in [0, 10] [s]");
   require(!pose_frame_id.empty() && pose_frame_id.size() <= FixedName::kCapacity, o,
@@ -374,8 +375,10 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
       last_recover_request_ns_ = state.stamp_ns;
       ++tm.recover_requests;
     }
+    resume_share_ = 0.0;
   } else {
     in_reflex_ = false;
+    resume_share_ = std::min(1.0, resume_share_ + params_.period_s / params_.resume_time_s);
   }
 
   q_ = state.q_rad;
@@ -412,7 +415,7 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
                  params_.max_command_torque_nm);
   Vector7d tau_cmd;
   tau_cmd.noalias() = body_jacobian_.transpose() * wrench;
-  tm.tau_cmd_nm = tuning_applied_.command_gain * tm.alpha.cwiseProduct(tau_cmd);
+  tm.tau_cmd_nm = (resume_share_ * tuning_applied_.command_gain) * tm.alpha.cwiseProduct(tau_cmd);
 
   // beta * tau_f, Eq. (3), (4), with the fade for missing or disabled feedback.
   takeFeedback(state.stamp_ns);

@@ -7,20 +7,22 @@ plant:
   joint_state_rate: 100.0  # [Hz] joint_states for robot_state_publisher and rviz
   overrun_resync: 0.01     # [s] a loop further behind than this drops the backlog
 # Feed-forward of the operator's hand motion (control::AvatarArmParameters): the controller's
-# defaults (1, 1) track best on their own, but with force feedback closed through the operator
-# arm the avatar hand's inertia seen by its F/T sensor drives a 40 Hz oscillation of both arms in
-# the synchronized two-station simulation (handshake: velocity-limit stop 1.5 s into the task);
-# 0.7 of the twist and no acceleration keeps the loop stable in every task (tools/teleop_sim).
+# defaults, the whole twist and acceleration. They are stable with force feedback closed through
+# the operator arm because the fed-back sensor wrench has the hand's own inertial force removed
+# (sensor_inertia_compensation, default on); without it the hand's inertia that its F/T sensor
+# measures drove a 40 Hz oscillation of both arms, and only 0.7 of the twist and no
+# acceleration kept the loop stable (tools/teleop_sim, --velocity-feedforward and
+# --acceleration-feedforward).
 left_arm:
   side: left
   ft_tare_samples: 200     # [samples] at 500 Hz: 0.4 s of standing still at start-up
-  velocity_feedforward: 0.7
-  acceleration_feedforward: 0.0
+  velocity_feedforward: 1.0
+  acceleration_feedforward: 1.0
 right_arm:
   side: right
   ft_tare_samples: 200
-  velocity_feedforward: 0.7
-  acceleration_feedforward: 0.0
+  velocity_feedforward: 1.0
+  acceleration_feedforward: 1.0
 # Hand controllers (control::AvatarHandController); the hand (svh | sih) is the station file's
 # arms/<side>/end_effector.
 left_hand:

@@ -96,9 +96,47 @@ TEST_F(OperatorArmControllerFaults, ReflexStopAsksForRecoveryAfterTheWaitAndRepe
   EXPECT_EQ(controller->output().telemetry.reflex_stops, 1u);
   EXPECT_EQ(controller->output().telemetry.recover_requests, 3u);
   std::cout << "FIGURE: operator reflex stop: recover requested " << requests[0]
-            << " ms after the stop, then every " << requests[1] - requests[0] << " ms"
-            << std::endl;
+            << " ms after the stop, then every " << requests[1] - requests[0] << " ms" << std::endl;
   p.reflex_wait_s = 0.0;
+  EXPECT_THROW(makeController(p), std::invalid_argument);
+}
+
+// After a reflex stop the person's push (a constant 20 N along the hand's x) moves the arm again
+// only as the command fades back in over resume_time_s: tau_cmd starts near zero, is at half
+// halfway and whole at the end.
+TEST_F(OperatorArmControllerFaults, CommandFadesBackInAfterAReflexStop) {
+  OperatorArmControllerParams p = params_;
+  p.resume_time_s = 0.5;
+  auto controller = makeController(p);
+  auto pushed = [&](std::int64_t tick, RobotMode mode) {
+    OperatorRobotState s = stateAt(tick, kHome);
+    s.ft_wrench_in_hand.x() = 20.0;
+    s.mode = mode;
+    return controller->update(s).telemetry.tau_cmd_nm.norm();
+  };
+  std::int64_t tick = 0;
+  double before = 0.0;
+  for (; tick < 200; ++tick)
+    before = pushed(tick, RobotMode::kMoving);
+  ASSERT_GT(before, 1.0);
+  for (int k = 0; k < 100; ++k, ++tick)
+    EXPECT_EQ(pushed(tick, RobotMode::kReflex), 0.0) << tick;
+  const double first = pushed(tick++, RobotMode::kMoving);
+  double half = 0.0, whole = 0.0;
+  for (int k = 1; k < 600; ++k, ++tick) {
+    const double v = pushed(tick, RobotMode::kMoving);
+    if (k == 249)
+      half = v;
+    if (k == 499)
+      whole = v;
+  }
+  EXPECT_LT(first, 0.01 * before);
+  EXPECT_NEAR(half / before, 0.5, 0.02);
+  EXPECT_NEAR(whole / before, 1.0, 0.01);
+  std::cout << "FIGURE: after a reflex stop tau_cmd is " << first / before << " of the push's "
+            << before << " Nm on the first tick, " << half / before << " after 250 ms, "
+            << whole / before << " after 500 ms" << std::endl;
+  p.resume_time_s = 0.0;
   EXPECT_THROW(makeController(p), std::invalid_argument);
 }
 

@@ -397,7 +397,9 @@ TEST(TeleopHands, LinkCutHoldsTheAvatarFingersAndReleasesTheGloveBrakesWithinThe
   // The timeout runs from the last sample that got through (sent before the cut, delayed).
   EXPECT_LE(hold_ms,
             comm_timeout_ms + config.delay_operator_to_avatar_ticks * kControlPeriodS * 1e3 + 1.0);
-  EXPECT_LT(drift_held_deg, 1.0) << "the avatar fingers opened or closed while held";
+  // Held where they were: the servos, moving toward the last target at the hold, settle within
+  // about a degree of it (their overshoot, as below); closing or opening would be tens.
+  EXPECT_LT(drift_held_deg, 2.0) << "the avatar fingers opened or closed while held";
   // Until the hold, the fingers finish their way to the last command received, their servo
   // overshooting it by about a degree; the glove meanwhile closes by tens of degrees.
   EXPECT_LT(beyond_last_target_deg, 2.0) << "the avatar fingers followed the glove in the cut";

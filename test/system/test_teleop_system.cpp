@@ -5,7 +5,9 @@
 // fade-in on return, no torque step above the robot's 1000 Nm/s).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -79,8 +81,8 @@ TEST(TeleopSystem, TwoRunsWithTheSameInputsAreIdenticalOnOneThreadOrTwo) {
           if (run == 0) {
             first.push_back(q);
           } else {
-            const std::size_t i = static_cast<std::size_t>(2 * (k / 100)) +
-                                  (station == &s.avatarStation() ? 0 : 1);
+            const std::size_t i =
+                static_cast<std::size_t>(2 * (k / 100)) + (station == &s.avatarStation() ? 0 : 1);
             ASSERT_EQ((q - first[i]).cwiseAbs().maxCoeff(), 0.0) << "run " << run << " tick " << k;
           }
         }
@@ -132,6 +134,57 @@ TEST(TeleopSystem, ReachingTracksBetterThanThePaperAndThePredictionMatchesTheAva
     EXPECT_LT(prediction_max[i], 0.05);
     EXPECT_EQ(s.avatarArm(static_cast<Side>(i)).feedback().safety_stops.total(), 0u);
   }
+}
+
+// Reaching without contact: the avatar's F/T sensor reads the hand's inertial force (its mass
+// times its acceleration, through the sensor's 15 Hz filter). With the inertia compensation the
+// fed-back wrench is what the hand touches, nothing here; without it the operator is shown the
+// hand's inertia, and with the station's whole feed-forward the loop then oscillates.
+struct ReachingFeedback {
+  double rms_force_n = 0.0;  // fed-back sensor force, both arms, while following
+  double max_force_n = 0.0;
+  std::uint64_t stops = 0;  // avatar safety stops, both arms
+};
+
+ReachingFeedback reachingFeedback(bool compensation) {
+  const plant::Scenario motion = reaching();
+  TeleopSystemConfig c = baseConfig();
+  c.avatar_arm.sensor_inertia_compensation = compensation;
+  TeleopSystem s(c, &motion);
+  s.setScenario(&motion, kLeadInS);
+  const int ticks = static_cast<int>((kLeadInS + motion.durationS()) / kControlPeriodS);
+  ReachingFeedback r;
+  double sum_sq = 0.0;
+  int n = 0;
+  for (int k = 0; k < ticks; ++k) {
+    s.step();
+    if (s.timeS() < kLeadInS)
+      continue;
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      if (s.avatarArm(side).state() != control::AvatarArmState::kFollowing)
+        continue;
+      const double f = s.avatarArm(side).feedback().sensor_wrench_in_hand.head<3>().norm();
+      sum_sq += f * f;
+      r.max_force_n = std::max(r.max_force_n, f);
+      ++n;
+    }
+  }
+  r.rms_force_n = n > 0 ? std::sqrt(sum_sq / n) : 0.0;
+  for (Side side : {Side::kLeft, Side::kRight})
+    r.stops += s.avatarArm(side).feedback().safety_stops.total();
+  return r;
+}
+
+TEST(TeleopSystem, InertiaCompensationFeedsBackContactNotTheHandsOwnInertia) {
+  const ReachingFeedback on = reachingFeedback(true);
+  const ReachingFeedback off = reachingFeedback(false);
+  std::cout << "FIGURE: reaching without contact, fed-back sensor force: with inertia compensation "
+            << "rms " << on.rms_force_n << " N, max " << on.max_force_n << " N, " << on.stops
+            << " avatar stops; without: rms " << off.rms_force_n << " N, max " << off.max_force_n
+            << " N, " << off.stops << " avatar stops" << std::endl;
+  EXPECT_LT(on.rms_force_n, 0.5);
+  EXPECT_LT(on.rms_force_n, 0.3 * off.rms_force_n);
+  EXPECT_EQ(on.stops, 0u);
 }
 
 // The link is cut both ways for cut_ms while the hands move: the avatar holds within the 100 ms

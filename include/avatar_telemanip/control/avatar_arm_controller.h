@@ -71,6 +71,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "avatar_telemanip/control/butterworth_filter.h"
 #include "avatar_telemanip/control/cartesian_impedance.h"
 #include "avatar_telemanip/control/feedback_validator.h"
 #include "avatar_telemanip/control/fixed_name.h"
@@ -174,6 +175,14 @@ struct AvatarArmParameters {
   /// [s] before that stop begins, the goal coasts at the last acceleration: a command late by up
   /// to this much (network jitter) takes over without a change in the feed-forward.
   double extrapolation_coast_s = 0.005;
+  /// Remove the end-effector's own inertial force (the calibrated mass times the hand's linear
+  /// acceleration, smoothed by the sensor's own low-pass) from the sensor wrench that is fed
+  /// back, as the weight is removed: the operator then feels what the hand touches, not the
+  /// avatar hand's inertia, which closed through the operator arm drives an oscillation.
+  bool sensor_inertia_compensation = true;
+  /// [Hz] the F/T sensor's low-pass (second-order Butterworth; FtSensorParameters::cutoff_hz),
+  /// (0, 0.5 / control_period_s).
+  double sensor_filter_cutoff_hz = 15.0;
   double cartesian_mass_regularisation = 1e-6;  // added to diag(J M^-1 J^T), [0, 1e-2]
   double tuning_time_constant_s = 0.5;          // [s] first-order approach of retuned values
   double max_torque_step_nm = 1.0;     // [Nm] per tick (the robot's 1000 Nm/s is a last line)
@@ -374,6 +383,10 @@ class AvatarArmController {
   double derivative_lag_s_ = 0.0;        // [s] 1 / (2 pi fc)
   double feedforward_scale_ = 0.0;       // [1] 1 following, s fading, 0 otherwise
   double hold_feedforward_scale_ = 0.0;  // [1] the scale when a timeout began the hold
+  // The hand's linear acceleration (base frame) from its velocity, through the sensor's filter.
+  Eigen::Vector3d previous_hand_velocity_m_per_s_ = Eigen::Vector3d::Zero();
+  bool has_previous_hand_velocity_ = false;
+  ButterworthFilter<3> hand_acceleration_filter_;
   // The hand's bias acceleration from two Jacobians.
   Jacobian6x7 previous_jacobian_ = Jacobian6x7::Zero();
   bool has_previous_jacobian_ = false;

@@ -123,6 +123,10 @@ struct OperatorArmControllerParams {
   /// The operator's hand stays in the glove, so the arm resumes weightless where it stopped.
   double reflex_wait_s = 1.0;
   double recover_retry_s = 1.0;
+  /// After a reflex stop the operator's command (alpha * tau_cmd) fades back in over this [s],
+  /// (0, 10]: the person kept pushing while the arm stood braked, and that force applied at once
+  /// would throw the light wrist joints past their velocity limit again.
+  double resume_time_s = 0.5;
   /// Time constant with which tuning changes are applied [s], [0, 10].
   double tuning_time_constant_s = 0.3;
   double period_s = kControlPeriodS;    // [s], > 0
@@ -194,7 +198,7 @@ struct OperatorArmTelemetry {
   std::uint64_t ik_not_converged = 0;
   std::uint64_t ik_solution_jumps = 0;  // predicted avatar switched IK solution
   std::uint64_t tunings_applied = 0;
-  std::uint64_t reflex_stops = 0;       // times the robot entered a reflex stop
+  std::uint64_t reflex_stops = 0;  // times the robot entered a reflex stop
   std::uint64_t recover_requests = 0;
   FeedbackStatus last_feedback_status = FeedbackStatus::kOk;
 };
@@ -297,6 +301,7 @@ class OperatorArmController {
   bool holding_ = false;
   // Reflex stop of the robot: since when [ns], the last recover request [ns].
   bool in_reflex_ = false;
+  double resume_share_ = 1.0;  // [0, 1] of tau_cmd applied, 0 in a reflex stop, fading back in
   std::int64_t reflex_since_ns_ = 0;
   std::int64_t last_recover_request_ns_ = 0;
   Vector7d effort_limit_nm_;
