@@ -2,33 +2,13 @@
 // at each read, the overflow bucket, and a record() that allocates nothing.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdint>
-#include <cstdlib>
 #include <map>
 #include <memory>
-#include <new>
 #include <string>
 
+#include "allocation_counter.h"
 #include "avatar_telemanip/nodelets/tick_cost_histogram.h"
-
-namespace {
-std::atomic<std::uint64_t> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) {
-    return p;
-  }
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace avatar_telemanip {
 namespace nodelets {
@@ -80,10 +60,10 @@ TEST(TickCostHistogram, PercentileBeyondTheBucketsIsTheExactMax) {
 
 TEST(TickCostHistogram, RecordAllocatesNothing) {
   auto h = std::make_unique<TickCostHistogram>();
-  const std::uint64_t before = g_allocations.load();
+  const test::AllocationCounter allocations;
   for (int i = 0; i < 100000; ++i)
     h->record((i * 7919) % 6000000);
-  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_EQ(allocations.count(), 0);
   EXPECT_EQ(h->takeWindow().samples, 100000u);
 }
 
