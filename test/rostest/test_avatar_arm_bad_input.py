@@ -33,7 +33,8 @@ commands for FLOOD_S toward a pose 3 cm away. Asserted: the arm keeps following 
 fade), the hand reaches the flood's pose, the applied sequence numbers never go back, the
 arm checks at most one command per tick (commands accepted no more than its ticks, no rejection
 counted), the flood's last command is applied within APPLY_TIMEOUT_S (no backlog), and its
-loop keeps its rate (ticks per second of the flood from diagnostics).
+loop keeps the plant's rate (its ticks per second during the flood against the plant's, from
+diagnostics in the same windows).
 Last (bad input cases), valid commands at the bad commands' pose move the hand (more than 5 mm
 in 1 s): the arm and the measurement were alive.
 """
@@ -63,7 +64,7 @@ FLOOD_HZ = 10000.0         # [Hz] commands of the flood
 FLOOD_S = 3.0              # [s]
 FLOOD_BATCH_S = 0.0005     # [s] the flood sends what is due every 0.5 ms (catching up when late)
 MAX_FLOOD_GOAL_ERROR_M = 0.003  # [m] the hand to the flood's pose at its end
-MIN_LOOP_RATE_SHARE = 0.9  # of 1 kHz: controller ticks per second during the flood
+MIN_LOOP_RATE_SHARE = 0.97  # of the plant's rate: controller ticks per second during the flood
 APPLY_TIMEOUT_S = 0.05     # [s] a valid command is applied within this (command timeout 0.1 s)
 
 DIAGNOSTICS_STATES = {
@@ -106,6 +107,7 @@ class ArmStation(object):
         self.states_seen = set()  # feedback states since the last clear_states()
         self.applied_seqs = set()  # feedback last_command_seq since the last clear_states()
         self.diagnostics = []  # (receipt time [s], {key: value}) of this arm's status
+        self.plant_diagnostics = []  # (receipt time [s], {key: value}) of the plant's status
         self.streaming = False
         self.paused = False  # the stream thread skips its commands
         self.stream_lock = threading.Lock()  # held by the stream thread while it publishes
@@ -138,6 +140,10 @@ class ArmStation(object):
                 values = dict((kv.key, kv.value) for kv in status.values)
                 with self.lock:
                     self.diagnostics.append((now, values))
+            elif status.name.endswith(": plant"):
+                values = dict((kv.key, kv.value) for kv in status.values)
+                with self.lock:
+                    self.plant_diagnostics.append((now, values))
 
     # --- queries ------------------------------------------------------------------------------
     def state(self):
@@ -188,6 +194,10 @@ class ArmStation(object):
     def diagnostics_between(self, t0_s, t1_s):
         with self.lock:
             return [values for stamp, values in self.diagnostics if t0_s < stamp <= t1_s]
+
+    def plant_diagnostics_between(self, t0_s, t1_s):
+        with self.lock:
+            return [values for stamp, values in self.plant_diagnostics if t0_s < stamp <= t1_s]
 
     # --- commands -----------------------------------------------------------------------------
     def make_command(self, position, orientation, stamp=None, frame_id=TORSO):
@@ -425,6 +435,10 @@ class AvatarArmBadInput(unittest.TestCase):
         accepted = int(after["commands accepted"]) - int(before["commands accepted"])
         ticks = int(after["ticks"]) - int(before["ticks"])
         loop_rates = [float(d["loop rate [Hz]"]) for d in diagnostics]
+        # The arm ticks once per robot state: its rate is the plant's unless the flood starves it
+        # (the plant's own rate, in the same windows, is the reference: it follows the load).
+        plant_rates = [float(d["loop rate [Hz]"])
+                       for d in s.plant_diagnostics_between(t0 + 1.0, t1)]
         rospy.loginfo("flood: %d commands in %.3f s (%.0f Hz); arm states %s; %d distinct "
                       "commands applied; %d accepted in %d ticks; loop rate during the flood %s Hz;"
                       " hand %.2f mm from the flood's pose", sent[0], sent[1], rate_hz,
@@ -444,8 +458,13 @@ class AvatarArmBadInput(unittest.TestCase):
         for key in ALL_REJECTION_KEYS:
             self.assertEqual(after[key], before[key], "no %s" % key)
         self.assertTrue(loop_rates, "diagnostics during the flood")
-        self.assertGreaterEqual(min(loop_rates), MIN_LOOP_RATE_SHARE * 1000.0,
-                                "the arm's loop keeps its rate through the flood")
+        self.assertTrue(plant_rates, "plant diagnostics during the flood")
+        arm_rate = sum(loop_rates) / len(loop_rates)
+        plant_rate = sum(plant_rates) / len(plant_rates)
+        rospy.loginfo("flood: arm loop %.1f Hz, plant %.1f Hz (ratio %.3f)", arm_rate, plant_rate,
+                      arm_rate / plant_rate)
+        self.assertGreaterEqual(arm_rate, MIN_LOOP_RATE_SHARE * plant_rate,
+                                "the arm's loop keeps the plant's rate through the flood")
 
     def start_second_publisher(self, pose):
         (x, y, z), (qx, qy, qz, qw) = offset(pose, BAD_OFFSET_M)
