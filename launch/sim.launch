@@ -15,6 +15,7 @@
   <arg name="mount" default="" doc="operator arm mount preset: initial or optimised"/>
   <arg name="scenario" default="" doc="a name of config/scenarios/*.yaml (empty: none): the simulated human follows it, the avatar world holds its objects"/>
   <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (after the controllers' F/T tare and fade-in)"/>
+  <arg name="mode" default="1" doc="operator mode: 1 force feedback on; 2 off; 3 VR controller (rviz interactive markers; real time)"/>
   <arg name="output" default="screen"/>
 
   <include file="$(find avatar_telemanip)/launch/avatar_station.launch">
@@ -36,6 +37,7 @@
     <arg name="publish_clock" value="false"/>
     <arg name="sync_timeout" value="$(arg sync_timeout)"/>
     <arg name="mount" value="$(arg mount)"/>
+    <arg name="mode" value="$(arg mode)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
   <include if="$(arg rviz)" file="$(find avatar_telemanip)/launch/rviz.launch"/>
