@@ -155,6 +155,9 @@ void AvatarArmParameters::validate() const {
   requireRange("velocity_feedforward", velocity_feedforward, 0.0, 1.0, "");
   requireRange("acceleration_feedforward", acceleration_feedforward, 0.0, 1.0, "");
   requireRange("goal_velocity_cutoff_hz", goal_velocity_cutoff_hz, 1.0, 200.0, "Hz");
+  requireRange("max_command_speed_m_per_s", max_command_speed_m_per_s, 0.1, 100.0, "m/s");
+  requireRange("max_command_angular_speed_rad_per_s", max_command_angular_speed_rad_per_s, 0.1,
+               1000.0, "rad/s");
   requireRange("goal_acceleration_cutoff_hz", goal_acceleration_cutoff_hz, 1.0, 200.0, "Hz");
   requireRange("extrapolation_time_constant_s", extrapolation_time_constant_s, 0.002, 0.1, "s");
   requireRange("extrapolation_coast_s", extrapolation_coast_s, 0.0, 0.05, "s");
@@ -575,6 +578,13 @@ void AvatarArmController::differentiateCommand(const Eigen::Vector3d& position_m
   raw_twist.head<3>() = (position_m - command_position_m_) / dt_s;
   raw_twist.tail<3>() =
       CartesianImpedance::orientationError(orientation, command_orientation_) / dt_s;
+  if (raw_twist.head<3>().norm() > parameters_.max_command_speed_m_per_s ||
+      raw_twist.tail<3>().norm() > parameters_.max_command_angular_speed_rad_per_s) {
+    // Faster than a hand moves (a step below the jump threshold, a re-targeting publisher):
+    // the impedance takes the hand over to it, nothing is fed forward from it.
+    resetCommandDerivatives();
+    return;
+  }
   // The filters are discretised for one control period: a sample that stands for n periods (the
   // commands in between were late or dropped) is applied n times, which is the exact first-order
   // response over n periods to an input held for that long.

@@ -92,6 +92,50 @@ class BadCommandTest : public ::testing::Test {
   double hand_moved_m_ = 0.0;  // [m]
 };
 
+// A 3 cm step of the command in one tick (below the 5 cm jump threshold, 30 m/s if it were
+// motion): the impedance takes the hand over to it; nothing is fed forward from it. With the
+// speed bound lifted the differentiated step drives the hand faster (the torque's rate limit
+// bounds how much: 0.32 against 0.25 m/s on the model plant).
+double peakSpeedAfterAStep(double max_command_speed_m_per_s, bool* followed) {
+  Loop loop("left", [&](control::AvatarArmParameters& p) {
+    p.max_command_speed_m_per_s = max_command_speed_m_per_s;
+  });
+  const Eigen::Isometry3d home = loop.homeInTorso();
+  TorsoPose goal;
+  goal.position_m = home.translation();
+  goal.orientation = Eigen::Quaterniond(home.linear());
+  std::uint64_t sequence = 0;
+  while (loop.time() < 4.0) {
+    loop.submit(makeCommand(goal.position_m, goal.orientation, loop.plant().stampNs(), ++sequence));
+    loop.tick(false);
+  }
+  goal.position_m += Eigen::Vector3d(0.0, 0.03, 0.0);
+  Eigen::Vector3d previous = loop.handInTorso().translation();
+  double peak = 0.0;
+  *followed = true;
+  for (int i = 0; i < 1000; ++i) {
+    loop.submit(makeCommand(goal.position_m, goal.orientation, loop.plant().stampNs(), ++sequence));
+    *followed = *followed && loop.tick(false).state == AvatarArmState::kFollowing;
+    const Eigen::Vector3d hand = loop.handInTorso().translation();
+    peak = std::max(peak, (hand - previous).norm() / kControlPeriodS);
+    previous = hand;
+  }
+  *followed = *followed && (loop.handInTorso().translation() - goal.position_m).norm() < 3e-3;
+  return peak;
+}
+
+TEST(CommandStep, AStepFasterThanAHandIsNotFedForward) {
+  bool bounded_followed = false, unbounded_followed = false;
+  const double bounded = peakSpeedAfterAStep(3.0, &bounded_followed);
+  const double unbounded = peakSpeedAfterAStep(100.0, &unbounded_followed);
+  std::printf(
+      "FIGURE: 3 cm command step: hand peak speed %.3f m/s (feed-forward from it: %.3f "
+      "m/s)\n",
+      bounded, unbounded);
+  EXPECT_TRUE(bounded_followed) << "the arm did not follow to the step's goal";
+  EXPECT_LT(bounded, 0.9 * unbounded);
+}
+
 TEST_F(BadCommandTest, NaNPositionIsRejectedCountedAndTheArmKeepsFollowing) {
   PoseCommand bad = good();
   bad.position_torso_hand_m.x() = std::numeric_limits<double>::quiet_NaN();

@@ -167,6 +167,11 @@ struct AvatarArmParameters {
   /// the commands come 1-3 ticks late the torque changes by under 0.3 Nm per tick (50 / 50 Hz:
   /// 0.54), while the mean error on the ideal arm grows from 0.59 to 0.76 mm (tests' plant).
   double goal_velocity_cutoff_hz = 30.0;
+  /// Commands implying a faster hand than this (the Panda's Cartesian limit is 1.7 m/s,
+  /// 2.5 rad/s) are steps, not motion: they are not differentiated, nothing is fed forward from
+  /// them [m/s], [0.1, 100]; [rad/s], [0.1, 1000].
+  double max_command_speed_m_per_s = 3.0;
+  double max_command_angular_speed_rad_per_s = 10.0;
   double goal_acceleration_cutoff_hz = 20.0;
   /// [s] T of the goal's stop between commands: 15 ms slows a goal moving at 0.3 m/s to 16 mm/s
   /// (5 %) by the 100 ms timeout, 14 mm past the last command, the torque changing by under
