@@ -30,6 +30,7 @@ from test_avatar_arm_bad_input import ArmStation
 
 PKG = "avatar_telemanip"
 SETTLE_S = 2.5            # 5 time constants of the tuning filter
+END_FOLLOWING_TIMEOUT_S = 6.0  # a reflex stop: 1 s wait for recovery, 3 s fade-in, margin
 KEY = "translational stiffness [N/m]"
 
 
@@ -152,7 +153,13 @@ class AvatarArmReconfigure(unittest.TestCase):
                         if m.level >= Log.ERROR and "tuning refused" in m.msg]
         self.assertEqual(len(refusals), 1, "a later valid change is taken: %s" % refusals)
         step, pairs, span = self.largest_torque_step()
+        # Following at the end: a reflex stop of the robot on the way (real time on a shared
+        # machine) is recovered after 1 s and faded in over 3 s, so wait that long for it.
+        deadline = rospy.get_time() + END_FOLLOWING_TIMEOUT_S
         _, end_values = self.applied_after(rospy.get_time())
+        while end_values["state"] != "following" and rospy.get_time() < deadline:
+            rospy.sleep(0.2)
+            _, end_values = self.applied_after(rospy.get_time())
         self.assertEqual(end_values["state"], "following")
         self.assertEqual(end_values["command timeouts"], start_values["command timeouts"],
                          "the arm follows throughout")

@@ -68,6 +68,7 @@ START_TIMEOUT_S = 60.0  # master, both stations, F/T tares, the avatar's first f
 HOLD_TIMEOUT_S = 2.0  # from the kill until the avatar reports holding
 HOLD_WATCH_S = 2.0  # the stations stay apart this long before the restart
 RESTART_TIMEOUT_S = 40.0  # a station's roslaunch until teleoperation resumes
+RESUME_TIMEOUT_S = 20.0  # from following again until the whole force feedback is back
 # Avatar arm (config/nodelets/avatar.yaml, cfg/AvatarArm.cfg defaults).
 COMMAND_TIMEOUT_S = 0.1
 FADE_TIME_S = 3.0
@@ -535,7 +536,9 @@ def case_operator_killed(w, chain, stations, case):
         case.note("avatar diagnostics: command timeouts +%d" % timeouts)
         require(timeouts >= 1, "the command timeout is not counted in the diagnostics")
     check_follows(w, chain, t_following, case)
-    require(wait_for(lambda: teleoperating(w), 10.0), "teleoperation did not resume")
+    # The restarted station tares, the avatar fades in (3 s) and the operator's force feedback
+    # fades back in; a reflex stop of the robots on the way (1 s, then the fade again) is allowed.
+    require(wait_for(lambda: teleoperating(w), RESUME_TIMEOUT_S), "teleoperation did not resume")
 
 
 def case_avatar_killed(w, chain, stations, case):
