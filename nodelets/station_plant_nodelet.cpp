@@ -3,7 +3,9 @@
 // over /clock (deterministic and faster than real time, for tests and evaluation).
 //
 // Parameters (private): station (avatar | operator), joint_state_rate (100 Hz), overrun_resync
-// (0.01 s, real time), scenario (a name of config/scenarios/*.yaml, "" none: the operator's
+// (0.01 s, real time), min_answer_time (0.0002 s, real time: a tick that begins sooner after the
+// last states were published, the loop catching up on its own lateness, does not count a missing
+// command toward the communication reflex, ArmInterface::excuseMissedCommand), scenario (a name of config/scenarios/*.yaml, "" none: the operator's
 // simulated human follows it, the avatar world holds the objects it places; a scenario without
 // objects leaves the bare table), scenario_start (0 s: simulator time of the scenario's t = 0),
 // objects_rate (100 Hz); synchronized mode: sync (false), sync_timeout (1 s wall),
@@ -184,9 +186,12 @@ class StationPlantNodelet : public nodelet::Nodelet {
     std::atomic<std::uint64_t> commands_received{0};
     std::atomic<std::uint64_t> refused{0};
     std::atomic<std::uint64_t> missed{0};
+    std::atomic<std::uint64_t> missed_excused{0};
     std::atomic<std::uint64_t> reflexes{0};
     std::atomic<int> mode{0};
     std::atomic<int> reflex{0};
+    std::atomic<int> last_reflex{0};        // the reason of the latest reflex stop
+    std::uint64_t reflexes_reported = 0;    // diagnostics thread only
     // Hand (avatar) or glove (operator).
     ros::Subscriber hand_command_sub, glove_brakes_sub;
     ros::Publisher hand_state_pub, glove_state_pub;
@@ -213,6 +218,8 @@ class StationPlantNodelet : public nodelet::Nodelet {
       checkRange(pnh, "joint_state_rate", joint_state_rate_hz_, 1.0, 1000.0);
       readOptional(pnh, "overrun_resync", overrun_resync_s_);
       checkRange(pnh, "overrun_resync", overrun_resync_s_, 0.001, 1.0);
+      readOptional(pnh, "min_answer_time", min_answer_time_s_);
+      checkRange(pnh, "min_answer_time", min_answer_time_s_, 0.0, 0.001);
       readOptional(pnh, "objects_rate", objects_rate_hz_);
       checkRange(pnh, "objects_rate", objects_rate_hz_, 1.0, 1000.0);
       std::string scenario_name;
@@ -884,7 +891,10 @@ class StationPlantNodelet : public nodelet::Nodelet {
     const int joint_state_every =
         std::max(1, static_cast<int>(1000.0 / joint_state_rate_hz_ + 0.5));
     const int objects_every = std::max(1, static_cast<int>(1000.0 / objects_rate_hz_ + 0.5));
+    const auto min_answer = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(min_answer_time_s_));
     auto next = Clock::now();
+    auto published = next - period;
     std::int64_t ticks = 0;
     while (running_.load(std::memory_order_relaxed) && ros::ok()) {
       next += period;
@@ -895,13 +905,22 @@ class StationPlantNodelet : public nodelet::Nodelet {
         overruns_.fetch_add(1, std::memory_order_relaxed);
       }
       std::this_thread::sleep_until(next);
-      tick(ticks % joint_state_every == 0, ticks % objects_every == 0);
+      // Catching up, this tick follows the last states too soon for any controller to answer
+      // them: a missing command is this loop's lateness, not the controller's.
+      const bool excuse = Clock::now() - published < min_answer;
+      tick(ticks % joint_state_every == 0, ticks % objects_every == 0, excuse);
+      published = Clock::now();
       ++ticks;
     }
   }
 
-  void tick(bool publish_joints, bool publish_objects) {
+  void tick(bool publish_joints, bool publish_objects, bool excuse_missed) {
     takeRealTimeInputs();
+    if (excuse_missed) {
+      late_ticks_.fetch_add(1, std::memory_order_relaxed);
+      for (int s = 0; s < plant::kNumSides; ++s)
+        simulator_->arm(static_cast<plant::Side>(s)).excuseMissedCommand();
+    }
     simulator_->step();
     publishState(ros::Time::now(), publish_joints, publish_objects);
   }
@@ -996,9 +1015,12 @@ class StationPlantNodelet : public nodelet::Nodelet {
       }
       arm.refused.store(state.refused_total, std::memory_order_relaxed);
       arm.missed.store(state.missed_total, std::memory_order_relaxed);
+      arm.missed_excused.store(state.missed_excused_total, std::memory_order_relaxed);
       arm.reflexes.store(state.reflex_count, std::memory_order_relaxed);
       arm.mode.store(static_cast<int>(state.mode), std::memory_order_relaxed);
       arm.reflex.store(static_cast<int>(state.reflex_reason), std::memory_order_relaxed);
+      if (state.reflex_reason != plant::ReflexReason::kNone)
+        arm.last_reflex.store(static_cast<int>(state.reflex_reason), std::memory_order_relaxed);
     }
 
     if (publish_joints) {
@@ -1058,7 +1080,7 @@ class StationPlantNodelet : public nodelet::Nodelet {
     last_diag_time_ = now;
     bool reflex = false;
     for (int s = 0; s < plant::kNumSides; ++s) {
-      const Arm& arm = arms_[s];
+      Arm& arm = arms_[s];
       const std::string side = plant::toString(static_cast<plant::Side>(s));
       const auto mode = static_cast<plant::ArmMode>(arm.mode.load());
       reflex = reflex || mode == plant::ArmMode::kReflex;
@@ -1066,9 +1088,22 @@ class StationPlantNodelet : public nodelet::Nodelet {
       status.add(side + " reflex",
                  plant::toString(static_cast<plant::ReflexReason>(arm.reflex.load())));
       status.add(side + " reflex stops", arm.reflexes.load());
+      status.add(side + " last reflex",
+                 plant::toString(static_cast<plant::ReflexReason>(arm.last_reflex.load())));
+      const std::uint64_t reflexes = arm.reflexes.load();
+      if (reflexes > arm.reflexes_reported) {
+        // Reported here, once per diagnostics period, not from the 1 kHz loop.
+        NODELET_WARN("StationPlant: %s arm stopped by a reflex: %s (%llu reflex stops so far)",
+                     side.c_str(),
+                     plant::toString(static_cast<plant::ReflexReason>(arm.last_reflex.load())),
+                     static_cast<unsigned long long>(reflexes));
+        arm.reflexes_reported = reflexes;
+      }
       status.add(side + " commands received", arm.commands_received.load());
       status.add(side + " commands refused", arm.refused.load());
       status.add(side + " missed ticks", arm.missed.load());
+      if (!sync_)
+        status.add(side + " missed ticks excused", arm.missed_excused.load());
       status.add(side + " message pool misses", arm.state_pool.misses() + arm.ft_pool.misses() +
                                                     arm.hand_state_pool.misses() +
                                                     arm.glove_state_pool.misses());
@@ -1078,6 +1113,8 @@ class StationPlantNodelet : public nodelet::Nodelet {
     status.add("loop rate [Hz]", rate_hz);
     status.add("ticks", ticks);
     status.add("overruns (resynchronised)", overruns_.load());
+    if (!sync_)
+      status.add("ticks too soon to answer (misses excused)", late_ticks_.load());
     if (sync_) {
       status.add("sync: tick", pending_tick_);
       status.add("sync: real-time factor", rate_hz / 1000.0);
@@ -1117,6 +1154,7 @@ class StationPlantNodelet : public nodelet::Nodelet {
   std::string station_;
   double joint_state_rate_hz_ = 100.0;         // [Hz]
   double overrun_resync_s_ = 0.01;             // [s]
+  double min_answer_time_s_ = 0.0002;          // [s] real time
   double objects_rate_hz_ = 100.0;             // [Hz]
   double scenario_start_s_ = 0.0;              // [s] simulator time of the scenario's t = 0
   std::unique_ptr<plant::Scenario> scenario_;  // outlives the simulator's use of it
@@ -1136,6 +1174,7 @@ class StationPlantNodelet : public nodelet::Nodelet {
   ros::WallTime last_diag_time_;
   std::atomic<std::uint64_t> ticks_done_{0};
   std::atomic<std::uint64_t> overruns_{0};
+  std::atomic<std::uint64_t> late_ticks_{0};  // real time: ticks too soon after the last states
   // Synchronized mode (touched only by the callback queue's one thread, except the counters).
   // An input is waited for once it has answered (a controller taring its F/T sensor does not
   // answer yet) and until it stalled (then it is waited for again when it answers again).

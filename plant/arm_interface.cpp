@@ -188,12 +188,16 @@ const Vector7d& ArmInterface::beginTick(const Vector7d& q,
   if (state_.mode == ArmMode::kMoving) {
     if (fresh_) {
       state_.consecutive_missed = 0;
+    } else if (excused_) {
+      ++state_.missed_total;
+      ++state_.missed_excused_total;
     } else {
       ++state_.consecutive_missed;
       ++state_.missed_total;
     }
   }
   fresh_ = false;
+  excused_ = false;
   if (state_.mode == ArmMode::kMoving &&
       state_.consecutive_missed >= parameters_.missed_command_limit) {
     state_.q = q;

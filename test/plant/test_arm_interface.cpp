@@ -99,6 +99,33 @@ TEST(ArmInterface, NineteenMissedCommandsKeepMovingAndTwentyStopTheArm) {
   EXPECT_EQ(arm.state().missed_total, 39u);
 }
 
+TEST(ArmInterface, ExcusedTicksReuseTheTorqueButDoNotCountTowardTheCommunicationReflex) {
+  ArmInterface arm = movingArm();
+  const Vector7d command = Vector7d::Constant(0.5);
+  arm.setTorqueCommand(command);
+  tick(arm);
+  for (int k = 0; k < 19; ++k)
+    tick(arm);  // 19 missed ticks in a row: one short of the reflex
+  for (int k = 0; k < 50; ++k) {
+    arm.excuseMissedCommand();  // the robot was late: the controller had no time to answer
+    const Vector7d motor = tick(arm);
+    EXPECT_TRUE(motor.isApprox(command + kGravity, 1e-12)) << "excused tick " << k;
+  }
+  EXPECT_EQ(arm.state().mode, ArmMode::kMoving);
+  EXPECT_EQ(arm.state().consecutive_missed, 19);
+  EXPECT_EQ(arm.state().missed_total, 69u);
+  EXPECT_EQ(arm.state().missed_excused_total, 50u);
+  arm.excuseMissedCommand();  // an excuse is for one tick only ...
+  arm.setTorqueCommand(command);
+  tick(arm);  // ... and a fresh command is not an excused miss
+  EXPECT_EQ(arm.state().missed_excused_total, 50u);
+  EXPECT_EQ(arm.state().consecutive_missed, 0);
+  for (int k = 0; k < 20; ++k)
+    tick(arm);  // not excused: the 20th stops the arm
+  EXPECT_EQ(arm.state().mode, ArmMode::kReflex);
+  EXPECT_EQ(arm.state().reflex_reason, ReflexReason::kCommunication);
+}
+
 TEST(ArmInterface, BadCommandsAreRefusedAndCountAsMissed) {
   ArmInterface arm = movingArm();
   arm.setTorqueCommand(Vector7d::Constant(1.0));

@@ -4,12 +4,12 @@ station stays safe, and a restart of the killed station resumes teleoperation wi
 
 Starts a master on a free port and launch/avatar_station.launch and launch/operator_station.launch
 (sim:=true, real time) as two roslaunch processes, in the devel space's environment. This script
-is a ROS node watching the right arm of both stations: /avatar/right/arm_state (1 kHz, the hand's
-position from the joints by forward kinematics of /avatar/robot_description), /avatar/right/
-feedback (1 kHz: the avatar arm's state and the last command it applied), /avatar/right/
-hand_pose_command (the operator's commands), /operator/right/telemetry (100 Hz: the share of
-force feedback applied, the age of the last avatar feedback, the limit-avoidance scalars) and
-/diagnostics. Teleoperation runs when the avatar arm follows and the operator arm applies the
+is a ROS node watching the right arm of both stations: /avatar/right/feedback (1 kHz: the avatar
+arm's state, its joints, from which the hand's position by forward kinematics of
+/avatar/robot_description, the reason of its last stop, and the last command it applied),
+/avatar/right/hand_pose_command (the operator's commands), /operator/right/telemetry (100 Hz: the
+share of force feedback applied, the age of the last avatar feedback, the limit-avoidance scalars)
+and /diagnostics. Teleoperation runs when the avatar arm follows and the operator arm applies the
 whole force feedback; a kill comes after STEADY_FOLLOWING_S of uninterrupted following. Then,
 each case on a running pair of stations:
 
@@ -94,9 +94,12 @@ PREDICTION_NON_FINITE = 2  # control::PredictionStatus::kNonFinite
 # starve the other station's loop into the robot's communication reflex, which two computers
 # would not see.
 STATION_NICENESS = -10
+SINCE_SCAN_MARGIN_S = 0.5  # Watcher.since()
 STEADY_FOLLOWING_S = 0.5  # the kill comes after this long of uninterrupted following
 
 HOLDING, FADING_IN, FOLLOWING, STOPPED = 0, 1, 2, 3
+REFLEX_NAMES = {1: "joint torque", 2: "joint velocity", 3: "Cartesian force",
+                4: "communication", 5: "joint limit", 6: "Cartesian torque"}  # ArmState.REFLEX_*
 STATE_NAMES = {HOLDING: "holding", FADING_IN: "fading in", FOLLOWING: "following",
                STOPPED: "stopped"}
 
@@ -192,6 +195,8 @@ class Watcher:
         self.lock = threading.Lock()
         n = 120000  # 2 minutes at 1 kHz
         self.arm_states = collections.deque(maxlen=n)  # (stamp [s], q)
+        self.reflexes = collections.deque(maxlen=1000)  # (stamp, REFLEX_*) at each stop
+        self.last_state = None
         # (stamp, state, last command stamp, seq, receipt time)
         self.feedback = collections.deque(maxlen=n)
         self.commands = collections.deque(maxlen=n)  # (stamp, seq, position in torso)
@@ -201,8 +206,6 @@ class Watcher:
         ns_a, ns_o = "/avatar/%s/" % SIDE, "/operator/%s/" % SIDE
         sub = rospy.Subscriber
         self.subs = [
-            sub(ns_a + "arm_state", msgs.ArmState, self.on_arm_state, queue_size=2000,
-                tcp_nodelay=True),
             sub(ns_a + "feedback", msgs.AvatarFeedback, self.on_feedback, queue_size=2000,
                 tcp_nodelay=True),
             sub(ns_a + "hand_pose_command", msgs.HandPoseCommand, self.on_command,
@@ -211,15 +214,19 @@ class Watcher:
             sub("/diagnostics", msgs.DiagnosticArray, self.on_diagnostics, queue_size=50),
         ]
 
-    def on_arm_state(self, msg):
-        with self.lock:
-            self.arm_states.append((msg.header.stamp.to_sec(), tuple(msg.q)))
-
     def on_feedback(self, msg):
         now = self.rospy.get_time()
+        stamp = msg.header.stamp.to_sec()
         with self.lock:
-            self.feedback.append((msg.header.stamp.to_sec(), msg.state,
-                                  msg.last_command_stamp.to_sec(), msg.last_command_seq, now))
+            self.feedback.append((stamp, msg.state, msg.last_command_stamp.to_sec(),
+                                  msg.last_command_seq, now))
+            # The feedback carries the joints of the state it answered and the reason of the
+            # last stop: no 1 kHz arm-state subscription (this node shares the machine's two
+            # cores with both stations' real-time loops).
+            self.arm_states.append((stamp, tuple(msg.q)))
+            if msg.state == STOPPED and self.last_state != STOPPED:
+                self.reflexes.append((stamp, msg.stop_reason))
+            self.last_state = msg.state
 
     def on_command(self, msg):
         p = msg.pose_torso_hand.position
@@ -247,8 +254,21 @@ class Watcher:
             return d[-1] if d else None
 
     def since(self, name, t0, t1=float("inf")):
+        """The samples stamped in [t0, t1], oldest first. Read from the newest end: the queries
+        ask for recent windows, and the waits poll them every few ms, so a scan of the whole
+        two minutes would take this node a core of the two the stations' loops need. Stamps
+        only grow (a restarted station stamps later); SINCE_SCAN_MARGIN_S past t0 allows for
+        samples that came out of order."""
+        out = []
+        stop = t0 - SINCE_SCAN_MARGIN_S
         with self.lock:
-            return [s for s in getattr(self, name) if t0 <= s[0] <= t1]
+            for s in reversed(getattr(self, name)):
+                if s[0] < stop:
+                    break
+                if t0 <= s[0] <= t1:
+                    out.append(s)
+        out.reverse()
+        return out
 
     def field(self, sample, label):
         return sample[1][self.labels.index(label)]
@@ -270,6 +290,20 @@ def wait_for(predicate, timeout_s, period_s=0.02):
             return value
         time.sleep(period_s)
     return predicate()
+
+
+def wait_for_sample(w, name, t0, predicate, timeout_s, period_s=0.02):
+    """The first of w's samples `name` stamped at t0 or later for which predicate holds, or None
+    after timeout_s; each poll reads only what came since the last (and SINCE_SCAN_MARGIN_S)."""
+    start = [t0]
+
+    def poll():
+        samples = w.since(name, start[0])
+        hit = next((s for s in samples if predicate(s)), None)
+        if hit is None and samples:
+            start[0] = max(start[0], samples[-1][0] - SINCE_SCAN_MARGIN_S)
+        return hit
+    return wait_for(poll, timeout_s, period_s)
 
 
 # ------------------------------------------------------------------ the two stations
@@ -410,16 +444,22 @@ def fade_in_after(w, t0, case, who):
     that ended in following, from feedback stamps; returns the stamp following began. A fade
     interrupted (a gap in the commands longer than the timeout, a reflex stop) starts again:
     reported, not failed."""
-    fading = wait_for(lambda: next((s for s in w.since("feedback", t0) if s[1] == FADING_IN),
-                                   None), RESTART_TIMEOUT_S)
+    fading = wait_for_sample(w, "feedback", t0, lambda s: s[1] == FADING_IN,
+                             RESTART_TIMEOUT_S)
     require(fading, "the avatar arm did not fade in within %.0f s of the %s restart"
             % (RESTART_TIMEOUT_S, who))
-    following = wait_for(lambda: next((s for s in w.since("feedback", fading[0])
-                                       if s[1] == FOLLOWING), None), 3 * FADE_TIME_S + 5.0)
+    following = wait_for_sample(w, "feedback", fading[0], lambda s: s[1] == FOLLOWING,
+                                3 * FADE_TIME_S + 5.0)
     changes = transitions(w.since("feedback", fading[0], w.rospy.get_time()))
-    require(following, "the avatar arm faded in but did not follow within %.0f s; states: %s"
+    reflexes = ["%s at %.3f s" % (REFLEX_NAMES.get(r, str(r)), t - fading[0])
+                for t, r in w.since("reflexes", fading[0])]
+    operator = w.diagnostics_of("operator/plant: plant", w.rospy.get_time() - 1.5) or {}
+    reflex_report = ("avatar %s arm reflexes (the robot's reason): %s; operator plant: %s"
+                     % (SIDE, reflexes, dict((k, v) for k, v in operator.items()
+                                             if "reflex" in k)))
+    require(following, "the avatar arm faded in but did not follow within %.0f s; states: %s; %s"
             % (3 * FADE_TIME_S + 5.0, [(round(t - fading[0], 3), STATE_NAMES[x])
-                                       for t, x in changes]))
+                                       for t, x in changes], reflex_report))
     before = [c for c in changes if c[0] < following[0]]
     require(before and before[-1][1] == FADING_IN, "following began without a fade: %s"
             % [(round(t - fading[0], 3), STATE_NAMES[x]) for t, x in changes])
@@ -428,6 +468,7 @@ def fade_in_after(w, t0, case, who):
               "states from the first fade to following: %s"
               % (who, fade_s, FADE_TIME_S,
                  ["%s at %.3f s" % (STATE_NAMES[x], t - fading[0]) for t, x in before]))
+    case.note(reflex_report)
     require(abs(fade_s - FADE_TIME_S) <= FADE_TOLERANCE_S,
             "the fade-in took %.3f s (nominal %.1f s +- %.2f)"
             % (fade_s, FADE_TIME_S, FADE_TOLERANCE_S))
@@ -469,8 +510,8 @@ def case_operator_killed(w, chain, stations, case):
     os.kill(pid, signal.SIGKILL)
     case.note("SIGKILL to /operator/manager (pid %d)" % pid)
     check_mid_task(w, t_kill, case, stations.scenario_args != [])
-    left = wait_for(lambda: next((s for s in w.since("feedback", t_kill - 0.2)
-                                  if s[1] != FOLLOWING), None), HOLD_TIMEOUT_S)
+    left = wait_for_sample(w, "feedback", t_kill - 0.2, lambda s: s[1] != FOLLOWING,
+                           HOLD_TIMEOUT_S)
     require(left, "the avatar arm still follows %.1f s after the kill" % HOLD_TIMEOUT_S)
     t_hold, state, last_command_stamp, last_seq, _ = left
     latency = t_hold - last_command_stamp
@@ -483,8 +524,8 @@ def case_operator_killed(w, chain, stations, case):
         case.note("a reflex stopped the avatar arm %.1f ms after the last command it applied "
                   "(last stop reason: %s); it holds after the recovery"
                   % (1e3 * latency, (diag or {}).get("last stop reason")))
-        hold = wait_for(lambda: next((s for s in w.since("feedback", t_hold) if s[1] == HOLDING),
-                                     None), HOLD_TIMEOUT_S + 2.0)
+        hold = wait_for_sample(w, "feedback", t_hold, lambda s: s[1] == HOLDING,
+                               HOLD_TIMEOUT_S + 2.0)
         require(hold, "the avatar arm did not hold after the reflex stop")
         require(set(s[1] for s in w.since("feedback", t_hold, hold[0])) <= {STOPPED, HOLDING},
                 "the avatar arm moved on from the reflex stop without commands")
@@ -505,8 +546,8 @@ def case_operator_killed(w, chain, stations, case):
     # The first command of the new operator station ends the hold.
     # The hold lasts until the avatar arm applies the restarted station's first command (its
     # feedback names a command stamped after the restart).
-    first = wait_for(lambda: next((s for s in w.since("feedback", t_restart)
-                                   if s[2] >= t_restart), None), RESTART_TIMEOUT_S)
+    first = wait_for_sample(w, "feedback", t_restart, lambda s: s[2] >= t_restart,
+                            RESTART_TIMEOUT_S)
     require(first, "the avatar arm applied no command of the restarted operator station within "
             "%.0f s:\n%s" % (RESTART_TIMEOUT_S, stations.log("operator")))
     stations.raise_priority("operator")
@@ -553,9 +594,9 @@ def case_avatar_killed(w, chain, stations, case):
     os.kill(pid, signal.SIGKILL)
     case.note("SIGKILL to /avatar/manager (pid %d)" % pid)
     check_mid_task(w, t_kill, case, stations.scenario_args != [])
-    faded = wait_for(lambda: next((s for s in w.since("telemetry", t_kill)
-                                   if w.field(s, "feedback_fade") <= 0.0), None),
-                     FEEDBACK_TIMEOUT_S + FEEDBACK_FADE_TIME_S + 2.0)
+    faded = wait_for_sample(w, "telemetry", t_kill,
+                            lambda s: w.field(s, "feedback_fade") <= 0.0,
+                            FEEDBACK_TIMEOUT_S + FEEDBACK_FADE_TIME_S + 2.0)
     require(faded, "the operator's force feedback did not fade out")
     time.sleep(HOLD_WATCH_S)
     t_watch = w.rospy.get_time()
@@ -603,14 +644,15 @@ def case_avatar_killed(w, chain, stations, case):
     stations.stop("avatar")
     t_restart = w.rospy.get_time()
     stations.start("avatar")
-    first_feedback = wait_for(lambda: w.since("feedback", t_restart), RESTART_TIMEOUT_S)
+    first_feedback = wait_for_sample(w, "feedback", t_restart, lambda s: True,
+                                     RESTART_TIMEOUT_S)
     require(first_feedback, "the restarted avatar station sent no feedback within %.0f s:\n%s"
             % (RESTART_TIMEOUT_S, stations.log("avatar")))
-    t_first_feedback = first_feedback[0][4]
+    t_first_feedback = first_feedback[4]
     stations.raise_priority("avatar")
     t_following = fade_in_after(w, t_restart, case, "avatar")
-    back = wait_for(lambda: next((s for s in w.since("telemetry", t_restart)
-                                  if w.field(s, "feedback_fade") >= 1.0), None), 10.0)
+    back = wait_for_sample(w, "telemetry", t_restart,
+                           lambda s: w.field(s, "feedback_fade") >= 1.0, 10.0)
     if not back:
         last = w.last("telemetry")
         diag = w.diagnostics_of("operator %s arm" % SIDE, w.rospy.get_time() - 1.5)

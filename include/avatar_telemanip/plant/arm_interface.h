@@ -6,7 +6,11 @@
 //  1. The controller hands over 7 joint torques (gravity excluded) with setTorqueCommand(). A
 //     vector of the wrong size or with a NaN/Inf is refused and counts as missed. A tick without
 //     a fresh valid command reuses the last one; missed_command_limit (20) missed ticks in a row
-//     stop the arm with the communication reflex.
+//     stop the arm with the communication reflex. A tick the robot itself gave the controller no
+//     time to answer (excuseMissedCommand(): a simulator on a shared machine catching up on its
+//     own lateness, publishing states faster than one per period) still reuses the last torque
+//     but does not count toward that limit (counted apart): the Panda's loop is hard real time,
+//     so its check judges only the controller.
 //  2. beginTick() turns the command into motor torques: saturation at the torque limit, rate
 //     limit (1000 Nm/s, so at most 1 Nm per 1 ms tick) against the previous tick's command,
 //     then gravity compensation for the arm's links and the configured end-effector load, then
@@ -132,6 +136,7 @@ struct ArmState {
   int reflex_joint = -1;            // joint or axis that tripped the reflex, -1 if none
   int consecutive_missed = 0;       // [ticks]
   std::uint64_t missed_total = 0;   // ticks without a fresh valid command while moving
+  std::uint64_t missed_excused_total = 0;  // of those, ticks excused (excuseMissedCommand)
   std::uint64_t refused_total = 0;  // commands refused (wrong size, non-finite)
   std::uint64_t reflex_count = 0;
 };
@@ -164,6 +169,9 @@ class ArmInterface {
   bool recover();
 
   // --- plant side ------------------------------------------------------------------------
+  /// The coming tick follows the last state too soon for the controller to answer (the robot's
+  /// own lateness): without a fresh command it is not counted toward missed_command_limit.
+  void excuseMissedCommand() { excused_ = true; }
   /// Starts the arm braked where it is measured (no command yet).
   void reset(const ArmMeasurement& measurement);
   /// True when beginTick() needs the mass matrix (brakes holding).
@@ -189,6 +197,7 @@ class ArmInterface {
   Vector7d rate_limited_ = Vector7d::Zero();  // previous tick's command after the limits [Nm]
   Vector7d q_hold_ = Vector7d::Zero();        // brake hold position [rad]
   bool fresh_ = false;                        // a valid command arrived for this tick
+  bool excused_ = false;                      // excuseMissedCommand() for this tick
 };
 
 }  // namespace plant
