@@ -25,6 +25,11 @@ std::uint64_t rotl(std::uint64_t x, int k) {
   return (x << k) | (x >> (64 - k));
 }
 
+const FtSensorParameters& validated(const FtSensorParameters& parameters) {
+  parameters.validate();
+  return parameters;
+}
+
 }  // namespace
 
 void FtSensorParameters::validate() const {
@@ -50,19 +55,11 @@ void FtSensorParameters::validate() const {
           noise_torque_std_nm, "[0, 10] Nm");
 }
 
-FtSensorModel::FtSensorModel(const FtSensorParameters& parameters) : parameters_(parameters) {
-  parameters_.validate();
+FtSensorModel::FtSensorModel(const FtSensorParameters& parameters)
+    : parameters_(validated(parameters)),
+      filter_(parameters_.cutoff_hz, parameters_.tick_period_s) {
   decimation_ =
       static_cast<int>(std::lround(1.0 / (parameters_.tick_period_s * parameters_.sample_rate_hz)));
-  // Second-order Butterworth low-pass by the bilinear transform with pre-warping.
-  const double k = std::tan(M_PI * parameters_.cutoff_hz * parameters_.tick_period_s);
-  const double q = 1.0 / std::sqrt(2.0);
-  const double norm = 1.0 / (1.0 + k / q + k * k);
-  b0_ = k * k * norm;
-  b1_ = 2.0 * b0_;
-  b2_ = b0_;
-  a1_ = 2.0 * (k * k - 1.0) * norm;
-  a2_ = (1.0 - k / q + k * k) * norm;
   reset();
 }
 
@@ -70,8 +67,7 @@ void FtSensorModel::reset() {
   started_ = false;
   tick_ = 0;
   sample_count_ = 0;
-  z1_.setZero();
-  z2_.setZero();
+  filter_.reset();
   sample_.setZero();
   filtered_at_sample_.setZero();
   std::uint64_t x = parameters_.seed;
@@ -108,18 +104,10 @@ double FtSensorModel::gaussian() {
 
 bool FtSensorModel::update(const Vector6d& true_wrench_in_sensor) {
   if (!started_) {
-    // Start at rest at the input: the steady state of the transposed direct form II.
-    z1_ = (1.0 - b0_) * true_wrench_in_sensor;
-    z2_ = (b2_ - a2_) * true_wrench_in_sensor;
+    filter_.reset(true_wrench_in_sensor);  // start at rest at the input
     started_ = true;
   }
-  Vector6d y;
-  for (int i = 0; i < 6; ++i) {
-    const double x = true_wrench_in_sensor[i];
-    y[i] = b0_ * x + z1_[i];
-    z1_[i] = b1_ * x - a1_ * y[i] + z2_[i];
-    z2_[i] = b2_ * x - a2_ * y[i];
-  }
+  const Vector6d& y = filter_.update(true_wrench_in_sensor);
   const bool publish = (tick_ % static_cast<std::uint64_t>(decimation_)) == 0;
   ++tick_;
   if (!publish)

@@ -14,8 +14,12 @@
 // partner hand of the handshake and the high five is welded where that scenario wants it, so
 // those two are not in the default cycle. Before each scenario the objects it places are put
 // there at rest and the others are parked on the table out of the arms' reach (also during the
-// lead-in). Between scenarios the operator's hands
-// rest at the home pose that every scenario starts and ends with.
+// lead-in). Between scenarios the operator's hands rest at the home pose that every scenario
+// starts and ends with, until both avatar arms follow again with their hands within
+// settle_tolerance_m of the operator's command (a stop in the last scenario leaves an arm braked
+// and fading in for a while): only then are the next scenario's objects placed, so none is put
+// where an arm still is, and the scenario starts gap_s later. An arm that does not settle
+// within settle_timeout_s fails the run; a stop at home counts as unintended.
 //
 // Usage: long_run --source-dir DIR --urdf-dir DIR [--sim-hours H] [--out FILE.csv]
 //        [--scenarios a,b,...] [--world SCENARIO] [--baseline-s S] [--report-s S] [--delay-ms D]
@@ -57,7 +61,9 @@ struct Options {
   double report_s = 60.0;    // [s] simulated: one line of figures per this much
   double check_s = 1.0;      // [s] simulated: observer against a direct DFT
   double lead_in_s = 4.0;    // [s] tare and fade-in before the first scenario
-  double gap_s = 2.0;        // [s] at home before each scenario starts
+  double gap_s = 2.0;        // [s] at home before each scenario starts (at least)
+  double settle_tolerance_m = 0.02;  // [m] avatar hand to the operator's command, to go on
+  double settle_timeout_s = 30.0;    // [s] longest wait for the arms to settle
   double tail_s = 1.0;       // [s] after each scenario
   int delay_ms = 1;          // one way
   // The scenarios of the default world; handshake and high_five need the partner hand, which is
@@ -184,10 +190,16 @@ StopCount stopsNow(at::system::TeleopSystem& system) {
   return c;
 }
 
-/// Stops a scenario is meant to cause, in this world. The high five's force stop needs the
-/// partner hand, which this world does not hold: no scenario is meant to stop here.
-StopCount intendedStops(const std::string& /*scenario*/) {
-  return StopCount();
+/// Stops a scenario is meant to cause, at most, in this world. Waving is the paper's Table 3
+/// velocity-limit stop (config/scenarios/waving.yaml): the avatar arm's joint velocity reflex
+/// may stop it, at most twice (a stop, 1 s to the recovery and the 3 s fade leave room for two
+/// in its 4 s of swinging). The high five's force stop needs the partner hand, which this world
+/// does not hold: no other scenario is meant to stop here.
+StopCount intendedStops(const std::string& scenario) {
+  StopCount intended;
+  if (scenario == "waving")
+    intended.avatar[static_cast<int>(at::control::SafetyStopKind::kVelocity)] = 2;
+  return intended;
 }
 
 /// The forces one observer was given, in order (the last dft_size of them), and the checks.
@@ -326,6 +338,7 @@ int main(int argc, char** argv) {
   int cycles = 0;
   std::int64_t scenario_end_tick = 0;
   StopCount stops_at_scenario_start;
+  StopCount stops_at_close;  // at the end of the last scenario (zero before the first)
   bool scenario_open = false;
   auto closeScenario = [&]() {
     if (!scenario_open)
@@ -347,11 +360,33 @@ int main(int argc, char** argv) {
       std::cout << "   unintended safety stop(s) in " << name << " ending at t = " << system.timeS()
                 << " s: " << extra.text() << std::endl;
     ++runs_by_scenario[name];
+    stops_at_close = stopsNow(system);
     current = (current + 1) % scenarios.size();
     if (current == 0)
       ++cycles;
   };
+  // Both avatar arms follow with their hands near the operator's commands.
+  auto settled = [&]() {
+    for (int s = 0; s < at::plant::kNumSides; ++s) {
+      const Side side = static_cast<Side>(s);
+      const at::control::AvatarArmFeedback& fb = system.avatarArm(side).feedback();
+      const at::system::SideRecord& record = system.record(side);
+      if (fb.state != at::control::AvatarArmState::kFollowing || !record.pose_sent)
+        return false;
+      const Eigen::Vector3d command = record.pose_sent_command.position_torso_hand_m;
+      if ((fb.hand_position_in_torso_m - command).norm() > o.settle_tolerance_m)
+        return false;
+    }
+    return true;
+  };
   auto openScenario = [&](std::int64_t now_tick) {
+    // No stop is intended at home, in the lead-in or between two scenarios.
+    const StopCount between = stopsNow(system).minus(stops_at_close);
+    if (between.total() > 0) {
+      unintended_total.add(between);
+      std::cout << "   unintended safety stop(s) before " << o.scenarios[current]
+                << " (lead-in or at home): " << between.text() << std::endl;
+    }
     const at::plant::Scenario& scenario = scenarios[current];
     placeObjects(scenario);
     const double start_s = static_cast<double>(now_tick) * at::kControlPeriodS + o.gap_s;
@@ -366,10 +401,29 @@ int main(int argc, char** argv) {
   std::int64_t rss_baseline = -1, rss_max_after = -1, rss_first = residentBytes();
   bool in_reflex[2][at::plant::kNumSides] = {};  // [avatar, operator][side]
   const auto lead_in_ticks = std::llround(o.lead_in_s / at::kControlPeriodS);
+  const auto settle_timeout_ticks = std::llround(o.settle_timeout_s / at::kControlPeriodS);
+  std::int64_t settle_start = -1;  // >= 0: waiting for the arms to settle since this tick
+  int unsettled = 0;               // waits that ran into settle_timeout_s
+  double longest_settle_s = 0.0;
   for (std::int64_t k = 0; k < total_ticks; ++k) {
     if (k == lead_in_ticks || (scenario_open && k == scenario_end_tick)) {
       closeScenario();
-      openScenario(k);
+      scenario_open = false;
+      settle_start = k;
+    }
+    if (settle_start >= 0) {
+      const bool timed_out = k - settle_start >= settle_timeout_ticks;
+      if (settled() || timed_out) {
+        if (timed_out) {
+          ++unsettled;
+          std::cout << "   the avatar arms did not settle at home within " << o.settle_timeout_s
+                    << " s (t = " << system.timeS() << " s)" << std::endl;
+        }
+        longest_settle_s =
+            std::max(longest_settle_s, static_cast<double>(k - settle_start) * at::kControlPeriodS);
+        settle_start = -1;
+        openScenario(k);
+      }
     }
     system.step();
     for (int s = 0; s < at::plant::kNumSides; ++s) {  // each reflex as it begins
@@ -382,7 +436,9 @@ int main(int argc, char** argv) {
         if (reflex && !was)
           std::cout << "   " << (avatar_side ? "avatar " : "operator ") << at::plant::toString(side)
                     << " arm: reflex stop at t = " << system.timeS() << " s ("
-                    << (scenario_open ? o.scenarios[current] : std::string("lead-in"))
+                    << (scenario_open ? o.scenarios[current]
+                                      : std::string(k < lead_in_ticks ? "lead-in"
+                                                                      : "between scenarios"))
                     << "): " << at::plant::toString(arm.reflex_reason) << " (joint/axis "
                     << arm.reflex_joint << ")" << (avatar_side ? ", hand contact " : "")
                     << (avatar_side
@@ -484,6 +540,10 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(observer_checks), observer_max_error, kObserverTolerance,
       static_cast<unsigned long long>(observer_nonfinite_ticks),
       static_cast<unsigned long long>(missed));
+  std::printf(
+      "Between scenarios: longest wait for both avatar arms to follow at home %.1f s; waits "
+      "beyond %.0f s: %d\n",
+      longest_settle_s, o.settle_timeout_s, unsettled);
   std::printf("Run: %.0f s simulated in %.0f s wall (real-time factor %.2f), %d full cycles\n",
               static_cast<double>(total_ticks) * at::kControlPeriodS, wall_s,
               static_cast<double>(total_ticks) * at::kControlPeriodS / wall_s, cycles);
@@ -493,6 +553,8 @@ int main(int argc, char** argv) {
     failed.push_back("memory");
   if (unintended_total.total() > 0)
     failed.push_back("safety stops");
+  if (unsettled > 0)
+    failed.push_back("settling");
   if (observer_checks == 0 || observer_max_error > kObserverTolerance ||
       observer_nonfinite_ticks > 0 || missed > 0)
     failed.push_back("observer");

@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "allocation_counter.h"
-#include "avatar_telemanip/control/butterworth_filter.h"
+#include "avatar_telemanip/plant/butterworth_filter.h"
 #include "avatar_telemanip/control/low_pass_filter.h"
 #include "avatar_telemanip/control/rate_limiter.h"
 #include "avatar_telemanip/plant/types.h"
@@ -106,7 +106,7 @@ TEST(LowPassFilter, InvalidCutoffOrPeriodThrowsNamingIt) {
 // decade above it; reset() settles at a value; a NaN sample is ignored.
 TEST(ButterworthFilter, UnitDcGainMinus3dBAtCutoffAndSecondOrderRollOff) {
   auto amplitude = [](double f_hz) {
-    ButterworthFilter<3> filter(15.0, 0.001);
+    plant::ButterworthFilter<3> filter(15.0, 0.001);
     double peak = 0.0;
     for (int k = 0; k < 20000; ++k) {
       const double x = std::sin(2.0 * M_PI * f_hz * k * 0.001);
@@ -116,22 +116,22 @@ TEST(ButterworthFilter, UnitDcGainMinus3dBAtCutoffAndSecondOrderRollOff) {
     }
     return peak;
   };
-  ButterworthFilter<3> step(15.0, 0.001);
+  plant::ButterworthFilter<3> step(15.0, 0.001);
   for (int k = 0; k < 2000; ++k)
     step.update(Eigen::Vector3d(1.0, -2.0, 3.0));
   EXPECT_NEAR((step.value() - Eigen::Vector3d(1.0, -2.0, 3.0)).norm(), 0.0, 1e-12);
   EXPECT_NEAR(20.0 * std::log10(amplitude(15.0)), -3.01, 0.05);
   const double decade = 20.0 * std::log10(amplitude(150.0) / amplitude(15.0));
   EXPECT_LT(decade, -30.0);
-  ButterworthFilter<3> settled(15.0, 0.001);
+  plant::ButterworthFilter<3> settled(15.0, 0.001);
   settled.reset(Eigen::Vector3d(0.5, 0.5, 0.5));
   EXPECT_NEAR(settled.update(Eigen::Vector3d(0.5, 0.5, 0.5)).x(), 0.5, 1e-15);
   const Eigen::Vector3d held = settled.value();
   settled.update(Eigen::Vector3d(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0));
   EXPECT_EQ(settled.value(), held);
   EXPECT_EQ(settled.rejectedSamples(), 1u);
-  EXPECT_THROW(ButterworthFilter<3>(600.0, 0.001), std::invalid_argument);
-  EXPECT_THROW(ButterworthFilter<3>(15.0, 0.0), std::invalid_argument);
+  EXPECT_THROW(plant::ButterworthFilter<3>(600.0, 0.001), std::invalid_argument);
+  EXPECT_THROW(plant::ButterworthFilter<3>(15.0, 0.0), std::invalid_argument);
 }
 
 TEST(FilteredDerivative, RampConvergesToItsSlopeAndLagsByTheTimeConstant) {

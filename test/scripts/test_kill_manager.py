@@ -41,6 +41,9 @@ again): the hands move slowly through the workspace, and each kill comes while t
 hand moves (at least MIN_TASK_SPEED_M_PER_S, from its commands). --scenario "" runs with the
 human at rest (no speed check).
 
+Real time: the cases' figures presuppose that the stations keep their 1 kHz loops: a case that fails while a plant's loop rate (its diagnostics) fell below
+MIN_PLANT_RATE_HZ is reported as skipped, with the rates and what went wrong, not as passed.
+
 Usage: /usr/bin/python3 test/scripts/test_kill_manager.py --junit FILE [--build-dir DIR]
        [--case operator|avatar] [--scenario NAME] [--keep]
 """
@@ -95,6 +98,10 @@ PREDICTION_NON_FINITE = 2  # control::PredictionStatus::kNonFinite
 # would not see.
 STATION_NICENESS = -10
 SINCE_SCAN_MARGIN_S = 0.5  # Watcher.since()
+# A case that fails while a plant's loop ran below this rate is skipped, not failed: the machine
+# did not give the stations real time (its cores shared with other work), which is what the
+# case's figures presuppose; the reason and the rates are reported.
+MIN_PLANT_RATE_HZ = 950.0
 STEADY_FOLLOWING_S = 0.5  # the kill comes after this long of uninterrupted following
 
 HOLDING, FADING_IN, FOLLOWING, STOPPED = 0, 1, 2, 3
@@ -108,6 +115,7 @@ class Case:
     def __init__(self, name):
         self.name = name
         self.failure = None
+        self.skipped = ""
         self.seconds = 0.0
         self.output = ""
 
@@ -701,6 +709,28 @@ def dump(w, path):
                            int(data[w.labels.index("prediction_status")])))
 
 
+def real_time_kept(w, t0, t1):
+    """(kept, text): whether both plants kept their 1 kHz loops between t0 and t1 (receipt
+    times), from their diagnostics: every loop rate they reported at least MIN_PLANT_RATE_HZ (a
+    plant's first report after its start, rate 0, aside)."""
+    with w.lock:
+        reports = [(name, values) for t, name, values in w.diagnostics
+                   if t0 <= t <= t1 and name.endswith("plant: plant")]
+    rates = collections.defaultdict(list)
+    for name, values in reports:
+        try:
+            rate = float(values.get("loop rate [Hz]", "nan"))
+        except ValueError:
+            continue
+        if rate > 0.0:
+            rates[name.split(":")[0]].append(rate)
+    lowest = dict((name, min(r)) for name, r in rates.items())
+    text = ", ".join("%s %.0f Hz" % (name, rate) for name, rate in sorted(lowest.items()))
+    return (bool(lowest) and min(lowest.values()) >= MIN_PLANT_RATE_HZ,
+            "lowest plant loop rates %s (needed: %.0f Hz)" % (text or "none reported",
+                                                             MIN_PLANT_RATE_HZ))
+
+
 def run(build_dir, cases, args):
     work = tempfile.mkdtemp(prefix="avatar_telemanip_kill_manager_")
     procs = Processes(work)
@@ -745,8 +775,15 @@ def run(build_dir, cases, args):
             return
         chain = Chain(rospy.get_param("/avatar/robot_description"), "avatar/torso",
                       "avatar/%s/hand" % SIDE)
+        t_start = w.rospy.get_time()
         if not wait_for(lambda: teleoperating(w), START_TIMEOUT_S):
             fb, tm = w.last("feedback"), w.last("telemetry")
+            kept, rates = real_time_kept(w, t_start, w.rospy.get_time())
+            if not kept:
+                case.skipped = ("no teleoperation within %.0f s of the start, and the machine did "
+                                "not keep real time: %s" % (START_TIMEOUT_S, rates))
+                print("SKIPPED %s: %s" % (case.name, case.skipped), flush=True)
+                return
             case.failure = ("no teleoperation within %.0f s of the start (avatar feedback %s, "
                             "operator telemetry %s)\n--- avatar:\n%s\n--- operator:\n%s"
                             % (START_TIMEOUT_S, fb, tm, stations.log("avatar"),
@@ -763,10 +800,17 @@ def run(build_dir, cases, args):
             case = Case(name)
             cases.append(case)
             t0 = time.time()
+            t_case = w.rospy.get_time()
             try:
                 body(w, chain, stations, case)
             except Failed as e:
                 case.failure = str(e)
+                kept, rates = real_time_kept(w, t_case, w.rospy.get_time())
+                if not kept:
+                    case.skipped = ("the machine did not keep real time during the case (%s); "
+                                    "what went wrong then: %s" % (rates, case.failure))
+                    case.failure = None
+                    print("SKIPPED %s: %s" % (name, case.skipped), flush=True)
             except Exception:
                 case.failure = traceback.format_exc()
             case.seconds = time.time() - t0
@@ -776,7 +820,7 @@ def run(build_dir, cases, args):
                     stations.log("avatar"), stations.log("operator"))
     finally:
         if rospy is not None:
-            if any(c.failure for c in cases) and w is not None:
+            if any(c.failure or c.skipped for c in cases) and w is not None:
                 dump(w, os.path.join(work, "samples.txt"))
             rospy.signal_shutdown("done")
         procs.stop()

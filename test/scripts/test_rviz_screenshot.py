@@ -23,7 +23,6 @@ import argparse
 import os
 import select
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
@@ -33,7 +32,7 @@ import xmlrpc.client
 import numpy as np
 import yaml
 
-from script_test_support import find_build_dir, free_port, write_junit
+from script_test_support import Processes, devel_env, find_build_dir, free_port, write_junit
 
 PACKAGE = "avatar_telemanip"
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
@@ -100,29 +99,6 @@ while not rospy.is_shutdown():
 """
 
 
-def devel_env(build_dir, port, ros_home, runtime_dir, display):
-    """The environment of the build's devel space, with this test's master and display."""
-    setup = os.path.join(build_dir, "devel", "setup.sh")
-    if not os.path.exists(setup):
-        raise RuntimeError("no devel space: %s is missing (build the package first)" % setup)
-    base = {"PATH": "/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin",
-            "HOME": os.environ.get("HOME", "/tmp")}
-    out = subprocess.run(["/bin/sh", "-c", '. "$0" && env -0', setup], env=base,
-                         stdout=subprocess.PIPE, check=True).stdout
-    env = dict(item.split("=", 1) for item in out.decode().split("\0") if "=" in item)
-    env.update({
-        "ROS_HOME": ros_home,
-        "ROS_LOG_DIR": os.path.join(ros_home, "log"),
-        "ROS_MASTER_URI": "http://127.0.0.1:%d" % port,
-        "ROS_IP": "127.0.0.1",
-        "DISPLAY": display,
-        "LIBGL_ALWAYS_SOFTWARE": "1",
-        "XDG_RUNTIME_DIR": runtime_dir,
-        "QT_X11_NO_MITSHM": "1",
-    })
-    return env
-
-
 def rviz_colours(path):
     """Background colour, and the colour the grid blends to over it, from a .rviz file."""
     with open(path) as f:
@@ -180,43 +156,6 @@ class Case:
         self.failure = None
         self.seconds = 0.0
         self.output = ""
-
-
-class Processes:
-    """Children in their own process groups, ended group by group (SIGINT, then SIGKILL)."""
-
-    def __init__(self, work):
-        self.work = work
-        self.procs = []
-
-    def start(self, name, cmd, env, **kwargs):
-        log = open(os.path.join(self.work, name + ".log"), "w")
-        kwargs.setdefault("stdout", log)
-        p = subprocess.Popen(cmd, env=env, stderr=log, start_new_session=True, **kwargs)
-        self.procs.append((name, p))
-        return p
-
-    def log(self, name, chars=3000):
-        try:
-            with open(os.path.join(self.work, name + ".log"), errors="replace") as f:
-                return f.read()[-chars:]
-        except OSError:
-            return ""
-
-    def stop(self):
-        for _, p in reversed(self.procs):
-            if p.poll() is None:
-                os.killpg(p.pid, signal.SIGINT)
-                try:
-                    p.wait(timeout=15)
-                except subprocess.TimeoutExpired:
-                    os.killpg(p.pid, signal.SIGKILL)
-                    p.wait()
-            else:
-                try:  # a finished leader may leave children in its group
-                    os.killpg(p.pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
 
 
 def start_xvfb(procs, work):
@@ -328,7 +267,12 @@ def run(build_dir, cases, args):
         os.makedirs(ros_home)
         runtime_dir = os.path.join(work, "runtime")
         os.makedirs(runtime_dir, mode=0o700)
-        env = devel_env(build_dir, port, ros_home, runtime_dir, display)
+        env = devel_env(build_dir, port, ros_home, {
+            "DISPLAY": display,
+            "LIBGL_ALWAYS_SOFTWARE": "1",
+            "XDG_RUNTIME_DIR": runtime_dir,
+            "QT_X11_NO_MITSHM": "1",
+        })
         procs.start("roscore", ["roscore", "-p", str(port)], env)
         deadline = time.time() + START_TIMEOUT_S
         master = wait_for_master(env["ROS_MASTER_URI"], deadline)

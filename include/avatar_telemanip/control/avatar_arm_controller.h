@@ -71,7 +71,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "avatar_telemanip/control/butterworth_filter.h"
+#include "avatar_telemanip/plant/butterworth_filter.h"
 #include "avatar_telemanip/control/cartesian_impedance.h"
 #include "avatar_telemanip/control/feedback_validator.h"
 #include "avatar_telemanip/control/fixed_name.h"
@@ -391,7 +391,7 @@ class AvatarArmController {
   // The hand's linear acceleration (base frame) from its velocity, through the sensor's filter.
   Eigen::Vector3d previous_hand_velocity_m_per_s_ = Eigen::Vector3d::Zero();
   bool has_previous_hand_velocity_ = false;
-  ButterworthFilter<3> hand_acceleration_filter_;
+  plant::ButterworthFilter<3> hand_acceleration_filter_;
   // The hand's bias acceleration from two Jacobians.
   Jacobian6x7 previous_jacobian_ = Jacobian6x7::Zero();
   bool has_previous_jacobian_ = false;

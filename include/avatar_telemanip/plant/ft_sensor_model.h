@@ -18,6 +18,7 @@
 #include <array>
 #include <cstdint>
 
+#include "avatar_telemanip/plant/butterworth_filter.h"
 #include "avatar_telemanip/plant/types.h"
 
 namespace avatar_telemanip {
@@ -62,9 +63,7 @@ class FtSensorModel {
 
   FtSensorParameters parameters_;
   int decimation_ = 2;
-  // Biquad coefficients (direct form II transposed), shared by the six axes.
-  double b0_ = 0.0, b1_ = 0.0, b2_ = 0.0, a1_ = 0.0, a2_ = 0.0;
-  Vector6d z1_ = Vector6d::Zero(), z2_ = Vector6d::Zero();
+  ButterworthFilter<6> filter_;  // sensor side, on the true wrench
   Vector6d sample_ = Vector6d::Zero();
   Vector6d filtered_at_sample_ = Vector6d::Zero();
   bool started_ = false;

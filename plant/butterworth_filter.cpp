@@ -1,11 +1,11 @@
-#include "avatar_telemanip/control/butterworth_filter.h"
+#include "avatar_telemanip/plant/butterworth_filter.h"
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 namespace avatar_telemanip {
-namespace control {
+namespace plant {
 
 template <int N>
 ButterworthFilter<N>::ButterworthFilter(double cutoff_hz, double period_s) {
@@ -52,6 +52,7 @@ const typename ButterworthFilter<N>::Vector& ButterworthFilter<N>::update(const 
 }
 
 template class ButterworthFilter<3>;
+template class ButterworthFilter<6>;
 
-}  // namespace control
+}  // namespace plant
 }  // namespace avatar_telemanip

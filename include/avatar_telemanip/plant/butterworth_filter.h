@@ -1,7 +1,8 @@
 // Second-order Butterworth low-pass filter of a fixed-size vector (ROS-free, allocation-free),
 // discretised by the bilinear transform with pre-warping at the cut-off: the filter a wrist F/T
-// sensor applies on its side (FtSensorParameters::cutoff_hz), for signals that must be delayed
-// and smoothed as the sensor's are before they are compared with its readings.
+// sensor applies on its side (FtSensorModel, FtSensorParameters::cutoff_hz), and, in the
+// controllers, the same filter for signals that must be delayed and smoothed as the sensor's are
+// before they are compared with its readings.
 //
 // Starts from rest at zero (reset() with a value starts at that value, settled). A sample with a
 // non-finite element is ignored: the output holds and rejectedSamples() counts it.
@@ -12,7 +13,7 @@
 #include <Eigen/Core>
 
 namespace avatar_telemanip {
-namespace control {
+namespace plant {
 
 template <int N>
 class ButterworthFilter {
@@ -38,6 +39,7 @@ class ButterworthFilter {
 };
 
 extern template class ButterworthFilter<3>;
+extern template class ButterworthFilter<6>;
 
-}  // namespace control
+}  // namespace plant
 }  // namespace avatar_telemanip
