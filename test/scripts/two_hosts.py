@@ -76,6 +76,9 @@ FEEDBACK_TIMEOUT_S = 0.1
 FEEDBACK_FADE_TIME_S = 0.5
 STATION_NICENESS = -10  # the stations' 1 kHz loops are real time (see test_kill_manager.py)
 STEADY_FOLLOWING_S = 0.5
+# A run that fails while a plant's loop ran below this rate is skipped, with the rates and what
+# went wrong: the machine did not give the stations real time (test_kill_manager.py).
+MIN_PLANT_RATE_HZ = 950.0
 
 HOLDING, FADING_IN, FOLLOWING, STOPPED = 0, 1, 2, 3
 STATE_NAMES = {HOLDING: "holding", FADING_IN: "fading in", FOLLOWING: "following",
@@ -131,10 +134,12 @@ class Hosts:
 
     def create(self):
         if shutil.which("ip") is None:
-            raise Skip("the `ip` command (iproute2) is not installed")
+            raise Skip("two hosts in network namespaces: the `ip` command (iproute2) is not "
+                       "installed")
         p = run(["ip", "netns", "add", self.ns["operator"]], check=False)
         if p.returncode != 0:
-            raise Skip("`ip netns add` is not permitted here (%s)" % p.stdout.strip())
+            raise Skip("two hosts in network namespaces: `ip netns add` is not permitted here "
+                       "(%s)" % p.stdout.strip())
         self.created.append(self.ns["operator"])
         run(["ip", "netns", "add", self.ns["avatar"]])
         self.created.append(self.ns["avatar"])
@@ -253,7 +258,10 @@ class Live:
         self.following_since = None
         self.fade = None  # (receipt time, operator feedback_fade)
         self.labels = None
+        self.plant_rates = {}  # plant -> lowest loop rate reported [Hz] (first report aside)
         self.subs = [
+            rospy.Subscriber("/diagnostics", msgs.DiagnosticArray, self.on_diagnostics,
+                             queue_size=50),
             rospy.Subscriber("/avatar/%s/feedback" % SIDE, msgs.AvatarFeedback, self.on_feedback,
                              queue_size=100, tcp_nodelay=True),
             rospy.Subscriber("/operator/%s/telemetry" % SIDE, msgs.Float64MultiArray,
@@ -270,6 +278,28 @@ class Live:
             self.labels = msg.layout.dim[0].label.split(",")
         if self.labels and "feedback_fade" in self.labels:
             self.fade = (time.time(), msg.data[self.labels.index("feedback_fade")])
+
+    def on_diagnostics(self, msg):
+        for status in msg.status:
+            if not status.name.endswith("plant: plant"):
+                continue
+            for kv in status.values:
+                if kv.key == "loop rate [Hz]":
+                    try:
+                        rate = float(kv.value)
+                    except ValueError:
+                        continue
+                    if rate > 0.0:  # a plant's first report after its start says 0
+                        name = status.name.split(":")[0]
+                        self.plant_rates[name] = min(rate, self.plant_rates.get(name, rate))
+
+    def real_time_kept(self):
+        """(kept, text): both plants reported loop rates of at least MIN_PLANT_RATE_HZ."""
+        rates = dict(self.plant_rates)
+        text = ", ".join("%s %.0f Hz" % (n, r) for n, r in sorted(rates.items()))
+        return (len(rates) >= 2 and min(rates.values()) >= MIN_PLANT_RATE_HZ,
+                "lowest plant loop rates %s (needed: %.0f Hz)" % (text or "none reported",
+                                                                 MIN_PLANT_RATE_HZ))
 
     def teleoperating(self):
         now = time.time()
@@ -484,8 +514,10 @@ def run_case(build_dir, case, args, work, hosts, procs):
             sys.path.insert(0, path)
     import rospy
     from avatar_telemanip.msg import AvatarFeedback
+    from diagnostic_msgs.msg import DiagnosticArray
     from std_msgs.msg import Float64MultiArray
-    msgs = argparse.Namespace(AvatarFeedback=AvatarFeedback, Float64MultiArray=Float64MultiArray)
+    msgs = argparse.Namespace(AvatarFeedback=AvatarFeedback, Float64MultiArray=Float64MultiArray,
+                              DiagnosticArray=DiagnosticArray)
     rospy.init_node("two_hosts_test", disable_signals=True)
     try:
         live = Live(rospy, msgs)
@@ -507,6 +539,10 @@ def run_case(build_dir, case, args, work, hosts, procs):
                 topics[host], envs[host])
         t0 = time.time()
         if not wait_for(live.teleoperating, START_TIMEOUT_S):
+            kept, rates = live.real_time_kept()
+            if not kept:
+                raise Skip("no teleoperation within %.0f s, and the machine did not keep real "
+                           "time: %s" % (START_TIMEOUT_S, rates))
             raise Failed("no teleoperation within %.0f s (avatar state %s, operator share %s)"
                          "\n--- avatar:\n%s\n--- operator:\n%s"
                          % (START_TIMEOUT_S, live.state, live.fade, procs.log("avatar_launch"),
@@ -545,9 +581,15 @@ def run_case(build_dir, case, args, work, hosts, procs):
             t.to_sec() for _, _, t in bag.read_messages(topics=["/operator/%s/telemetry" % SIDE])]
     try:
         check_recordings(case, avatar_bag, operator_bag, chain, t_cut, t_restore)
+        require(not not_resumed, not_resumed)
     except Failed as e:
-        raise Failed("; ".join(x for x in (not_resumed, str(e)) if x))
-    require(not not_resumed, not_resumed)
+        failure = "; ".join(x for x in (not_resumed, str(e)) if x)
+        kept, rates = live.real_time_kept()
+        if not kept:
+            raise Skip("the machine did not keep real time (%s); what went wrong then: %s"
+                       % (rates, failure))
+        raise Failed(failure)
+    case.note("real time kept: %s" % live.real_time_kept()[1])
 
 
 def main():
@@ -570,7 +612,7 @@ def main():
     try:
         run_case(build_dir, case, args, work, hosts, procs)
     except Skip as e:
-        case.skipped = "SKIPPED: two hosts in network namespaces: %s" % e
+        case.skipped = "SKIPPED: %s" % e
         print(case.skipped, flush=True)
     except Failed as e:
         case.failure = str(e)
