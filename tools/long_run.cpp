@@ -44,6 +44,7 @@
 #include "avatar_telemanip/control/avatar_arm_controller.h"
 #include "avatar_telemanip/control/oscillation_observer.h"
 #include "avatar_telemanip/plant/scenario.h"
+#include "avatar_telemanip/system/command_line.h"
 #include "avatar_telemanip/system/teleop_system.h"
 
 namespace at = avatar_telemanip;
@@ -82,14 +83,11 @@ struct Options {
 }
 
 double parseNumber(const std::string& flag, const std::string& text, double lo, double hi) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end == text.c_str() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
-    std::ostringstream m;
-    m << flag << " '" << text << "' must be a number in [" << lo << ", " << hi << "]";
-    usage(m.str());
+  try {
+    return at::system::parseNumberArgument(flag, text, lo, hi);
+  } catch (const at::system::UsageError& e) {
+    usage(e.what());
   }
-  return v;
 }
 
 Options parse(int argc, char** argv) {
@@ -118,14 +116,11 @@ Options parse(int argc, char** argv) {
     } else if (a == "--delay-ms") {
       o.delay_ms = static_cast<int>(parseNumber(a, value(), 0.0, 1000.0));
     } else if (a == "--scenarios") {
-      o.scenarios.clear();
-      std::stringstream list(value());
-      std::string name;
-      while (std::getline(list, name, ','))
-        if (!name.empty())
-          o.scenarios.push_back(name);
-      if (o.scenarios.empty())
-        usage("--scenarios needs at least one name");
+      try {
+        o.scenarios = at::system::parseListArgument(a, value());
+      } catch (const at::system::UsageError& e) {
+        usage(e.what());
+      }
     } else {
       usage("unknown argument '" + a + "'");
     }

@@ -1,0 +1,26 @@
+// Command-line values of the tools (tools/*.cpp): numbers within a range and comma-separated
+// name lists, refused with a message that names the flag, the value and what it must be.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace avatar_telemanip {
+namespace system {
+
+/// A command-line value that is not what its flag takes; what() names both.
+class UsageError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// `text` (the value of `flag`) as a finite number in [lo, hi]; throws UsageError otherwise.
+double parseNumberArgument(const std::string& flag, const std::string& text, double lo, double hi);
+
+/// `text` (the value of `flag`) split at commas, empty names dropped; throws UsageError when no
+/// name is left.
+std::vector<std::string> parseListArgument(const std::string& flag, const std::string& text);
+
+}  // namespace system
+}  // namespace avatar_telemanip
