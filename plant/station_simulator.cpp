@@ -567,6 +567,7 @@ struct World {
   std::vector<MobilizedBodyIndex> objects;
   std::vector<Grasp> grasps;
   std::vector<SurfaceRole> roles;  // by ContactSurfaceIndex
+  mutable std::int64_t force_evaluations = 0;  // StationForces::calcForce calls
   std::int64_t tick = 0;
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
 
@@ -636,6 +637,7 @@ void StationForces::calcForce(const State& s,
                               SimTK::Vector_<Vec3>&,
                               SimTK::Vector& mobility_forces) const {
   const World& sim = *sim_;
+  ++sim.force_evaluations;
   const SimTK::SimbodyMatterSubsystem& matter = sim.matter;
   for (int side = 0; side < kNumSides; ++side) {
     const ArmSim& arm = sim.arms[side];
@@ -1520,6 +1522,13 @@ Matrix7d StationSimulator::armMassMatrix(Side side) const {
 }
 int StationSimulator::contactSurfaceCount() const {
   return impl_->tracker.getNumSurfaces();
+}
+StationSimulator::IntegratorStatistics StationSimulator::integratorStatistics() const {
+  IntegratorStatistics st;
+  st.steps_taken = impl_->integrator->getNumStepsTaken();
+  st.steps_attempted = impl_->integrator->getNumStepsAttempted();
+  st.force_evaluations = impl_->force_evaluations;
+  return st;
 }
 int StationSimulator::objectCount() const {
   return static_cast<int>(impl_->objects.size());

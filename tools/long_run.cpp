@@ -143,6 +143,63 @@ std::int64_t residentBytes() {
 }
 
 /// Safety stops so far, all arms: avatar arms by kind, then the operator arms' reflex stops.
+// The largest loads on the avatar arms while a scenario ran: what the robot's own estimate saw
+// (the reflexes act on it: per base axis, and the joint torques as a share of their thresholds)
+// and the contact forces the simulator applied at the hands and at the lower arms.
+struct ContactPeaks {
+  double estimated_force_n = 0.0;       // largest |f_ext| on one base axis
+  double estimated_moment_nm = 0.0;     // largest |m_ext| on one base axis
+  double torque_share = 0.0;            // largest |tau_ext_i| / threshold_i
+  double hand_contact_n = 0.0;          // |contact force on the hand|
+  double lower_arm_contact_n = 0.0;     // |contact force on the arm's links|
+  double estimated_force_t_s = 0.0;     // [s] into the scenario, when each peak was
+  double lower_arm_contact_t_s = 0.0;
+  void observe(const at::plant::ArmState& arm,
+               const at::plant::ArmInterfaceParameters& p,
+               double hand_n,
+               double lower_arm_n,
+               double t_s) {
+    const double f = arm.wrench_external_in_base.head<3>().cwiseAbs().maxCoeff();
+    if (f > estimated_force_n) {
+      estimated_force_n = f;
+      estimated_force_t_s = t_s;
+    }
+    if (lower_arm_n > lower_arm_contact_n) {
+      lower_arm_contact_n = lower_arm_n;
+      lower_arm_contact_t_s = t_s;
+    }
+    estimated_moment_nm =
+        std::max(estimated_moment_nm, arm.wrench_external_in_base.tail<3>().cwiseAbs().maxCoeff());
+    torque_share = std::max(
+        torque_share,
+        (arm.tau_external.cwiseAbs().array() / p.external_torque_threshold_nm.array()).maxCoeff());
+    hand_contact_n = std::max(hand_contact_n, hand_n);
+  }
+  void add(const ContactPeaks& o) {
+    if (o.estimated_force_n > estimated_force_n) {
+      estimated_force_n = o.estimated_force_n;
+      estimated_force_t_s = o.estimated_force_t_s;
+    }
+    if (o.lower_arm_contact_n > lower_arm_contact_n) {
+      lower_arm_contact_n = o.lower_arm_contact_n;
+      lower_arm_contact_t_s = o.lower_arm_contact_t_s;
+    }
+    estimated_moment_nm = std::max(estimated_moment_nm, o.estimated_moment_nm);
+    torque_share = std::max(torque_share, o.torque_share);
+    hand_contact_n = std::max(hand_contact_n, o.hand_contact_n);
+  }
+  std::string text() const {
+    char buf[256];
+    std::snprintf(buf, sizeof(buf),
+                  "estimated force %.1f N (%.2f s into the scenario), moment %.1f Nm, joint "
+                  "torque %.2f of its threshold; contact on a hand %.1f N, on a lower arm %.1f N "
+                  "(%.2f s)",
+                  estimated_force_n, estimated_force_t_s, estimated_moment_nm, torque_share,
+                  hand_contact_n, lower_arm_contact_n, lower_arm_contact_t_s);
+    return buf;
+  }
+};
+
 struct StopCount {
   std::array<std::uint64_t, at::control::kSafetyStopKindCount> avatar{};
   std::uint64_t operator_reflex = 0;
@@ -326,6 +383,9 @@ int main(int argc, char** argv) {
   double observer_max_error = 0.0;
   std::map<std::string, StopCount> stops_by_scenario, unintended_by_scenario;
   std::map<std::string, int> runs_by_scenario;
+  std::map<std::string, ContactPeaks> peaks_by_scenario;
+  ContactPeaks peaks_now;  // of the scenario that runs
+  double scenario_start_s = 0.0;
   StopCount unintended_total;
 
   // Scenario schedule: [start_tick, end_tick) of the current one.
@@ -341,6 +401,8 @@ int main(int argc, char** argv) {
     const std::string& name = o.scenarios[current];
     const StopCount stops = stopsNow(system).minus(stops_at_scenario_start);
     stops_by_scenario[name].add(stops);
+    peaks_by_scenario[name].add(peaks_now);
+    peaks_now = ContactPeaks();
     const StopCount intended = intendedStops(name);
     StopCount extra;
     for (int k = 0; k < at::control::kSafetyStopKindCount; ++k)
@@ -385,6 +447,7 @@ int main(int argc, char** argv) {
     const at::plant::Scenario& scenario = scenarios[current];
     placeObjects(scenario);
     const double start_s = static_cast<double>(now_tick) * at::kControlPeriodS + o.gap_s;
+    scenario_start_s = start_s;
     system.setScenario(&scenario, start_s);
     scenario_end_tick =
         now_tick + std::llround((o.gap_s + scenario.durationS() + o.tail_s) / at::kControlPeriodS);
@@ -448,6 +511,13 @@ int main(int argc, char** argv) {
                             : std::string())
                     << std::endl;
         was = reflex;
+      }
+      if (scenario_open) {
+        at::plant::StationSimulator& avatar = system.avatarStation();
+        peaks_now.observe(avatar.armState(side), avatar.arm(side).parameters(),
+                          avatar.handContactForceInWorld(side).norm(),
+                          avatar.armLinkContactForceInWorld(side).norm(),
+                          system.timeS() - scenario_start_s);
       }
     }
 
@@ -519,7 +589,8 @@ int main(int argc, char** argv) {
       continue;
     std::cout << "  " << name << " (" << runs_by_scenario[name]
               << " runs): " << stops_by_scenario[name].text() << "; unintended "
-              << unintended_by_scenario[name].total() << "\n";
+              << unintended_by_scenario[name].total() << "\n    largest loads on the avatar arms: "
+              << peaks_by_scenario[name].text() << "\n";
     runs_by_scenario.erase(name);  // a name listed twice is printed once
   }
   std::printf(

@@ -241,6 +241,16 @@ class StationSimulator {
   Matrix7d armMassMatrix(Side side) const;
   /// Number of contact surfaces (spheres and the table's half-space).
   int contactSurfaceCount() const;
+  /// The integrator's work since construction: steps taken, steps attempted (a rejected step is
+  /// retried with a smaller one) and evaluations of the forces, each one a full dynamics
+  /// evaluation of the station's world (contact and the articulated-body pass); per tick they
+  /// say what a tick costs (SemiExplicitEuler: 1, SemiExplicitEuler2: 2 per accepted step).
+  struct IntegratorStatistics {
+    std::int64_t steps_taken = 0;
+    std::int64_t steps_attempted = 0;
+    std::int64_t force_evaluations = 0;
+  };
+  IntegratorStatistics integratorStatistics() const;
   /// Objects (avatar): names, world poses, and which hand holds each (-1 none, else Side).
   int objectCount() const;
   const std::string& objectName(int index) const;
