@@ -16,10 +16,9 @@
 #include <cstdlib>
 #include <string>
 
-#include <Simbody.h>
-
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/plant/station_simulator.h"
+#include "reference_pin_chain.h"
 
 namespace {
 
@@ -37,35 +36,9 @@ std::string urdfDir() {
 }
 
 void BM_ReferencePinChainStep(benchmark::State& state) {
-  SimTK::MultibodySystem system;
-  SimTK::SimbodyMatterSubsystem matter(system);
-  SimTK::GeneralForceSubsystem forces(system);
-  SimTK::Force::Gravity(forces, matter, SimTK::UnitVec3(0, 0, -1), 9.81);
-  const SimTK::Body::Rigid body(
-      SimTK::MassProperties(2.0, SimTK::Vec3(0, 0, 0.1),
-                            SimTK::Inertia(SimTK::Vec3(0, 0, 0.1), 2.0) + SimTK::Inertia(0.01)));
-  SimTK::MobilizedBody parent = matter.Ground();
-  for (int i = 0; i < 7; ++i) {
-    SimTK::MobilizedBody::Pin pin(
-        parent,
-        SimTK::Transform(SimTK::Rotation(SimTK::Pi / 2 * (i % 2), SimTK::XAxis),
-                         SimTK::Vec3(0, 0, 0.2)),
-        body, SimTK::Transform());
-    parent = pin;
-  }
-  system.realizeTopology();
-  SimTK::State s = system.getDefaultState();
-  for (int i = 1; i <= 7; ++i)
-    matter.getMobilizedBody(SimTK::MobilizedBodyIndex(i)).setOneQ(s, 0, 0.1 * i);
-  SimTK::SemiExplicitEulerIntegrator integ(system, 0.001);
-  integ.setAllowInterpolation(false);
-  integ.initialize(s);
-  double t = 0.0;
-  for (auto _ : state) {
-    t += 0.001;
-    integ.stepTo(t);
-    benchmark::DoNotOptimize(integ.getState().getQ()[0]);
-  }
+  avatar_telemanip::bench::ReferencePinChain chain;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(chain.step());
 }
 BENCHMARK(BM_ReferencePinChainStep)->Unit(benchmark::kMicrosecond);
 

@@ -32,11 +32,13 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/plant/station_simulator.h"
 #include "avatar_telemanip/system/teleop_system.h"
+#include "reference_pin_chain.h"
 
 namespace at = avatar_telemanip;
 using at::plant::Side;
@@ -173,6 +175,18 @@ void record(TeleopSystem& s, Recorded& r) {
   r.feedback.q_rad = f.q_rad;
   r.feedback.state = f.state;
 }
+
+// The machine-speed reference (bench/reference_pin_chain.h), run first: the figures below divided
+// by it compare across runs on a machine whose speed varies.
+void BM_ReferencePinChainStep(benchmark::State& state) {
+  avatar_telemanip::bench::ReferencePinChain chain;
+  const auto t0 = Clock::now();
+  for (auto _ : state)
+    benchmark::DoNotOptimize(chain.step());
+  figures()["reference"] =
+      1e6 * seconds(t0, Clock::now()) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_ReferencePinChainStep)->Iterations(20000)->Unit(benchmark::kMicrosecond);
 
 void BM_TeleopSystemStep(benchmark::State& state) {
   TeleopSystem& s = mainSystem();
@@ -455,6 +469,19 @@ void printTable() {
   };
   std::printf("\nThe whole system per 1 ms tick [us], each figure beside its reference:\n");
   std::printf("| figure | measured | reference | ratio |\n|---|---|---|---|\n");
+  if (has("reference")) {
+    // Each headline figure in units of the machine-speed reference, measured in this run.
+    const double ref = f["reference"];
+    const std::pair<const char*, const char*> keys[] = {
+        {"step", "step(), one thread"},
+        {"two_threads", "step(), the stations on two threads"},
+        {"avatar_alone", "avatar station alone"},
+        {"operator_alone", "operator station alone"}};
+    for (const auto& [key, label] : keys)
+      if (has(key))
+        std::printf("| %s [us] | %.1f | 7-body pin chain step %.1f us | %.2f |\n", label, f[key],
+                    ref, f[key] / ref);
+  }
   if (has("step")) {
     const double step = f["step"], cpu = f["step_cpu"];
     std::printf("| real-time factor, wall time | %.2f | goal %.1f | %.2f |\n", 1e3 / step,
