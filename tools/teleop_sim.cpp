@@ -15,7 +15,7 @@
 // Usage: teleop_sim --source-dir DIR --urdf-dir DIR [--output-dir DIR]
 //        [--scenarios a,b,...] [--delay-ms D] [--lead-in-s S] [--no-force-feedback]
 //        [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]
-//        [--stiffness N_PER_M] [--command-gain G] [--feedback-max-torque-nm T]
+//        [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--command-gain G] [--feedback-max-torque-nm T]
 // The feed-forward shares (0..1) of the avatar impedance: 0 and 0 is Eq. (10) exactly.
 #include <sys/stat.h>
 #include <algorithm>
@@ -56,6 +56,7 @@ struct Options {
   double feedback_max_torque_nm = -1.0;
   double command_gain = -1.0;
   double stiffness_n_per_m = -1.0;  // avatar translational stiffness; < 0: the default
+  double rotational_stiffness_nm_per_rad = -1.0;  // avatar rotational stiffness; < 0: the default
   int max_shift_ms = 200;
 };
 
@@ -107,6 +108,8 @@ Options parse(int argc, char** argv) {
       o.velocity_feedforward = parseNumber(a, value(), 0.0, 1.0);
     } else if (a == "--stiffness") {
       o.stiffness_n_per_m = parseNumber(a, value(), 100.0, 4000.0);
+    } else if (a == "--rotational-stiffness") {
+      o.rotational_stiffness_nm_per_rad = parseNumber(a, value(), 5.0, 300.0);
     } else if (a == "--command-gain") {
       o.command_gain = parseNumber(a, value(), 0.0, 10.0);
     } else if (a == "--feedback-max-torque-nm") {
@@ -285,6 +288,8 @@ int main(int argc, char** argv) {
       config.avatar_velocity_feedforward = o.velocity_feedforward;
     if (o.stiffness_n_per_m > 0.0)
       config.avatar_arm.tuning.translational_stiffness_n_per_m = o.stiffness_n_per_m;
+    if (o.rotational_stiffness_nm_per_rad > 0.0)
+      config.avatar_arm.tuning.rotational_stiffness_nm_per_rad = o.rotational_stiffness_nm_per_rad;
     if (o.command_gain >= 0.0)
       config.operator_arm.command_gain = o.command_gain;
     if (o.feedback_max_torque_nm > 0.0)
