@@ -15,7 +15,8 @@
 // Usage: teleop_sim --source-dir DIR --urdf-dir DIR [--output-dir DIR]
 //        [--scenarios a,b,...] [--delay-ms D] [--lead-in-s S] [--no-force-feedback]
 //        [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]
-//        [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--command-gain G] [--feedback-max-torque-nm T]
+//        [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]
+//        [--no-lower-arm-feedback] [--command-gain G] [--feedback-max-torque-nm T]
 // The feed-forward shares (0..1) of the avatar impedance: 0 and 0 is Eq. (10) exactly.
 #include <sys/stat.h>
 #include <algorithm>
@@ -57,6 +58,8 @@ struct Options {
   double command_gain = -1.0;
   double stiffness_n_per_m = -1.0;  // avatar translational stiffness; < 0: the default
   double rotational_stiffness_nm_per_rad = -1.0;  // avatar rotational stiffness; < 0: the default
+  double diff_cutoff_hz = -1.0;  // f_diff filters of the force feedback (Eq. 3); < 0: the default
+  bool lower_arm_feedback = true;  // false: the operator feels the wrist sensor only
   int max_shift_ms = 200;
 };
 
@@ -110,6 +113,10 @@ Options parse(int argc, char** argv) {
       o.stiffness_n_per_m = parseNumber(a, value(), 100.0, 4000.0);
     } else if (a == "--rotational-stiffness") {
       o.rotational_stiffness_nm_per_rad = parseNumber(a, value(), 5.0, 300.0);
+    } else if (a == "--diff-cutoff-hz") {
+      o.diff_cutoff_hz = parseNumber(a, value(), 0.1, 100.0);
+    } else if (a == "--no-lower-arm-feedback") {
+      o.lower_arm_feedback = false;
     } else if (a == "--command-gain") {
       o.command_gain = parseNumber(a, value(), 0.0, 10.0);
     } else if (a == "--feedback-max-torque-nm") {
@@ -290,6 +297,9 @@ int main(int argc, char** argv) {
       config.avatar_arm.tuning.translational_stiffness_n_per_m = o.stiffness_n_per_m;
     if (o.rotational_stiffness_nm_per_rad > 0.0)
       config.avatar_arm.tuning.rotational_stiffness_nm_per_rad = o.rotational_stiffness_nm_per_rad;
+    if (o.diff_cutoff_hz > 0.0)
+      config.operator_arm.force_feedback.diff_cutoff_hz = o.diff_cutoff_hz;
+    config.operator_arm.force_feedback.diff_enabled = o.lower_arm_feedback;
     if (o.command_gain >= 0.0)
       config.operator_arm.command_gain = o.command_gain;
     if (o.feedback_max_torque_nm > 0.0)

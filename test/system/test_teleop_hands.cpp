@@ -293,18 +293,40 @@ TEST(TeleopHands, VaseTaskHandFollowsTheGloveBrakesWithin20msOfContactAndOpensFr
 TEST(TeleopHands, LinkCutHoldsTheAvatarFingersAndReleasesTheGloveBrakesWithinTheTimeout) {
   // The link is cut for 0.4 s while the human closes the glove: the glove keeps closing, the
   // avatar hand must hold. For a brake to be on when the link goes, whether or not the hand
-  // touches the vase, the thumb's thresholds are set below the free thumb's holding current
-  // (about 0.08 A); every other parameter is the nodelets' (the controllers' defaults).
-  constexpr double kCutStartS = kCloseStartS + 0.5;
+  // touches the vase, the thumb's thresholds are set low (the free thumb's holding current
+  // wanders between about 0.005 and 0.08 A), and the cut begins at the first tick, 0.5 s or more
+  // after the glove starts closing, that follows 50 ticks with a glove brake on throughout
+  // (found by a first run without the cut: the simulation is deterministic, so the second run
+  // is the same up to the cut); every other parameter is the nodelets' (the controllers'
+  // defaults).
+  constexpr double kCutEarliestS = kCloseStartS + 0.5;
   constexpr std::int64_t kCutTicks = 400;
+  constexpr int kSteadyBrakeTicks = 50;
   const plant::Scenario scenario = vaseScenario();
   TeleopSystemConfig config = baseConfig();
   config.hands_from_nodelet_config = false;
   control::AvatarHandParameters& hp = config.avatar_hand[static_cast<int>(kSide)];
   hp.brake_on_current_a[0] = 0.04;
   hp.brake_off_current_a[0] = 0.01;
-  const std::int64_t cut_start =
-      static_cast<std::int64_t>(std::llround((kLeadInS + kCutStartS) / kControlPeriodS));
+  const std::int64_t earliest =
+      static_cast<std::int64_t>(std::llround((kLeadInS + kCutEarliestS) / kControlPeriodS));
+  std::int64_t cut_start = -1;
+  {
+    TeleopSystem probe(config, &scenario);
+    probe.setScenario(&scenario, kLeadInS);
+    int steady = 0;
+    for (std::int64_t k = 0; k < earliest + 3000 && cut_start < 0; ++k) {
+      probe.step();
+      bool any = false;
+      for (int f = 0; f < kFingers; ++f)
+        any = any || probe.record(kSide).brakes_operator[f];
+      steady = any ? steady + 1 : 0;
+      if (k + 1 >= earliest && steady >= kSteadyBrakeTicks)
+        cut_start = k + 1;
+    }
+  }
+  ASSERT_GE(cut_start, 0) << "no glove brake stayed on for " << kSteadyBrakeTicks
+                          << " ticks within 3 s after the glove started closing";
   const std::int64_t cut_end = cut_start + kCutTicks;
   config.link_cuts = {{cut_start, cut_end}};
   TeleopSystem s(config, &scenario);
@@ -384,14 +406,14 @@ TEST(TeleopHands, LinkCutHoldsTheAvatarFingersAndReleasesTheGloveBrakesWithinThe
   const double hold_ms = (hold_tick - cut_start) * kControlPeriodS * 1e3;
   const double release_ms = (release_tick - cut_start) * kControlPeriodS * 1e3;
   std::printf(
-      "FIGURE: %.0f ms link cut at t = %.2f s: %d glove brakes on before it; the avatar hand "
+      "FIGURE: %.0f ms link cut at t = %.3f s into the task: %d glove brakes on before it; the avatar hand "
       "holds %.0f ms after the cut (comm timeout %.0f ms), its fingers move %.3f deg while held "
       "(%.3f deg from the cut on, toward the last target received, %.3f deg beyond it); the "
       "glove brakes are released %.0f ms after the cut (timeout "
       "%.0f ms), the human's index flexes %.1f deg further meanwhile; the hand follows again %.0f "
       "ms "
       "after the link returns\n",
-      kCutTicks * kControlPeriodS * 1e3, kCutStartS, brakes_before_cut, hold_ms, comm_timeout_ms,
+      kCutTicks * kControlPeriodS * 1e3, cut_start * kControlPeriodS - kLeadInS, brakes_before_cut, hold_ms, comm_timeout_ms,
       drift_held_deg, drift_from_cut_deg, beyond_last_target_deg, release_ms, brake_timeout_ms,
       human_flexion_change_deg, (follow_tick - cut_end) * kControlPeriodS * 1e3);
   // The timeout runs from the last sample that got through (sent before the cut, delayed).

@@ -2,7 +2,9 @@
 // acceptance figures of the operator arm that fail when a part breaks:
 //  - lower-arm contact (Fig. 4): the avatar's lower arm resting on the table is felt by the
 //    operator through f_diff (Eq. (3)) although the wrist sensor reads almost nothing; with the
-//    f_diff term switched off nothing is felt;
+//    f_diff term switched off nothing is felt; the display is stable: the forearm rests on the
+//    table without a safety stop (with f_diff's filters at 5 Hz the contact chattered at 17 Hz,
+//    and the avatar's Cartesian reflex stopped the arm);
 //  - the predictive avatar model (Fig. 8): with 200 ms added between the stations the predicted
 //    avatar joints lead the measured ones (both as the operator sees them) by about the delay;
 //  - predictive avatar limit avoidance (Eq. (8)) while waving: the avatar's limits are felt
@@ -49,6 +51,8 @@ struct LowerArmRest {
   double tau_diff_max_nm = 0.0;
   double tau_f_mean_nm = 0.0;  // |tau_f| as applied (beta, fade)
   double hand_contact_max_n = 0.0;
+  double lower_arm_contact_max_n = 0.0;  // over the whole scenario (any contact)
+  double lower_arm_contact_rms_change_n = 0.0;  // rms change per 10 ms while resting (chatter)
   double operator_wrench_mean_n = 0.0;  // |force| the human applies to the operator hand
   std::uint64_t avatar_stops = 0;       // safety stops of the avatar arm over the run
 };
@@ -64,12 +68,24 @@ LowerArmRest restLowerArm(bool diff_enabled, double end_scenario_s) {
   const Side side = Side::kRight;
   LowerArmRest r;
   const std::int64_t end = ticksFor(kRestLeadInS + end_scenario_s);
+  double change_sq = 0.0, last_contact_n = 0.0;
+  int changes = 0;
   for (std::int64_t k = 0; k < end; ++k) {
     s.step();
     const double t = s.timeS() - kRestLeadInS;
     const plant::StationSimulator& avatar = s.avatarStation();
     const Eigen::Vector3d arm_world = avatar.armLinkContactForceInWorld(side);
     const Eigen::Vector3d hand_world = avatar.handContactForceInWorld(side);
+    if (t >= 0.0) {
+      r.lower_arm_contact_max_n = std::max(r.lower_arm_contact_max_n, arm_world.norm());
+      if (k % 10 == 0) {
+        if (t >= 5.0 && t < 9.0) {  // the scenario holds the hand still, the forearm resting
+          change_sq += (arm_world.norm() - last_contact_n) * (arm_world.norm() - last_contact_n);
+          ++changes;
+        }
+        last_contact_n = arm_world.norm();
+      }
+    }
     const Eigen::Matrix3d r_world_hand =
         (avatar.poseWorldBase(side) * avatar.poseBaseHand(side)).linear();
     const control::AvatarArmFeedback& fb = s.avatarArm(side).feedback();
@@ -89,6 +105,8 @@ LowerArmRest restLowerArm(bool diff_enabled, double end_scenario_s) {
     r.operator_wrench_mean_n += s.record(side).operator_wrench_in_hand.head<3>().norm();
   }
   r.avatar_stops = s.avatarArm(side).feedback().safety_stops.total();
+  if (changes > 0)
+    r.lower_arm_contact_rms_change_n = std::sqrt(change_sq / changes);
   if (r.contact_ticks > 0) {
     const double n = r.contact_ticks;
     r.contact_in_hand_n /= n;
@@ -108,7 +126,7 @@ double cosine(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }
 
 TEST(TeleopOperator, LowerArmOnTheTableIsFeltThroughFDiffAndNotWithoutIt) {
-  const double end_s = 7.0;  // the scenario rests the lower arm from about 1.5 s on
+  const double end_s = 10.0;  // the scenario rests the lower arm from about 1.5 s to 10 s
   const LowerArmRest on = restLowerArm(true, end_s);
   const LowerArmRest off = restLowerArm(false, end_s);
   for (const LowerArmRest* r : {&on, &off}) {
@@ -123,6 +141,8 @@ TEST(TeleopOperator, LowerArmOnTheTableIsFeltThroughFDiffAndNotWithoutIt) {
               << cosine(r->f_diff_n, r->contact_in_hand_n) << "; |tau_diff| " << r->tau_diff_mean_nm
               << " Nm (max " << r->tau_diff_max_nm << "), |tau_f| applied " << r->tau_f_mean_nm
               << " Nm; force the human holds the operator hand with " << r->operator_wrench_mean_n
+              << " N; lower-arm contact max " << r->lower_arm_contact_max_n
+              << " N, rms change per 10 ms while resting " << r->lower_arm_contact_rms_change_n
               << " N; avatar safety stops " << r->avatar_stops << std::endl;
   }
   // The scene: the lower arm rests on the table, the wrist sensor sees (almost) nothing.
@@ -138,6 +158,12 @@ TEST(TeleopOperator, LowerArmOnTheTableIsFeltThroughFDiffAndNotWithoutIt) {
   EXPECT_GT(cosine(on.f_diff_n, on.contact_in_hand_n), 0.9);
   EXPECT_GT(on.tau_diff_mean_nm, 2.0);
   EXPECT_GT(on.tau_f_mean_nm, 0.8 * on.tau_diff_mean_nm);  // beta and the fade let it through
+  // The display is stable: the forearm rests, it does not bounce on the table, and feeling it
+  // the operator does not press it into the table hard enough for the avatar's 20 N Cartesian
+  // reflex (with f_diff's filters at 5 Hz: 29 N and 2 stops here; without f_diff: 28 N, 3).
+  EXPECT_LT(on.lower_arm_contact_max_n, 25.0);
+  EXPECT_LT(on.lower_arm_contact_rms_change_n, 1.0);
+  EXPECT_EQ(on.avatar_stops, 0u);
   // ...and the human has to hold the operator's hand against it.
   EXPECT_GT(on.operator_wrench_mean_n, 1.0);
   EXPECT_GT(on.operator_wrench_mean_n, 5.0 * off.operator_wrench_mean_n);

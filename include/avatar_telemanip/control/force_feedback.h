@@ -26,7 +26,12 @@ struct ForceFeedbackParams {
   /// Gain on the displayed wrench (1 = the operator feels the avatar's wrench) [-], [0, 10].
   double feedback_gain = 1.0;
   /// Cut-off of the low-pass filters on f_panda and f_sensor in Eq. (3) [Hz], (0, 0.5/period).
-  double diff_cutoff_hz = 5.0;
+  /// It bounds the bandwidth of the lower-arm loop: a forearm resting on the table, displayed
+  /// through f_diff, chatters at 17 Hz (on and off every 58 ms, up to 128 N) with 5 Hz, and
+  /// still with 3 Hz (120 N); with 2 Hz it rests at up to 19 N and the operator feels it (the
+  /// lower_arm_rest scenario in the whole system, `teleop_sim --diff-cutoff-hz`; with 30 ms
+  /// each way 22 N). The wrist sensor's own feedback does not pass these filters.
+  double diff_cutoff_hz = 2.0;
   /// f_diff magnitudes below this are not displayed (the arm's estimate carries model errors of a
   /// few newtons); above it the magnitude is reduced by it, so the term is continuous [N], >= 0.
   double diff_deadband_n = 1.0;
