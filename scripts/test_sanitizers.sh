@@ -33,7 +33,14 @@ case "$(cd "$(dirname "$BUILD")" && pwd)/$(basename "$BUILD")" in
 esac
 
 if [ "$BUILD_FIRST" -eq 1 ]; then
+  # EIGEN_MALLOC_ALREADY_ALIGNED=1: under ASan, Eigen switches its heap to its own aligned
+  # allocator (a header offset before each block), but the libraries we link and do not build
+  # (orocos KDL) export Eigen template instances compiled without ASan that allocate with plain
+  # malloc; the dynamic linker binds our calls to those, so a matrix allocated there and freed
+  # here is a "heap-buffer-overflow" 8 bytes before the block (JacobiSVD in the F/T calibration).
+  # glibc's and ASan's malloc both return 16-byte aligned memory, which is all Eigen needs here.
   SAN_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+  SAN_FLAGS="$SAN_FLAGS -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
   mkdir -p "$BUILD"
   cmake -S "$AT_SOURCE_DIR" -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_CXX_FLAGS="$SAN_FLAGS" -DCMAKE_C_FLAGS="$SAN_FLAGS" \

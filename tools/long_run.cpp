@@ -142,7 +142,6 @@ std::int64_t residentBytes() {
   return resident_pages * static_cast<std::int64_t>(::sysconf(_SC_PAGESIZE));
 }
 
-/// Safety stops so far, all arms: avatar arms by kind, then the operator arms' reflex stops.
 // The largest loads on the avatar arms while a scenario ran: what the robot's own estimate saw
 // (the reflexes act on it: per base axis, and the joint torques as a share of their thresholds)
 // and the contact forces the simulator applied at the hands and at the lower arms.
@@ -159,34 +158,29 @@ struct ContactPeaks {
                double hand_n,
                double lower_arm_n,
                double t_s) {
-    const double f = arm.wrench_external_in_base.head<3>().cwiseAbs().maxCoeff();
-    if (f > estimated_force_n) {
-      estimated_force_n = f;
-      estimated_force_t_s = t_s;
-    }
-    if (lower_arm_n > lower_arm_contact_n) {
-      lower_arm_contact_n = lower_arm_n;
-      lower_arm_contact_t_s = t_s;
-    }
-    estimated_moment_nm =
-        std::max(estimated_moment_nm, arm.wrench_external_in_base.tail<3>().cwiseAbs().maxCoeff());
-    torque_share = std::max(
-        torque_share,
-        (arm.tau_external.cwiseAbs().array() / p.external_torque_threshold_nm.array()).maxCoeff());
-    hand_contact_n = std::max(hand_contact_n, hand_n);
+    ContactPeaks now;
+    now.estimated_force_n = arm.wrench_external_in_base.head<3>().cwiseAbs().maxCoeff();
+    now.estimated_moment_nm = arm.wrench_external_in_base.tail<3>().cwiseAbs().maxCoeff();
+    now.torque_share =
+        (arm.tau_external.cwiseAbs().array() / p.external_torque_threshold_nm.array()).maxCoeff();
+    now.hand_contact_n = hand_n;
+    now.lower_arm_contact_n = lower_arm_n;
+    now.estimated_force_t_s = now.lower_arm_contact_t_s = t_s;
+    add(now);
   }
   void add(const ContactPeaks& o) {
-    if (o.estimated_force_n > estimated_force_n) {
-      estimated_force_n = o.estimated_force_n;
-      estimated_force_t_s = o.estimated_force_t_s;
-    }
-    if (o.lower_arm_contact_n > lower_arm_contact_n) {
-      lower_arm_contact_n = o.lower_arm_contact_n;
-      lower_arm_contact_t_s = o.lower_arm_contact_t_s;
-    }
+    keepLarger(o.estimated_force_n, o.estimated_force_t_s, estimated_force_n, estimated_force_t_s);
+    keepLarger(o.lower_arm_contact_n, o.lower_arm_contact_t_s, lower_arm_contact_n,
+               lower_arm_contact_t_s);
     estimated_moment_nm = std::max(estimated_moment_nm, o.estimated_moment_nm);
     torque_share = std::max(torque_share, o.torque_share);
     hand_contact_n = std::max(hand_contact_n, o.hand_contact_n);
+  }
+  static void keepLarger(double value, double t_s, double& peak, double& peak_t_s) {
+    if (value > peak) {
+      peak = value;
+      peak_t_s = t_s;
+    }
   }
   std::string text() const {
     char buf[256];
@@ -200,6 +194,7 @@ struct ContactPeaks {
   }
 };
 
+/// Safety stops so far, all arms: avatar arms by kind, then the operator arms' reflex stops.
 struct StopCount {
   std::array<std::uint64_t, at::control::kSafetyStopKindCount> avatar{};
   std::uint64_t operator_reflex = 0;
