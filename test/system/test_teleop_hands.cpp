@@ -406,16 +406,18 @@ TEST(TeleopHands, LinkCutHoldsTheAvatarFingersAndReleasesTheGloveBrakesWithinThe
   const double hold_ms = (hold_tick - cut_start) * kControlPeriodS * 1e3;
   const double release_ms = (release_tick - cut_start) * kControlPeriodS * 1e3;
   std::printf(
-      "FIGURE: %.0f ms link cut at t = %.3f s into the task: %d glove brakes on before it; the avatar hand "
-      "holds %.0f ms after the cut (comm timeout %.0f ms), its fingers move %.3f deg while held "
+      "FIGURE: %.0f ms link cut at t = %.3f s into the task: %d glove brakes on before it; the "
+      "avatar hand holds %.0f ms after the cut (comm timeout %.0f ms), its fingers move %.3f deg "
+      "while held "
       "(%.3f deg from the cut on, toward the last target received, %.3f deg beyond it); the "
       "glove brakes are released %.0f ms after the cut (timeout "
       "%.0f ms), the human's index flexes %.1f deg further meanwhile; the hand follows again %.0f "
       "ms "
       "after the link returns\n",
-      kCutTicks * kControlPeriodS * 1e3, cut_start * kControlPeriodS - kLeadInS, brakes_before_cut, hold_ms, comm_timeout_ms,
-      drift_held_deg, drift_from_cut_deg, beyond_last_target_deg, release_ms, brake_timeout_ms,
-      human_flexion_change_deg, (follow_tick - cut_end) * kControlPeriodS * 1e3);
+      kCutTicks * kControlPeriodS * 1e3, cut_start * kControlPeriodS - kLeadInS, brakes_before_cut,
+      hold_ms, comm_timeout_ms, drift_held_deg, drift_from_cut_deg, beyond_last_target_deg,
+      release_ms, brake_timeout_ms, human_flexion_change_deg,
+      (follow_tick - cut_end) * kControlPeriodS * 1e3);
   // The timeout runs from the last sample that got through (sent before the cut, delayed).
   EXPECT_LE(hold_ms,
             comm_timeout_ms + config.delay_operator_to_avatar_ticks * kControlPeriodS * 1e3 + 1.0);
