@@ -12,6 +12,7 @@
   <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (the controllers tare their F/T sensors and fade in first)"/>
   <arg name="scenario" default="" doc="a name of config/scenarios/*.yaml (empty: none): the avatar world holds the objects it places"/>
   <arg name="manager" default="manager"/>
+  <arg name="manager_prefix" default="" doc="launch-prefix of the manager, e.g. 'chrt -f 80' (SCHED_FIFO, as a station computer runs its 1 kHz loops) or 'taskset -c 1 chrt -f 80'"/>
   <arg name="num_worker_threads" default="4"/>
   <arg name="output" default="screen"/>
 
@@ -31,7 +32,8 @@
     <param name="plant/scenario" value="$(arg scenario)"/>
     <param name="plant/scenario_start" value="$(arg scenario_start)"/>
 
-    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="$(arg output)">
+    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="$(arg output)"
+          launch-prefix="$(arg manager_prefix)">
       <!-- sync: one worker, so callbacks run in the order they were queued (deterministic). -->
       <param name="num_worker_threads" value="$(eval 1 if arg('sync') else arg('num_worker_threads'))"/>
     </node>

@@ -16,6 +16,7 @@
   <arg name="mode" default="1" doc="operator mode of the user study: 1 force feedback on; 2 force feedback off; 3 VR controller (rviz interactive markers instead of the operator arms and gloves)"/>
   <arg name="vr" value="$(eval arg('mode') == 3)"/>
   <arg name="manager" default="manager"/>
+  <arg name="manager_prefix" default="" doc="launch-prefix of the manager, e.g. 'chrt -f 80' (SCHED_FIFO, as a station computer runs its 1 kHz loops) or 'taskset -c 1 chrt -f 80'"/>
   <arg name="num_worker_threads" default="4"/>
   <arg name="output" default="screen"/>
 
@@ -45,7 +46,8 @@
     <param name="plant/scenario" value="$(arg scenario)"/>
     <param name="plant/scenario_start" value="$(arg scenario_start)"/>
 
-    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="$(arg output)">
+    <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="$(arg output)"
+          launch-prefix="$(arg manager_prefix)">
       <!-- sync: one worker, so callbacks run in the order they were queued (deterministic). -->
       <param name="num_worker_threads" value="$(eval 1 if arg('sync') else arg('num_worker_threads'))"/>
     </node>

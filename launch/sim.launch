@@ -17,6 +17,8 @@
   <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (after the controllers' F/T tare and fade-in)"/>
   <arg name="mode" default="1" doc="operator mode: 1 force feedback on; 2 off; 3 VR controller (rviz interactive markers; real time)"/>
   <arg name="output" default="screen"/>
+  <arg name="avatar_prefix" default="" doc="launch-prefix of the avatar's manager, e.g. 'taskset -c 1 chrt -f 80'"/>
+  <arg name="operator_prefix" default="" doc="launch-prefix of the operator's manager, e.g. 'taskset -c 0 chrt -f 80'"/>
 
   <include file="$(find avatar_telemanip)/launch/avatar_station.launch">
     <arg name="sync" value="$(arg sync)"/>
@@ -25,6 +27,7 @@
     <arg name="link_delay_ms" value="$(arg delay_to_avatar_ms)"/>
     <arg name="link_drop" value="$(arg drop_to_avatar)"/>
     <arg name="publish_clock" value="true"/>
+    <arg name="manager_prefix" value="$(arg avatar_prefix)"/>
     <arg name="sync_timeout" value="$(arg sync_timeout)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
@@ -35,6 +38,7 @@
     <arg name="link_delay_ms" value="$(arg delay_to_operator_ms)"/>
     <arg name="link_drop" value="$(arg drop_to_operator)"/>
     <arg name="publish_clock" value="false"/>
+    <arg name="manager_prefix" value="$(arg operator_prefix)"/>
     <arg name="sync_timeout" value="$(arg sync_timeout)"/>
     <arg name="mount" value="$(arg mount)"/>
     <arg name="mode" value="$(arg mode)"/>

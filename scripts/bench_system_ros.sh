@@ -12,7 +12,8 @@
 #                                          built avatar_telemanip_nodelets and the Python messages)
 # Environment: DURATION (20 s of teleoperation measured), SCENARIO (free_motion), FOLLOW_TIMEOUT
 # (180 s wall for both avatar arms to reach FOLLOWING), ISOLATED (1; 0 skips the isolated
-# reference benchmarks), OUT_DIR (a fresh /tmp folder; the YAML figures and the ROS logs stay
+# reference benchmarks), AVATAR_PREFIX / OPERATOR_PREFIX (launch-prefix of each station's manager,
+# e.g. 'taskset -c 1 chrt -f 80' / 'taskset -c 0 chrt -f 80'; default none), OUT_DIR (a fresh /tmp folder; the YAML figures and the ROS logs stay
 # there). Runs its own master on a free port.
 set -euo pipefail
 # shellcheck disable=SC1091
@@ -22,6 +23,8 @@ DURATION="${DURATION:-20}"
 SCENARIO="${SCENARIO:-free_motion}"
 FOLLOW_TIMEOUT="${FOLLOW_TIMEOUT:-180}"
 OUT_DIR="${OUT_DIR:-$(mktemp -d /tmp/avatar_bench_system_ros.XXXXXX)}"
+AVATAR_PREFIX="${AVATAR_PREFIX:-}"
+OPERATOR_PREFIX="${OPERATOR_PREFIX:-}"
 
 if [[ ! -e "$AT_BUILD_DIR/devel/lib/libavatar_telemanip_nodelets.so" ]]; then
   echo "bench_system_ros.sh: $AT_BUILD_DIR has no libavatar_telemanip_nodelets.so; build it first:" >&2
@@ -84,6 +87,7 @@ REFERENCE_PID=$!
 echo "bench_system_ros.sh: sim.launch scenario:=$SCENARIO (real time), $DURATION s measured," \
   "results in $OUT_DIR" >&2
 roslaunch --disable-title avatar_telemanip sim.launch scenario:="$SCENARIO" output:=log \
+  avatar_prefix:="$AVATAR_PREFIX" operator_prefix:="$OPERATOR_PREFIX" \
   >"$OUT_DIR/roslaunch.log" 2>&1 &
 LAUNCH_PID=$!
 

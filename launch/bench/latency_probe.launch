@@ -11,12 +11,15 @@
   <arg name="warmup" default="500" doc="ticks / messages skipped after connecting"/>
   <arg name="out_dir" default="/tmp"/>
   <arg name="output" default="log"/>
+  <arg name="publisher_prefix" default=""
+       doc="launch-prefix of the publisher's manager, e.g. 'taskset -c 1 chrt -f 80'"/>
+  <arg name="subscriber_prefix" default="" doc="the same for the subscriber's own manager"/>
 
   <group ns="bench">
     <node pkg="nodelet" type="nodelet" name="publisher_manager" args="manager"
-          output="$(arg output)"/>
+          output="$(arg output)" launch-prefix="$(arg publisher_prefix)"/>
     <node if="$(arg two_managers)" pkg="nodelet" type="nodelet" name="subscriber_manager"
-          args="manager" output="$(arg output)"/>
+          args="manager" output="$(arg output)" launch-prefix="$(arg subscriber_prefix)"/>
 
     <node pkg="nodelet" type="nodelet" name="latency_publisher"
           args="load avatar_telemanip/LatencyPublisher publisher_manager" output="$(arg output)">
