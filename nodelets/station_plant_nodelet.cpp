@@ -5,14 +5,14 @@
 // Parameters (private): station (avatar | operator), joint_state_rate (100 Hz), overrun_resync
 // (0.01 s, real time), min_answer_time (0.0002 s, real time: a tick that begins sooner after the
 // last states were published, the loop catching up on its own lateness, does not count a missing
-// command toward the communication reflex, ArmInterface::excuseMissedCommand), scenario (a name of config/scenarios/*.yaml, "" none: the operator's
-// simulated human follows it, the avatar world holds the objects it places; a scenario without
-// objects leaves the bare table), scenario_start (0 s: simulator time of the scenario's t = 0),
-// objects_rate (100 Hz); synchronized mode: sync (false), sync_timeout (1 s wall),
-// sync_start_timeout (60 s wall), publish_clock (true), link_delay_ms (1 ms; one tick at least),
-// link_drop (0, fraction of the remote messages dropped), link_drop_seed (1), link_ns ("" for
-// the avatar, "link" for the operator: where this station's controllers talk to the other
-// station), remote_ns ("/operator" or "/avatar": the other plant).
+// command toward the communication reflex, ArmInterface::excuseMissedCommand), scenario (a name of
+// config/scenarios/*.yaml, "" none: the operator's simulated human follows it, the avatar world
+// holds the objects it places; a scenario without objects leaves the bare table), scenario_start (0
+// s: simulator time of the scenario's t = 0), objects_rate (100 Hz); synchronized mode: sync
+// (false), sync_timeout (1 s wall), sync_start_timeout (60 s wall), publish_clock (true),
+// link_delay_ms (1 ms; one tick at least), link_drop (0, fraction of the remote messages dropped),
+// link_drop_seed (1), link_ns ("" for the avatar, "link" for the operator: where this station's
+// controllers talk to the other station), remote_ns ("/operator" or "/avatar": the other plant).
 // The URDF is the robot_description parameter of the nodelet's namespace (the station's);
 // config/ is found through ros::package::getPath. The plant sets ~object_names (list of strings).
 //
@@ -51,7 +51,8 @@
 //    nodelet's callback threads receive ArmCommand, HandCommand and FingerBrakes (converted to
 //    fixed-size values and written into wait-free buffers) and serve recover (a request flag the
 //    loop takes at the top of the next tick; the service thread waits for the loop's answer);
-//    a ros::Timer publishes diagnostics from counters the loop updates atomically;
+//    a ros::Timer publishes diagnostics from counters the loop updates atomically (with the
+//    loop's period error and wake-up lateness per report window, wait-free histograms);
 //  - synchronized: no thread of its own; everything (steps, inputs, recover, diagnostics on a
 //    wall timer) runs on the nodelet's single-threaded callback queue.
 #include <unistd.h>
@@ -61,6 +62,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -97,6 +99,7 @@
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
+#include "avatar_telemanip/nodelets/tick_cost_histogram.h"
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/plant/station_simulator.h"
 
@@ -190,8 +193,8 @@ class StationPlantNodelet : public nodelet::Nodelet {
     std::atomic<std::uint64_t> reflexes{0};
     std::atomic<int> mode{0};
     std::atomic<int> reflex{0};
-    std::atomic<int> last_reflex{0};        // the reason of the latest reflex stop
-    std::uint64_t reflexes_reported = 0;    // diagnostics thread only
+    std::atomic<int> last_reflex{0};      // the reason of the latest reflex stop
+    std::uint64_t reflexes_reported = 0;  // diagnostics thread only
     // Hand (avatar) or glove (operator).
     ros::Subscriber hand_command_sub, glove_brakes_sub;
     ros::Publisher hand_state_pub, glove_state_pub;
@@ -895,6 +898,7 @@ class StationPlantNodelet : public nodelet::Nodelet {
         std::chrono::duration<double>(min_answer_time_s_));
     auto next = Clock::now();
     auto published = next - period;
+    auto last_wake = next;
     std::int64_t ticks = 0;
     while (running_.load(std::memory_order_relaxed) && ros::ok()) {
       next += period;
@@ -905,9 +909,17 @@ class StationPlantNodelet : public nodelet::Nodelet {
         overruns_.fetch_add(1, std::memory_order_relaxed);
       }
       std::this_thread::sleep_until(next);
+      const auto wake = Clock::now();
+      wake_lateness_.record(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(wake - next).count());
+      if (ticks > 0)
+        period_error_.record(
+            std::abs(std::chrono::duration_cast<std::chrono::nanoseconds>(wake - last_wake - period)
+                         .count()));
+      last_wake = wake;
       // Catching up, this tick follows the last states too soon for any controller to answer
       // them: a missing command is this loop's lateness, not the controller's.
-      const bool excuse = Clock::now() - published < min_answer;
+      const bool excuse = wake - published < min_answer;
       tick(ticks % joint_state_every == 0, ticks % objects_every == 0, excuse);
       published = Clock::now();
       ++ticks;
@@ -1113,8 +1125,11 @@ class StationPlantNodelet : public nodelet::Nodelet {
     status.add("loop rate [Hz]", rate_hz);
     status.add("ticks", ticks);
     status.add("overruns (resynchronised)", overruns_.load());
-    if (!sync_)
+    if (!sync_) {
       status.add("ticks too soon to answer (misses excused)", late_ticks_.load());
+      addWindow(status, "loop period error", period_error_.takeWindow());
+      addWindow(status, "loop wake-up lateness", wake_lateness_.takeWindow());
+    }
     if (sync_) {
       status.add("sync: tick", pending_tick_);
       status.add("sync: real-time factor", rate_hz / 1000.0);
@@ -1175,6 +1190,10 @@ class StationPlantNodelet : public nodelet::Nodelet {
   std::atomic<std::uint64_t> ticks_done_{0};
   std::atomic<std::uint64_t> overruns_{0};
   std::atomic<std::uint64_t> late_ticks_{0};  // real time: ticks too soon after the last states
+  // Real time, written by the loop thread, read by the diagnostics timer: |wake-up interval -
+  // 1 ms| and how late sleep_until() returned [ns].
+  TickCostHistogram period_error_;
+  TickCostHistogram wake_lateness_;
   // Synchronized mode (touched only by the callback queue's one thread, except the counters).
   // An input is waited for once it has answered (a controller taring its F/T sensor does not
   // answer yet) and until it stalled (then it is waited for again when it answers again).

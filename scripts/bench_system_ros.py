@@ -10,8 +10,9 @@ Measures, over a window of teleoperation (both avatar arms FOLLOWING):
     sample). Both plants stamp with the same wall clock (real time, one machine). Per torque (the
     age of the command in each torque) and per command (the delay until its first torque);
   - the age of the operator's F/T sample at that operator tick (the "F/T sample age ..." keys of
-    the operator arms' diagnostics) and the controllers' update cost (the "update cost ..." keys),
-    from /diagnostics, each status a window of about 1 s;
+    the operator arms' diagnostics), the controllers' update cost (the "update cost ..." keys) and
+    each plant loop's 1 kHz period error and wake-up lateness (the plants' "loop period error ..."
+    and "loop wake-up lateness ..." keys), from /diagnostics, each status a window of about 1 s;
   - VmRSS / VmHWM of each nodelet manager (pids through the master's getPid), beside a bare
     nodelet manager started by the shell script as the reference;
   - the load average before (from the shell) and after.
@@ -78,11 +79,13 @@ class Probe:
             return
         for status in msg.status:
             values = {kv.key: kv.value for kv in status.values}
-            if "update cost median [us]" not in values:
+            if ("update cost median [us]" not in values
+                    and "loop period error median [us]" not in values):
                 continue
             row = {}
             for key, value in values.items():
-                if key.startswith(("update cost", "F/T sample age")) or key == "loop rate [Hz]":
+                if key.startswith(("update cost", "F/T sample age", "loop period error",
+                                   "loop wake-up lateness")) or key == "loop rate [Hz]":
                     try:
                         row[key] = float(value)
                     except ValueError:
@@ -215,7 +218,11 @@ def main():
 
     cost = {}
     ft_age = {}
+    loop_error = {}
     for name, rows in sorted(probe.diagnostics.items()):
+        e = windows(rows, "loop period error")
+        if e:
+            loop_error[name] = (e, windows(rows, "loop wake-up lateness"))
         c = windows(rows, "update cost")
         if c:
             cost[name] = c
@@ -300,6 +307,18 @@ def main():
               f"{fmt(c['median_of_window_medians_us'])} / p99 {fmt(c['median_of_window_p99_us'])} "
               f"(worst window {fmt(c['max_of_window_p99_us'])}) / max {fmt(c['max_us'])} us | "
               f"{reference} | {ratio} |")
+    goal_loop_us = 200.0  # 1 kHz period error p99 goal (issue #9)
+    for name, (e, late) in loop_error.items():
+        late_text = ""
+        if late:
+            late_text = (f"; wake-up lateness median {fmt(late['median_of_window_medians_us'])} / "
+                         f"p99 {fmt(late['median_of_window_p99_us'])} us")
+        print(f"| 1 kHz loop period error, {name} ({e['windows']} windows of ~1 s, {e['samples']} "
+              f"ticks, loop {fmt(e['loop_rate_hz_median'], 0)} Hz) | median "
+              f"{fmt(e['median_of_window_medians_us'])} / p99 {fmt(e['median_of_window_p99_us'])} "
+              f"(worst window {fmt(e['max_of_window_p99_us'])}) / max {fmt(e['max_us'])} us"
+              f"{late_text} | p99 goal {goal_loop_us:.0f} us | "
+              f"{fmt(e['median_of_window_p99_us'] / goal_loop_us, 2)} |")
     ref = memory_end.get(args.reference_manager, {})
     for name in managers:
         m = memory_end.get(name, {})
