@@ -17,6 +17,7 @@
 //        [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]
 //        [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]
 //        [--no-lower-arm-feedback] [--command-gain G] [--feedback-max-torque-nm T]
+//        [--feedback-gain G] [--observer-off]
 // The feed-forward shares (0..1) of the avatar impedance: 0 and 0 is Eq. (10) exactly.
 #include <sys/stat.h>
 #include <algorithm>
@@ -58,8 +59,10 @@ struct Options {
   double command_gain = -1.0;
   double stiffness_n_per_m = -1.0;  // avatar translational stiffness; < 0: the default
   double rotational_stiffness_nm_per_rad = -1.0;  // avatar rotational stiffness; < 0: the default
-  double diff_cutoff_hz = -1.0;  // f_diff filters of the force feedback (Eq. 3); < 0: the default
+  double diff_cutoff_hz = -1.0;    // f_diff filters of the force feedback (Eq. 3); < 0: the default
   bool lower_arm_feedback = true;  // false: the operator feels the wrist sensor only
+  double feedback_gain = -1.0;     // tau_f gain; < 0: the default
+  bool observer = true;            // false: clamps at the top of their range (beta stays 1)
   int max_shift_ms = 200;
 };
 
@@ -68,7 +71,10 @@ struct Options {
       << "teleop_sim: " << message << "\n"
       << "usage: teleop_sim --source-dir DIR --urdf-dir DIR [--output-dir DIR]\n"
          "       [--scenarios a,b,...] [--delay-ms D] [--lead-in-s S] [--no-force-feedback]\n"
-         "       [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]\n";
+         "       [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]\n"
+         "       [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]\n"
+         "       [--no-lower-arm-feedback] [--command-gain G] [--feedback-max-torque-nm T]\n"
+         "       [--feedback-gain G] [--observer-off]\n";
   std::exit(2);
 }
 
@@ -125,6 +131,10 @@ Options parse(int argc, char** argv) {
       o.acceleration_feedforward = parseNumber(a, value(), 0.0, 1.0);
     } else if (a == "--no-force-feedback") {
       o.force_feedback = false;
+    } else if (a == "--feedback-gain") {
+      o.feedback_gain = parseNumber(a, value(), 0.0, 10.0);
+    } else if (a == "--observer-off") {
+      o.observer = false;
     } else {
       usage("unknown argument '" + a + "'");
     }
@@ -304,6 +314,14 @@ int main(int argc, char** argv) {
       config.operator_arm.command_gain = o.command_gain;
     if (o.feedback_max_torque_nm > 0.0)
       config.operator_arm.force_feedback.max_torque_nm = o.feedback_max_torque_nm;
+    if (o.feedback_gain >= 0.0)
+      config.operator_arm.force_feedback.feedback_gain = o.feedback_gain;
+    if (!o.observer) {
+      // As a person switches it off with dynamic_reconfigure: v rises only above 1e6 (an
+      // oscillation of 7,800 N), so beta stays 1.
+      config.operator_arm.observer.amplitude_max = 1e6;
+      config.operator_arm.observer.amplitude_min = 1e6 - 1.0;
+    }
     if (o.acceleration_feedforward >= 0.0)
       config.avatar_acceleration_feedforward = o.acceleration_feedforward;
     at::system::TeleopSystem system(config, &scenario);
