@@ -226,6 +226,8 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
     avatar_config.arm[s].friction_enabled = config_.avatar_friction;
     operator_config.arm[s].friction_enabled = config_.operator_friction;
   }
+  if (config_.operator_human)
+    operator_config.human = *config_.operator_human;
   avatar_ = std::make_unique<plant::StationSimulator>(avatar_config);
   operator_ = std::make_unique<plant::StationSimulator>(operator_config);
 

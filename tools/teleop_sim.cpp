@@ -17,7 +17,8 @@
 //        [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]
 //        [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]
 //        [--no-lower-arm-feedback] [--command-gain G] [--feedback-max-torque-nm T]
-//        [--feedback-gain G] [--observer-off]
+//        [--feedback-gain G] [--observer-off] [--human-stiffness N_PER_M]
+//        [--human-damping NS_PER_M]
 // The feed-forward shares (0..1) of the avatar impedance: 0 and 0 is Eq. (10) exactly.
 #include <sys/stat.h>
 #include <algorithm>
@@ -63,6 +64,8 @@ struct Options {
   bool lower_arm_feedback = true;  // false: the operator feels the wrist sensor only
   double feedback_gain = -1.0;     // tau_f gain; < 0: the default
   bool observer = true;            // false: clamps at the top of their range (beta stays 1)
+  double human_stiffness_n_per_m = -1.0;  // the simulated human's hand; < 0: the default
+  double human_damping_n_s_per_m = -1.0;
   int max_shift_ms = 200;
 };
 
@@ -74,7 +77,8 @@ struct Options {
          "       [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]\n"
          "       [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]\n"
          "       [--no-lower-arm-feedback] [--command-gain G] [--feedback-max-torque-nm T]\n"
-         "       [--feedback-gain G] [--observer-off]\n";
+         "       [--feedback-gain G] [--observer-off] [--human-stiffness N_PER_M]\n"
+         "       [--human-damping NS_PER_M]\n";
   std::exit(2);
 }
 
@@ -135,6 +139,10 @@ Options parse(int argc, char** argv) {
       o.feedback_gain = parseNumber(a, value(), 0.0, 10.0);
     } else if (a == "--observer-off") {
       o.observer = false;
+    } else if (a == "--human-stiffness") {
+      o.human_stiffness_n_per_m = parseNumber(a, value(), 0.0, 5000.0);
+    } else if (a == "--human-damping") {
+      o.human_damping_n_s_per_m = parseNumber(a, value(), 0.0, 500.0);
     } else {
       usage("unknown argument '" + a + "'");
     }
@@ -316,6 +324,14 @@ int main(int argc, char** argv) {
       config.operator_arm.force_feedback.max_torque_nm = o.feedback_max_torque_nm;
     if (o.feedback_gain >= 0.0)
       config.operator_arm.force_feedback.feedback_gain = o.feedback_gain;
+    if (o.human_stiffness_n_per_m >= 0.0 || o.human_damping_n_s_per_m >= 0.0) {
+      at::plant::SimulatedHumanParameters human;
+      if (o.human_stiffness_n_per_m >= 0.0)
+        human.stiffness_n_per_m = o.human_stiffness_n_per_m;
+      if (o.human_damping_n_s_per_m >= 0.0)
+        human.damping_n_s_per_m = o.human_damping_n_s_per_m;
+      config.operator_human = human;
+    }
     if (!o.observer) {
       // As a person switches it off with dynamic_reconfigure: v rises only above 1e6 (an
       // oscillation of 7,800 N), so beta stays 1.

@@ -106,6 +106,9 @@ struct TeleopSystemConfig {
   /// Simulator changes applied after StationSimulatorConfig::load() (tests).
   bool avatar_friction = true;
   bool operator_friction = true;
+  /// The simulated human's impedance (evaluations: a relaxed or a firm grip); unset: the
+  /// simulator's defaults.
+  std::optional<plant::SimulatedHumanParameters> operator_human;
 
   /// Throws std::invalid_argument naming the field.
   void validate() const;
