@@ -32,12 +32,20 @@ Where the machine does not allow network namespaces (`ip netns add` refused: no 
 or no `ip`), the test prints that it is skipped and why, and writes its JUnit case as skipped.
 Everything it creates (namespaces, veth pair, processes) is removed at the end, also on failure.
 
-Not in the test suite (its name does not match test_*.py): on a 2-core machine under load the
-robots' communication reflexes (controllers answering late) after the link returns fail it; run
-it by hand on an idle machine (README, faults table).
+Each station's nodelet manager runs at SCHED_FIFO priority 80 on a core of its own (the
+station launch files' manager_prefix), as a station computer runs its 1 kHz loops, where this
+process may (root or CAP_SYS_NICE; --schedule auto). Under Linux's default scheduler the 1 kHz
+traffic through the veth pair keeps the plants' loops at 520-900 Hz on a 2-core machine, and
+the robots' communication and velocity reflexes stop arms after the link returns; such a run,
+like any run whose plant loops fell below MIN_PLANT_RATE_HZ, is reported as skipped with the
+rates.
+
+Not in the test suite (its name does not match test_*.py): at SCHED_FIFO it passed three runs of
+four here; in the fourth the avatar host's `rosbag record` stopped writing at the cut and did
+not end on SIGINT (its bag left unclosed, nothing in its log), which is not understood yet.
 
 Usage: /usr/bin/python3 test/scripts/two_hosts.py --junit FILE [--build-dir DIR]
-       [--scenario NAME] [--scenario-arg ARG] [--keep]
+       [--scenario NAME] [--scenario-arg ARG] [--keep] [--schedule auto|fifo|default]
 """
 
 import argparse
@@ -79,6 +87,7 @@ STEADY_FOLLOWING_S = 0.5
 # A run that fails while a plant's loop ran below this rate is skipped, with the rates and what
 # went wrong: the machine did not give the stations real time (test_kill_manager.py).
 MIN_PLANT_RATE_HZ = 950.0
+FIFO_PRIORITY = 80  # the station managers' SCHED_FIFO priority (schedule fifo)
 
 HOLDING, FADING_IN, FOLLOWING, STOPPED = 0, 1, 2, 3
 STATE_NAMES = {HOLDING: "holding", FADING_IN: "fading in", FOLLOWING: "following",
@@ -456,12 +465,34 @@ def declares(source_dir, station, arg):
     return any(a.get("name") == arg for a in root.iter("arg"))
 
 
-def launch_args(source_dir, station, scenario_arg, scenario):
+def launch_args(source_dir, station, scenario_arg, scenario, manager_prefix=""):
     args = ["roslaunch", "avatar_telemanip", "%s_station.launch" % station, "sim:=true",
             "output:=log"]
     if scenario and declares(source_dir, station, scenario_arg):
         args.append("%s:=%s" % (scenario_arg, scenario))
+    if manager_prefix and declares(source_dir, station, "manager_prefix"):
+        args.append("manager_prefix:=%s" % manager_prefix)
     return args
+
+
+def fifo_permitted():
+    """Whether this process may run a child at SCHED_FIFO (root or CAP_SYS_NICE)."""
+    try:
+        return subprocess.run(["chrt", "-f", str(FIFO_PRIORITY), "true"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode == 0
+    except OSError:
+        return False
+
+
+def manager_prefixes(schedule):
+    """Each host's manager launch-prefix: with `fifo`, SCHED_FIFO and a core of its own, as each
+    station computer runs its 1 kHz loops (the operator's on the first core, the avatar's on the
+    last); empty with `default`."""
+    if schedule != "fifo":
+        return {"operator": "", "avatar": ""}
+    last = max(0, (os.cpu_count() or 1) - 1)
+    return {"operator": "taskset -c 0 chrt -f %d" % FIFO_PRIORITY,
+            "avatar": "taskset -c %d chrt -f %d" % (last, FIFO_PRIORITY)}
 
 
 def host_env(base, host_ip, master_ip, port, ros_home):
@@ -501,10 +532,17 @@ def run_case(build_dir, case, args, work, hosts, procs):
     require(wait_for(lambda: master_up(hosts, envs["avatar"]), 30.0, 0.2),
             "the master on the operator host cannot be reached from the avatar host:\n"
             + procs.log("roscore"))
+    schedule = args.schedule
+    if schedule == "auto":
+        schedule = "fifo" if fifo_permitted() else "default"
+    prefixes = manager_prefixes(schedule)
+    case.note("schedule %s (managers: operator '%s', avatar '%s')"
+              % (schedule, prefixes["operator"], prefixes["avatar"]))
     launches = {}
     for host in ("avatar", "operator"):
         launches[host] = procs.start(host + "_launch", hosts.exec_prefix(host) + nice +
-                                     launch_args(source_dir, host, args.scenario_arg, scenario),
+                                     launch_args(source_dir, host, args.scenario_arg, scenario,
+                                                 prefixes[host]),
                                      envs[host])
     # This process becomes a node on the avatar host.
     hosts.enter("avatar")
@@ -600,6 +638,9 @@ def main():
     parser.add_argument("--scenario-arg", default="scenario",
                         help="the station launch files' argument naming the scenario")
     parser.add_argument("--keep", action="store_true")
+    parser.add_argument("--schedule", choices=("auto", "fifo", "default"), default="auto",
+                        help="fifo: each station's manager at SCHED_FIFO on a core of its own; "
+                        "default: Linux's default scheduler; auto: fifo where permitted")
     args = parser.parse_args()
     build_dir = args.build_dir or find_build_dir(args.junit)
     # A SIGTERM (a test runner's timeout) ends the run through the clean-up below.
