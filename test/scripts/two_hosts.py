@@ -40,9 +40,12 @@ the robots' communication and velocity reflexes stop arms after the link returns
 like any run whose plant loops fell below MIN_PLANT_RATE_HZ, is reported as skipped with the
 rates.
 
-Not in the test suite (its name does not match test_*.py): at SCHED_FIFO it passed three runs of
-four here; in the fourth the avatar host's `rosbag record` stopped writing at the cut and did
-not end on SIGINT (its bag left unclosed, nothing in its log), which is not understood yet.
+Not in the test suite (its name does not match test_*.py): at SCHED_FIFO it passed six runs of
+nine here. In one the avatar host's `rosbag record` hung after SIGINT (its bag is then
+reindexed, below); after another the operator's nodelet manager, pinned at SCHED_FIFO, kept
+spinning at 92 % of its core once told to shut down and outlived the run, so the next three runs
+found no real time and reported themselves skipped. Until that is understood the FIFO schedule
+is for runs by hand on a machine one watches.
 
 Usage: /usr/bin/python3 test/scripts/two_hosts.py --junit FILE [--build-dir DIR]
        [--scenario NAME] [--scenario-arg ARG] [--keep] [--schedule auto|fifo|default]
@@ -609,6 +612,17 @@ def run_case(build_dir, case, args, work, hosts, procs):
         if name.endswith("_record"):
             Processes.end(p)
     for host in ("avatar", "operator"):
+        active = bags[host] + ".active"
+        if not os.path.exists(bags[host]) and os.path.exists(active):
+            # The recorder stopped writing on SIGINT but hung in its shutdown and was killed:
+            # what it wrote is there, without the index that closing the bag appends.
+            subprocess.run(["rosbag", "reindex", "-q", active],
+                           env=envs[host], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                           timeout=120)
+            if os.path.exists(active):
+                os.rename(active, bags[host])
+            case.note("the %s host's recorder hung after SIGINT and was killed: its bag was "
+                      "reindexed" % host)
         require(os.path.exists(bags[host]), "no recording on the %s host:\n%s"
                 % (host, procs.log(host + "_record")))
     avatar_bag = read_bag(bags["avatar"], topics["avatar"])
