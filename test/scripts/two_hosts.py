@@ -44,8 +44,10 @@ Not in the test suite (its name does not match test_*.py): at SCHED_FIFO it pass
 nine here. In one the avatar host's `rosbag record` hung after SIGINT (its bag is then
 reindexed, below); after another the operator's nodelet manager, pinned at SCHED_FIFO, kept
 spinning at 92 % of its core once told to shut down and outlived the run, so the next three runs
-found no real time and reported themselves skipped. Until that is understood the FIFO schedule
-is for runs by hand on a machine one watches.
+found no real time and reported themselves skipped (roscpp's ros::spin() loops over the disabled
+callback queue during shutdown and, pinned at the same FIFO priority, starves the thread that
+ros::shutdown() joins: README, Performance). The FIFO schedule is therefore for runs by hand on
+a machine one watches.
 
 Usage: /usr/bin/python3 test/scripts/two_hosts.py --junit FILE [--build-dir DIR]
        [--scenario NAME] [--scenario-arg ARG] [--keep] [--schedule auto|fifo|default]
