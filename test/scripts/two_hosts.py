@@ -32,25 +32,26 @@ Where the machine does not allow network namespaces (`ip netns add` refused: no 
 or no `ip`), the test prints that it is skipped and why, and writes its JUnit case as skipped.
 Everything it creates (namespaces, veth pair, processes) is removed at the end, also on failure.
 
-Each station's nodelet manager runs at SCHED_FIFO priority 80 on a core of its own (the
+Each station's nodelet manager runs in a real-time class at priority 80 on a core of its own (the
 station launch files' manager_prefix), as a station computer runs its 1 kHz loops, where this
-process may (root or CAP_SYS_NICE; --schedule auto). Under Linux's default scheduler the 1 kHz
-traffic through the veth pair keeps the plants' loops at 520-900 Hz on a 2-core machine, and
-the robots' communication and velocity reflexes stop arms after the link returns; such a run,
-like any run whose plant loops fell below MIN_PLANT_RATE_HZ, is reported as skipped with the
-rates.
+process may (root or CAP_SYS_NICE; --schedule auto: SCHED_RR). Under Linux's default scheduler
+the 1 kHz traffic through the veth pair keeps the plants' loops at 520-900 Hz on a 2-core
+machine, and the robots' communication and velocity reflexes stop arms after the link returns;
+such a run, like any run whose plant loops fell below MIN_PLANT_RATE_HZ, is reported as skipped
+with the rates.
 
-Not in the test suite (its name does not match test_*.py): at SCHED_FIFO it passed six runs of
-nine here. In one the avatar host's `rosbag record` hung after SIGINT (its bag is then
-reindexed, below); after another the operator's nodelet manager, pinned at SCHED_FIFO, kept
-spinning at 92 % of its core once told to shut down and outlived the run, so the next three runs
-found no real time and reported themselves skipped (roscpp's ros::spin() loops over the disabled
-callback queue during shutdown and, pinned at the same FIFO priority, starves the thread that
-ros::shutdown() joins: README, Performance). The FIFO schedule is therefore for runs by hand on
-a machine one watches.
+Not in the test suite (its name does not match test_*.py). At SCHED_FIFO it passed six runs of
+nine here: in one the avatar host's `rosbag record` hung after SIGINT (its bag is now
+reindexed, below); after another the operator's manager kept spinning at 92 % of its core once
+told to shut down and outlived the run, so the next three found no real time and skipped
+(roscpp's ros::spin() loops over the disabled callback queue during shutdown and, pinned at the
+same FIFO priority, starves the thread that ros::shutdown() joins: README, Performance). SCHED_RR
+shares the core among equal priorities and shuts down; it passed two runs of three, and in the
+third the avatar's fade-in after the link's return took 4.73 s instead of 3.0 +- 0.15 s (not
+yet understood).
 
 Usage: /usr/bin/python3 test/scripts/two_hosts.py --junit FILE [--build-dir DIR]
-       [--scenario NAME] [--scenario-arg ARG] [--keep] [--schedule auto|fifo|default]
+       [--scenario NAME] [--scenario-arg ARG] [--keep] [--schedule auto|rr|fifo|default]
 """
 
 import argparse
@@ -92,7 +93,7 @@ STEADY_FOLLOWING_S = 0.5
 # A run that fails while a plant's loop ran below this rate is skipped, with the rates and what
 # went wrong: the machine did not give the stations real time (test_kill_manager.py).
 MIN_PLANT_RATE_HZ = 950.0
-FIFO_PRIORITY = 80  # the station managers' SCHED_FIFO priority (schedule fifo)
+RT_PRIORITY = 80  # the station managers' real-time priority (schedules rr and fifo)
 
 HOLDING, FADING_IN, FOLLOWING, STOPPED = 0, 1, 2, 3
 STATE_NAMES = {HOLDING: "holding", FADING_IN: "fading in", FOLLOWING: "following",
@@ -480,24 +481,25 @@ def launch_args(source_dir, station, scenario_arg, scenario, manager_prefix=""):
     return args
 
 
-def fifo_permitted():
-    """Whether this process may run a child at SCHED_FIFO (root or CAP_SYS_NICE)."""
+def realtime_permitted():
+    """Whether this process may run a child in a real-time class (root or CAP_SYS_NICE)."""
     try:
-        return subprocess.run(["chrt", "-f", str(FIFO_PRIORITY), "true"],
+        return subprocess.run(["chrt", "-r", str(RT_PRIORITY), "true"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode == 0
     except OSError:
         return False
 
 
 def manager_prefixes(schedule):
-    """Each host's manager launch-prefix: with `fifo`, SCHED_FIFO and a core of its own, as each
-    station computer runs its 1 kHz loops (the operator's on the first core, the avatar's on the
-    last); empty with `default`."""
-    if schedule != "fifo":
+    """Each host's manager launch-prefix: with `rr` (SCHED_RR) or `fifo` (SCHED_FIFO) at
+    RT_PRIORITY and a core of its own, as each station computer runs its 1 kHz loops (the
+    operator's on the first core, the avatar's on the last); empty with `default`."""
+    if schedule not in ("rr", "fifo"):
         return {"operator": "", "avatar": ""}
     last = max(0, (os.cpu_count() or 1) - 1)
-    return {"operator": "taskset -c 0 chrt -f %d" % FIFO_PRIORITY,
-            "avatar": "taskset -c %d chrt -f %d" % (last, FIFO_PRIORITY)}
+    policy = "-r" if schedule == "rr" else "-f"
+    return {"operator": "taskset -c 0 chrt %s %d" % (policy, RT_PRIORITY),
+            "avatar": "taskset -c %d chrt %s %d" % (last, policy, RT_PRIORITY)}
 
 
 def host_env(base, host_ip, master_ip, port, ros_home):
@@ -539,7 +541,7 @@ def run_case(build_dir, case, args, work, hosts, procs):
             + procs.log("roscore"))
     schedule = args.schedule
     if schedule == "auto":
-        schedule = "fifo" if fifo_permitted() else "default"
+        schedule = "rr" if realtime_permitted() else "default"
     prefixes = manager_prefixes(schedule)
     case.note("schedule %s (managers: operator '%s', avatar '%s')"
               % (schedule, prefixes["operator"], prefixes["avatar"]))
@@ -654,9 +656,10 @@ def main():
     parser.add_argument("--scenario-arg", default="scenario",
                         help="the station launch files' argument naming the scenario")
     parser.add_argument("--keep", action="store_true")
-    parser.add_argument("--schedule", choices=("auto", "fifo", "default"), default="auto",
-                        help="fifo: each station's manager at SCHED_FIFO on a core of its own; "
-                        "default: Linux's default scheduler; auto: fifo where permitted")
+    parser.add_argument("--schedule", choices=("auto", "rr", "fifo", "default"), default="auto",
+                        help="rr / fifo: each station's manager at SCHED_RR / SCHED_FIFO on a "
+                        "core of its own; default: Linux's default scheduler; auto: rr where "
+                        "permitted")
     args = parser.parse_args()
     build_dir = args.build_dir or find_build_dir(args.junit)
     # A SIGTERM (a test runner's timeout) ends the run through the clean-up below.
