@@ -12,7 +12,7 @@
   <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (the controllers tare their F/T sensors and fade in first)"/>
   <arg name="scenario" default="" doc="a name of config/scenarios/*.yaml (empty: none): the avatar world holds the objects it places"/>
   <arg name="manager" default="manager"/>
-  <arg name="manager_prefix" default="" doc="launch-prefix of the manager, e.g. 'chrt -f 80' (SCHED_FIFO, as a station computer runs its 1 kHz loops) or 'taskset -c 1 chrt -f 80'"/>
+  <arg name="manager_prefix" default="" doc="launch-prefix of the manager, e.g. 'taskset -c 1 chrt -r 80' (SCHED_RR on a core of its own, as a station computer runs its 1 kHz loops; SCHED_FIFO can hang roscpp's shutdown, README)"/>
   <arg name="num_worker_threads" default="4"/>
   <arg name="output" default="screen"/>
 

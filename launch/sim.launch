@@ -17,8 +17,8 @@
   <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (after the controllers' F/T tare and fade-in)"/>
   <arg name="mode" default="1" doc="operator mode: 1 force feedback on; 2 off; 3 VR controller (rviz interactive markers; real time)"/>
   <arg name="output" default="screen"/>
-  <arg name="avatar_prefix" default="" doc="launch-prefix of the avatar's manager, e.g. 'taskset -c 1 chrt -f 80'"/>
-  <arg name="operator_prefix" default="" doc="launch-prefix of the operator's manager, e.g. 'taskset -c 0 chrt -f 80'"/>
+  <arg name="avatar_prefix" default="" doc="launch-prefix of the avatar's manager, e.g. 'taskset -c 1 chrt -r 80'"/>
+  <arg name="operator_prefix" default="" doc="launch-prefix of the operator's manager, e.g. 'taskset -c 0 chrt -r 80'"/>
 
   <include file="$(find avatar_telemanip)/launch/avatar_station.launch">
     <arg name="sync" value="$(arg sync)"/>
