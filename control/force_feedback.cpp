@@ -30,6 +30,8 @@ void ForceFeedbackParams::validate() const {
   require(std::isfinite(period_s) && period_s > 0.0, "period_s", "finite and > 0 [s]");
   require(std::isfinite(feedback_gain) && feedback_gain >= 0.0 && feedback_gain <= 10.0,
           "feedback_gain", "in [0, 10]");
+  require(std::isfinite(torque_scale) && torque_scale >= 0.0 && torque_scale <= 1.0,
+          "torque_scale", "in [0, 1]");
   require(std::isfinite(diff_cutoff_hz) && diff_cutoff_hz > 0.0 && diff_cutoff_hz < 0.5 / period_s,
           "diff_cutoff_hz", "in (0, 0.5 / period_s) [Hz]");
   require(std::isfinite(diff_deadband_n) && diff_deadband_n >= 0.0, "diff_deadband_n",
@@ -81,6 +83,7 @@ void ForceFeedback::update(const Vector6d& sensor_wrench_in_hand,
 
   // Eq. (4): tau_f = tau_sensor + tau_diff, both through the operator's body Jacobian.
   Vector6d sensor_wrench = params_.feedback_gain * sensor_wrench_in_hand;
+  sensor_wrench.tail<3>() *= params_.torque_scale;
   Eigen::Vector3d diff_force = params_.feedback_gain * out.f_diff_n;
   // Bound the displayed force (sensor + diff together) and torque, keeping their directions.
   const double force_norm = (sensor_wrench.head<3>() + diff_force).norm();

@@ -64,6 +64,7 @@ void OperatorArmTuning::validate(int dft_size) const {
   const char* o = "OperatorArmTuning";
   require(inRange(command_gain, 0.0, 10.0), o, "command_gain", "in [0, 10]");
   require(inRange(feedback_gain, 0.0, 10.0), o, "feedback_gain", "in [0, 10]");
+  require(inRange(torque_feedback_scale, 0.0, 1.0), o, "torque_feedback_scale", "in [0, 1]");
   require(inRange(operator_position_threshold_rad, 1e-6, 0.5), o, "operator_position_threshold_rad",
           "in (0, 0.5] [rad]");
   require(inRange(operator_velocity_threshold_rad_per_s, 1e-6, 2.0), o,
@@ -92,6 +93,7 @@ OperatorArmTuning OperatorArmControllerParams::initialTuning() const {
   OperatorArmTuning t;
   t.command_gain = command_gain;
   t.feedback_gain = force_feedback.feedback_gain;
+  t.torque_feedback_scale = force_feedback.torque_scale;
   t.operator_position_threshold_rad = operator_limits.position_threshold_rad;
   t.operator_velocity_threshold_rad_per_s = operator_limits.velocity_threshold_rad_per_s;
   t.operator_limit_gain_scale = 1.0;
@@ -154,7 +156,7 @@ OperatorArmController::TunedVector OperatorArmController::packTuning(const Opera
       t.operator_velocity_threshold_rad_per_s, t.operator_limit_gain_scale,
       t.avatar_position_threshold_rad, t.avatar_velocity_threshold_rad_per_s,
       t.avatar_limit_gain_scale, t.observer_amplitude_min, t.observer_amplitude_max,
-      t.null_space_stiffness_nm_per_rad;
+      t.null_space_stiffness_nm_per_rad, t.torque_feedback_scale;
   return v;
 }
 
@@ -232,6 +234,7 @@ void OperatorArmController::applyTuning(const OperatorArmTuning& t) {
   // The values were validated in submitTuning() and are convex combinations of valid ones, so
   // none of these throws; a throw would leave the previous parameters in place.
   force_feedback_params_.feedback_gain = t.feedback_gain;
+  force_feedback_params_.torque_scale = t.torque_feedback_scale;
   operator_limit_params_.position_threshold_rad = t.operator_position_threshold_rad;
   operator_limit_params_.velocity_threshold_rad_per_s = t.operator_velocity_threshold_rad_per_s;
   operator_limit_params_.position_gain =
@@ -286,6 +289,7 @@ void OperatorArmController::stepTuning() {
   t.observer_amplitude_min = v[8];
   t.observer_amplitude_max = v[9];
   t.null_space_stiffness_nm_per_rad = v[10];
+  t.torque_feedback_scale = v[11];
   applyTuning(t);
 }
 

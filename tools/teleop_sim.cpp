@@ -17,7 +17,8 @@
 //        [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]
 //        [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]
 //        [--no-lower-arm-feedback] [--command-gain G] [--feedback-max-torque-nm T]
-//        [--feedback-gain G] [--observer-off] [--human-stiffness N_PER_M]
+//        [--feedback-gain G] [--torque-feedback-scale S] [--observer-off]
+//        [--human-stiffness N_PER_M]
 //        [--human-damping NS_PER_M]
 // The feed-forward shares (0..1) of the avatar impedance: 0 and 0 is Eq. (10) exactly.
 #include <sys/stat.h>
@@ -63,6 +64,7 @@ struct Options {
   double diff_cutoff_hz = -1.0;    // f_diff filters of the force feedback (Eq. 3); < 0: the default
   bool lower_arm_feedback = true;  // false: the operator feels the wrist sensor only
   double feedback_gain = -1.0;     // tau_f gain; < 0: the default
+  double torque_feedback_scale = -1.0;  // on the displayed torque; < 0: the default
   bool observer = true;            // false: clamps at the top of their range (beta stays 1)
   double human_stiffness_n_per_m = -1.0;  // the simulated human's hand; < 0: the default
   double human_damping_n_s_per_m = -1.0;
@@ -77,8 +79,8 @@ struct Options {
          "       [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]\n"
          "       [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]\n"
          "       [--no-lower-arm-feedback] [--command-gain G] [--feedback-max-torque-nm T]\n"
-         "       [--feedback-gain G] [--observer-off] [--human-stiffness N_PER_M]\n"
-         "       [--human-damping NS_PER_M]\n";
+         "       [--feedback-gain G] [--torque-feedback-scale S] [--observer-off]\n"
+         "       [--human-stiffness N_PER_M] [--human-damping NS_PER_M]\n";
   std::exit(2);
 }
 
@@ -137,6 +139,8 @@ Options parse(int argc, char** argv) {
       o.force_feedback = false;
     } else if (a == "--feedback-gain") {
       o.feedback_gain = parseNumber(a, value(), 0.0, 10.0);
+    } else if (a == "--torque-feedback-scale") {
+      o.torque_feedback_scale = parseNumber(a, value(), 0.0, 1.0);
     } else if (a == "--observer-off") {
       o.observer = false;
     } else if (a == "--human-stiffness") {
@@ -324,6 +328,8 @@ int main(int argc, char** argv) {
       config.operator_arm.force_feedback.max_torque_nm = o.feedback_max_torque_nm;
     if (o.feedback_gain >= 0.0)
       config.operator_arm.force_feedback.feedback_gain = o.feedback_gain;
+    if (o.torque_feedback_scale >= 0.0)
+      config.operator_arm.force_feedback.torque_scale = o.torque_feedback_scale;
     if (o.human_stiffness_n_per_m >= 0.0 || o.human_damping_n_s_per_m >= 0.0) {
       at::plant::SimulatedHumanParameters human;
       if (o.human_stiffness_n_per_m >= 0.0)

@@ -15,6 +15,19 @@ station: avatar
 # costs about half but can blow up in hard contact (a forearm pressed on the table).
 integrator: semi_explicit_euler2
 
+# Collision thresholds of both avatar arms (FCI setCollisionBehavior) on the estimated external
+# joint torques [Nm] and the external wrench per base axis [N], [Nm]. The avatar holds objects
+# and people's hands: with the nominal thresholds (20 N per axis) the arm's own estimate stopped
+# it while it held the 1 kg vase (the vase's weight and its acceleration: 24-27 N), at a firm
+# handshake (25 N) and with a forearm resting on a puzzle piece's table (26 N), all
+# (tools/teleop_sim, the main job's tasks). These are the operator arms' thresholds: above those
+# contacts, below the robot's torque limits, and well below the blow of a high five (150 N at
+# the hand, test_avatar_arm_controller_safety). Joint position and velocity reflexes as the Panda.
+reflex:
+  external_torque_threshold_nm: [60, 60, 50, 50, 12, 12, 12]
+  external_force_threshold_n: [80, 80, 80]
+  external_moment_threshold_nm: [30, 30, 30]
+
 torso:
   xyz: [0.0, 0.0, 1.10]  # in avatar/world [m]: shoulder height 1.10 m
   rpy: [0.0, 0.0, 0.0]

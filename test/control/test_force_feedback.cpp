@@ -1,6 +1,7 @@
 // ForceFeedback: Eq. (3), (4), the sign convention, the deadband and the bounds.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <stdexcept>
 
 #include "avatar_telemanip/control/force_feedback.h"
@@ -19,9 +20,11 @@ Jacobian6x7 someJacobian() {
   return j;
 }
 
+// The sensor wrench displayed as it is (torque in full), without the lower-arm term.
 ForceFeedbackParams paramsWithoutDiff() {
   ForceFeedbackParams p;
   p.diff_enabled = false;
+  p.torque_scale = 1.0;
   return p;
 }
 
@@ -50,6 +53,30 @@ TEST(ForceFeedback, GainScalesTheDisplayedWrench) {
   EXPECT_LT((out.wrench_in_hand - 0.5 * sensor).norm(), 1e-12);
   // The observer watches the avatar's force itself, not the gained one.
   EXPECT_LT((out.observed_force_n - sensor.head<3>()).norm(), 1e-12);
+}
+
+TEST(ForceFeedback, TorqueScaleReducesTheDisplayedTorqueOnlyAndIsThreeTenthsByDefault) {
+  ForceFeedbackParams p;
+  p.diff_enabled = false;
+  EXPECT_EQ(p.torque_scale, 0.3);
+  p.feedback_gain = 2.0;
+  ForceFeedback feedback(p);
+  const Jacobian6x7 j = someJacobian();
+  Vector6d sensor;
+  sensor << 3.0, -2.0, 5.0, 0.2, -0.1, 0.3;
+  ForceFeedbackOutput out;
+  feedback.update(sensor, Vector6d::Zero(), j, out);
+  Vector6d expected = 2.0 * sensor;
+  expected.tail<3>() *= 0.3;
+  EXPECT_LT((out.wrench_in_hand - expected).norm(), 1e-12);
+  EXPECT_LT((out.tau_sensor_nm - j.transpose() * expected).norm(), 1e-12);
+  // The observer watches the force, which the scale leaves alone.
+  EXPECT_LT((out.observed_force_n - sensor.head<3>()).norm(), 1e-12);
+  p.torque_scale = 0.0;
+  feedback.setParams(p);
+  feedback.update(sensor, Vector6d::Zero(), j, out);
+  EXPECT_EQ(out.wrench_in_hand.tail<3>().norm(), 0.0);
+  EXPECT_LT((out.wrench_in_hand.head<3>() - 2.0 * sensor.head<3>()).norm(), 1e-12);
 }
 
 TEST(ForceFeedback, LowerArmContactSeenOnlyByTheArmEstimateIsFeltAsForceWithoutTorque) {
@@ -87,7 +114,9 @@ TEST(ForceFeedback, ContactSeenByBothSourcesIsNotCountedTwice) {
   for (int i = 0; i < 3000; ++i)
     feedback.update(wrench, wrench, j, out);
   EXPECT_LT(out.f_diff_n.norm(), 1e-9);
-  EXPECT_LT((out.tau_f_nm - j.transpose() * wrench).norm(), 1e-9);
+  Vector6d displayed = wrench;  // the sensor's wrench alone, its torque scaled
+  displayed.tail<3>() *= feedback.params().torque_scale;
+  EXPECT_LT((out.tau_f_nm - j.transpose() * displayed).norm(), 1e-9);
 }
 
 TEST(ForceFeedback, SmallArmEstimateErrorsStayBelowTheDeadband) {
@@ -127,6 +156,16 @@ TEST(ForceFeedback, ParametersOutOfRangeAreRefusedByName) {
   p = ForceFeedbackParams();
   p.diff_cutoff_hz = 600.0;
   EXPECT_THROW(ForceFeedback{p}, std::invalid_argument);
+  for (double bad : {-0.1, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
+    p = ForceFeedbackParams();
+    p.torque_scale = bad;
+    try {
+      ForceFeedback feedback(p);
+      FAIL() << "torque_scale " << bad << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("torque_scale"), std::string::npos);
+    }
+  }
   ForceFeedback feedback;
   p = ForceFeedbackParams();
   p.max_force_n = 0.0;

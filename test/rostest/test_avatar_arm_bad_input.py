@@ -315,7 +315,10 @@ class ArmStation(object):
             self.clear_states()
             t0 = rospy.get_time()
             rospy.sleep(STEADY_FOLLOWING_S)
-            if self.seen_states() == {AvatarFeedback.STATE_FOLLOWING}:
+            # Without the 1 kHz feedback the state comes from the 1 Hz diagnostics.
+            steady = (self.seen_states() == {AvatarFeedback.STATE_FOLLOWING} if self.use_feedback
+                      else self.state() == AvatarFeedback.STATE_FOLLOWING)
+            if steady:
                 return self.hand_pose()
             status = self.diagnostics_after(t0) or {}
             rospy.logwarn("attempt %d: the arm left following before the bad input (states %s, "

@@ -4,7 +4,7 @@
 This node plays the operator station against the simulated avatar station
 (avatar_arm_station.launch). Once the arm follows valid commands at the hand's pose, with
 dynamic_reconfigure's client on the nodelet's private namespace:
- 1. translational_stiffness 3000 -> 1500 N/m: the server replies 1500; the applied stiffness
+ 1. translational_stiffness 2000 -> 1500 N/m: the server replies 1500; the applied stiffness
     (diagnostics) passes through intermediate values and is within 1 % of 1500 N/m 2.5 s later
     (time constant 0.5 s). The torque steps on <side>/arm_command are logged, not asserted: the
     goal stands still, so the hand sits at it and a retuning changes no torque (the smoothness
@@ -97,10 +97,10 @@ class AvatarArmReconfigure(unittest.TestCase):
         reference = s.start_following(self)
         client = Client(rospy.resolve_name("/avatar/%s_arm" % s.side), timeout=10.0)
         start_config = client.get_configuration(timeout=5.0)
-        self.assertEqual(start_config["translational_stiffness"], 3000.0)
+        self.assertEqual(start_config["translational_stiffness"], 2000.0)
         rospy.sleep(1.0)
         applied, start_values = self.applied_after(rospy.get_time())
-        self.assertLess(abs(applied - 3000.0), 1.0, "the start value is applied")
+        self.assertLess(abs(applied - 2000.0), 1.0, "the start value is applied")
         before_step, before_pairs, before_span = self.largest_torque_step()
 
         # 1. In range: applied smoothly.
@@ -109,7 +109,7 @@ class AvatarArmReconfigure(unittest.TestCase):
         self.assertEqual(reply["translational_stiffness"], 1500.0)
         seen, final = self.settle(changed_at, 1500.0)
         step, pairs, span = self.largest_torque_step()
-        rospy.loginfo("3000 -> 1500 N/m: applied %s then %.1f N/m; largest torque step %.3f Nm "
+        rospy.loginfo("2000 -> 1500 N/m: applied %s then %.1f N/m; largest torque step %.3f Nm "
                       "over %d ticks (before the change %.3f Nm over %d ticks); torque span "
                       "%.2f Nm (before %.2f Nm)", ["%.0f" % v for v in seen], final, step,
                       pairs, before_step, before_pairs, span, before_span)

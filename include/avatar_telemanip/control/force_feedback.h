@@ -25,6 +25,14 @@ namespace control {
 struct ForceFeedbackParams {
   /// Gain on the displayed wrench (1 = the operator feels the avatar's wrench) [-], [0, 10].
   double feedback_gain = 1.0;
+  /// Scale on the displayed torque, on top of feedback_gain [-], [0, 1]. The wrist loop is the
+  /// stiff one: a hand held in contact turns back with the avatar's rotational stiffness
+  /// (150 Nm/rad) on the operator's wrist, whose human side holds with about 3 Nm/rad, so the
+  /// displayed torque sets the operator's wrist ringing at 25-28 Hz (through the F/T sensor's
+  /// 15 Hz low-pass), above the observer's bin; in the whole system (tools/teleop_sim, puzzle and
+  /// handshake) that ended in joint-velocity stops of the avatar's wrist at 1.0, and none at 0.3.
+  /// The force is displayed in full.
+  double torque_scale = 0.3;
   /// Cut-off of the low-pass filters on f_panda and f_sensor in Eq. (3) [Hz], (0, 0.5/period).
   /// It bounds the bandwidth of the lower-arm loop: a forearm resting on the table, displayed
   /// through f_diff, chatters at 17 Hz (on and off every 58 ms, up to 128 N) with 5 Hz, and

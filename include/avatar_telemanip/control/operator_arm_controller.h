@@ -64,6 +64,7 @@ namespace control {
 struct OperatorArmTuning {
   double command_gain = 3.0;                                          // tau_cmd gain [-], [0, 10]
   double feedback_gain = 1.0;                                         // tau_f gain [-], [0, 10]
+  double torque_feedback_scale = 0.3;  // on the displayed torque (ForceFeedbackParams) [-], [0, 1]
   double operator_position_threshold_rad = 0.17453292519943295;       // t_p [rad], (0, 0.5]
   double operator_velocity_threshold_rad_per_s = 0.6981317007977318;  // t_v [rad/s], (0, 2]
   double operator_limit_gain_scale = 1.0;  // on the configured gamma_p, gamma_v [-], [0, 10]
@@ -250,7 +251,7 @@ class OperatorArmController {
   const OscillationObserver& observer() const { return observer_; }
 
  private:
-  static constexpr int kSmoothTuned = 11;  // continuous tuned values, smoothed together
+  static constexpr int kSmoothTuned = 12;  // continuous tuned values, smoothed together
   using TunedVector = Eigen::Matrix<double, kSmoothTuned, 1>;
   static TunedVector packTuning(const OperatorArmTuning& tuning);
 
