@@ -17,7 +17,7 @@
 //        [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]
 //        [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]
 //        [--no-lower-arm-feedback] [--command-gain G] [--feedback-max-torque-nm T]
-//        [--feedback-gain G] [--torque-feedback-scale S] [--observer-off]
+//        [--feedback-gain G] [--torque-feedback-scale S] [--observer-off] [--observer-bin K]
 //        [--human-stiffness N_PER_M]
 //        [--human-damping NS_PER_M]
 // The feed-forward shares (0..1) of the avatar impedance: 0 and 0 is Eq. (10) exactly.
@@ -65,6 +65,7 @@ struct Options {
   bool lower_arm_feedback = true;  // false: the operator feels the wrist sensor only
   double feedback_gain = -1.0;     // tau_f gain; < 0: the default
   double torque_feedback_scale = -1.0;  // on the displayed torque; < 0: the default
+  int observer_bin = -1;                // the observer's DFT bin; < 0: the default
   bool observer = true;            // false: clamps at the top of their range (beta stays 1)
   double human_stiffness_n_per_m = -1.0;  // the simulated human's hand; < 0: the default
   double human_damping_n_s_per_m = -1.0;
@@ -80,6 +81,7 @@ struct Options {
          "       [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]\n"
          "       [--no-lower-arm-feedback] [--command-gain G] [--feedback-max-torque-nm T]\n"
          "       [--feedback-gain G] [--torque-feedback-scale S] [--observer-off]\n"
+         "       [--observer-bin K]\n"
          "       [--human-stiffness N_PER_M] [--human-damping NS_PER_M]\n";
   std::exit(2);
 }
@@ -143,6 +145,8 @@ Options parse(int argc, char** argv) {
       o.torque_feedback_scale = parseNumber(a, value(), 0.0, 1.0);
     } else if (a == "--observer-off") {
       o.observer = false;
+    } else if (a == "--observer-bin") {
+      o.observer_bin = static_cast<int>(parseNumber(a, value(), 1.0, 255.0));
     } else if (a == "--human-stiffness") {
       o.human_stiffness_n_per_m = parseNumber(a, value(), 0.0, 5000.0);
     } else if (a == "--human-damping") {
@@ -338,6 +342,8 @@ int main(int argc, char** argv) {
         human.damping_n_s_per_m = o.human_damping_n_s_per_m;
       config.operator_human = human;
     }
+    if (o.observer_bin > 0)
+      config.operator_arm.observer.bin = o.observer_bin;
     if (!o.observer) {
       // As a person switches it off with dynamic_reconfigure: v rises only above 1e6 (an
       // oscillation of 7,800 N), so beta stays 1.
