@@ -104,17 +104,32 @@ if [ "$ROSTESTS" -eq 1 ]; then
   at_source_ros_build
   runtime="$(g++ -print-file-name=libasan.so):$(g++ -print-file-name=libubsan.so)"
   rm -rf "$BUILD/test_results"
+  # Every process of the rostests (nodelet managers, tools, test nodes) writes its sanitizer
+  # reports to a file of its own here (roslaunch keeps the processes' stderr in its own logs).
+  reports_dir="$LOGS/run_tests_reports"
+  mkdir -p "$reports_dir"
+  # The build folder's make_urdf and launch files are the sanitized build's (at_source_ros).
+  make -C "$BUILD" -j"$AT_JOBS" all >"$LOGS/build_all.log" 2>&1 ||
+    { tail -30 "$LOGS/build_all.log"; exit 1; }
   set +e
-  ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:verify_asan_link_order=0" LD_PRELOAD="$runtime" \
-    make -C "$BUILD" -j1 run_tests >"$LOGS/run_tests.log" 2>&1
+  ASAN_OPTIONS="detect_leaks=0:halt_on_error=1:verify_asan_link_order=0:log_path=$reports_dir/asan" \
+    UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports_dir/ubsan" \
+    LD_PRELOAD="$runtime" make -C "$BUILD" -j1 run_tests >"$LOGS/run_tests.log" 2>&1
   set -e
+  reports=$(cat "$reports_dir"/* 2>/dev/null | grep -cE "ERROR: AddressSanitizer|runtime error:" ||
+    true)
   if catkin_test_results "$BUILD/test_results" >"$LOGS/run_tests.summary" 2>&1 &&
+    [ "$reports" -eq 0 ] &&
     ! grep -qE "ERROR: AddressSanitizer|runtime error:" "$LOGS/run_tests.log"; then
     passed+=("run_tests")
-    echo "PASS  run_tests (rostests, script tests): $(tail -1 "$LOGS/run_tests.summary")"
+    echo "PASS  run_tests (rostests, script tests): $(tail -1 "$LOGS/run_tests.summary")," \
+      "no sanitizer report"
   else
     failed+=("run_tests")
-    echo "FAIL  run_tests: $(tail -1 "$LOGS/run_tests.summary"), logs $LOGS/run_tests.log"
+    echo "FAIL  run_tests: $(tail -1 "$LOGS/run_tests.summary"), $reports sanitizer report(s)" \
+      "in $reports_dir, logs $LOGS/run_tests.log"
+    grep -h -m3 -E "ERROR: AddressSanitizer|runtime error:" "$reports_dir"/* 2>/dev/null |
+      sed 's/^/      /' || true
   fi
 fi
 
