@@ -324,7 +324,7 @@ class ArmStation(object):
             rospy.logwarn("attempt %d: the arm left following before the bad input (states %s, "
                           "last stop reason %s, plant loop %s Hz); starting again", attempt,
                           sorted(self.seen_states()), status.get("last stop reason"),
-                          self.plant_rates_since(t0 - 1.0))
+                          self.plant_rates_between(t0 - 1.0))
             deadline = rospy.get_time() + 8.0
             while self.state() == AvatarFeedback.STATE_STOPPED and rospy.get_time() < deadline:
                 rospy.sleep(0.02)
@@ -334,10 +334,9 @@ class ArmStation(object):
         test.fail("the arm did not follow for %.1f s in %d attempts"
                   % (STEADY_FOLLOWING_S, START_ATTEMPTS))
 
-    def plant_rates_since(self, t_s):
-        """The plant's loop rates [Hz] in its diagnostics received after t_s."""
-        return [float(d["loop rate [Hz]"])
-                for d in self.plant_diagnostics_between(t_s, float("inf"))]
+    def plant_rates_between(self, t0_s, t1_s=float("inf")):
+        """The plant's loop rates [Hz] in its diagnostics received in (t0_s, t1_s]."""
+        return [float(d["loop rate [Hz]"]) for d in self.plant_diagnostics_between(t0_s, t1_s)]
 
     def real_time_kept(self, t0_s, t1_s):
         """(kept, rates): whether every plant diagnostics window received in [t0_s, t1_s + 1.5 s]
@@ -347,8 +346,7 @@ class ArmStation(object):
         while not self.plant_diagnostics_between(t1_s + 1.0, float("inf")) and \
                 rospy.get_time() < deadline and not rospy.is_shutdown():
             rospy.sleep(0.05)
-        rates = [float(d["loop rate [Hz]"])
-                 for d in self.plant_diagnostics_between(t0_s, t1_s + 1.5)]
+        rates = self.plant_rates_between(t0_s, t1_s + 1.5)
         return all(r >= MIN_PLANT_RATE_HZ for r in rates), rates
 
 
