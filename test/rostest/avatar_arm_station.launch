@@ -4,6 +4,10 @@
        one manager with the simulated plant and the AvatarArm nodelet of one side. -->
   <arg name="side" default="right"/>
   <arg name="output" default="log"/>
+  <!-- The manager's launch-prefix. AVATAR_TELEMANIP_TEST_MANAGER_PREFIX, e.g. "chrt -r 80"
+       (scripts/test.sh sets it where permitted): its 1 kHz loop at SCHED_RR, as on a station
+       computer. -->
+  <arg name="manager_prefix" default="$(optenv AVATAR_TELEMANIP_TEST_MANAGER_PREFIX)"/>
 
   <include file="$(find avatar_telemanip)/launch/description.launch">
     <arg name="station" value="avatar"/>
@@ -13,7 +17,8 @@
     <rosparam command="load" ns="station"
               file="$(find avatar_telemanip)/config/stations/avatar.yaml"/>
     <rosparam command="load" file="$(find avatar_telemanip)/config/nodelets/avatar.yaml"/>
-    <node pkg="nodelet" type="nodelet" name="manager" args="manager" output="$(arg output)">
+    <node pkg="nodelet" type="nodelet" name="manager" args="manager" output="$(arg output)"
+          launch-prefix="$(arg manager_prefix)">
       <param name="num_worker_threads" value="4"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="plant" output="$(arg output)"

@@ -41,8 +41,11 @@ again): the hands move slowly through the workspace, and each kill comes while t
 hand moves (at least MIN_TASK_SPEED_M_PER_S, from its commands). --scenario "" runs with the
 human at rest (no speed check).
 
-Real time: the cases' figures presuppose that the stations keep their 1 kHz loops: a case that fails while a plant's loop rate (its diagnostics) fell below
-MIN_PLANT_RATE_HZ is reported as skipped, with the rates and what went wrong, not as passed.
+Real time: the cases' figures presuppose that the stations keep their 1 kHz loops. Where
+permitted, each station's manager runs at SCHED_RR on a core of its own (RT_PRIORITY). A case that
+fails while a plant's loop rate (its diagnostics) fell below MIN_PLANT_RATE_HZ, or its wake-up
+lateness p99 rose above MAX_PLANT_LATENESS_P99_US, is reported as skipped, with the figures and
+what went wrong, not as passed.
 
 Usage: /usr/bin/python3 test/scripts/test_kill_manager.py --junit FILE [--build-dir DIR]
        [--case operator|avatar] [--scenario NAME] [--keep]
@@ -54,6 +57,7 @@ import math
 import os
 import shutil
 import signal
+import subprocess
 import sys
 import tempfile
 import threading
@@ -97,11 +101,22 @@ PREDICTION_NON_FINITE = 2  # control::PredictionStatus::kNonFinite
 # starve the other station's loop into the robot's communication reflex, which two computers
 # would not see.
 STATION_NICENESS = -10
+# Where this process may (CAP_SYS_NICE, two cores or more), each station's nodelet manager runs
+# at SCHED_RR RT_PRIORITY on a core of its own (launch arg manager_prefix), as a station computer
+# runs its 1 kHz loops: under the default scheduler on a two-core machine shared with this node
+# and the master, the plants' loops woke up to 9 ms late at the 99th percentile and about one
+# tick in twenty went without the controllers' answer; the stale torques kicked the avatar's
+# wrist into the joint-velocity reflex now and then. At SCHED_RR: p99 under 0.3 ms, a few missed
+# ticks in four thousand. SCHED_RR, not SCHED_FIFO: FIFO can hang roscpp's shutdown (README).
+RT_PRIORITY = 80
 SINCE_SCAN_MARGIN_S = 0.5  # Watcher.since()
 # A case that fails while a plant's loop ran below this rate is skipped, not failed: the machine
 # did not give the stations real time (its cores shared with other work), which is what the
 # case's figures presuppose; the reason and the rates are reported.
 MIN_PLANT_RATE_HZ = 950.0
+# ... or while a plant's loop woke up later than this at the 99th percentile of a report window
+# (the station loops' goal: a period error p99 under 0.2 ms).
+MAX_PLANT_LATENESS_P99_US = 1000.0
 STEADY_FOLLOWING_S = 0.5  # the kill comes after this long of uninterrupted following
 
 HOLDING, FADING_IN, FOLLOWING, STOPPED = 0, 1, 2, 3
@@ -315,6 +330,22 @@ def wait_for_sample(w, name, t0, predicate, timeout_s, period_s=0.02):
 
 
 # ------------------------------------------------------------------ the two stations
+def real_time_prefixes():
+    """{station: manager launch-prefix}: each station's nodelet manager at SCHED_RR
+    RT_PRIORITY on a core of its own, as a station computer runs its 1 kHz loops, where this
+    process may do so (CAP_SYS_NICE, at least two cores); else ({}, the reason)."""
+    cores = os.cpu_count() or 1
+    if cores < 2:
+        return {}, "one core only"
+    try:
+        subprocess.run(["taskset", "-c", "0", "chrt", "-r", str(RT_PRIORITY), "true"],
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    except (OSError, subprocess.CalledProcessError):
+        return {}, "chrt -r %d is not permitted here" % RT_PRIORITY
+    return {"operator": "taskset -c 0 chrt -r %d" % RT_PRIORITY,
+            "avatar": "taskset -c %d chrt -r %d" % (cores - 1, RT_PRIORITY)}, ""
+
+
 class Stations:
     def __init__(self, procs, env, scenario_args):
         self.procs = procs
@@ -322,6 +353,11 @@ class Stations:
         self.scenario_args = scenario_args
         self.launches = {}
         self.starts = collections.Counter()
+        self.prefixes, why_not = real_time_prefixes()
+        self.scheduling = (
+            "managers at SCHED_RR %d, operator on core 0, avatar on core %d"
+            % (RT_PRIORITY, (os.cpu_count() or 1) - 1) if self.prefixes else
+            "default scheduler at niceness %d (%s)" % (STATION_NICENESS, why_not))
 
     def start(self, station):
         self.starts[station] += 1
@@ -329,6 +365,8 @@ class Stations:
         args = ["nice", "-n", str(niceness), "roslaunch", "avatar_telemanip",
                 "%s_station.launch" % station, "sim:=true", "output:=log"]
         args += self.scenario_args
+        if station in self.prefixes:
+            args.append("manager_prefix:=%s" % self.prefixes[station])
         self.launches[station] = self.procs.start("%s_launch" % station, args, self.env)
 
     def stop(self, station):
@@ -485,6 +523,13 @@ def fade_in_after(w, t0, case, who):
 
 def check_follows(w, chain, t_following, case):
     time.sleep(1.0)  # one second of following to look at
+    changes = transitions(w.since("feedback", t_following, t_following + 1.0))
+    stops = ["%s at %.3f s" % (REFLEX_NAMES.get(r, str(r)), t - t_following)
+             for t, r in w.since("reflexes", t_following, t_following + 1.0)]
+    require(all(state == FOLLOWING for _, state in changes),
+            "the avatar arm left following within 1 s: %s; reflex stops: %s"
+            % (["%s at %.3f s" % (STATE_NAMES.get(st, str(st)), t - t_following)
+                for t, st in changes], stops))
     errors = follow_errors(w, chain, t_following + 0.2, t_following + 1.0)
     median = float(np.median(errors))
     case.note("avatar hand to the position of the command applied, while following again: "
@@ -717,18 +762,26 @@ def real_time_kept(w, t0, t1):
         reports = [(name, values) for t, name, values in w.diagnostics
                    if t0 <= t <= t1 and name.endswith("plant: plant")]
     rates = collections.defaultdict(list)
+    lateness = collections.defaultdict(list)
     for name, values in reports:
         try:
             rate = float(values.get("loop rate [Hz]", "nan"))
+            late_us = float(values.get("loop wake-up lateness p99 [us]", "nan"))
         except ValueError:
             continue
         if rate > 0.0:
             rates[name.split(":")[0]].append(rate)
+            if math.isfinite(late_us):
+                lateness[name.split(":")[0]].append(late_us)
     lowest = dict((name, min(r)) for name, r in rates.items())
+    latest = dict((name, max(r)) for name, r in lateness.items())
     text = ", ".join("%s %.0f Hz" % (name, rate) for name, rate in sorted(lowest.items()))
-    return (bool(lowest) and min(lowest.values()) >= MIN_PLANT_RATE_HZ,
-            "lowest plant loop rates %s (needed: %.0f Hz)" % (text or "none reported",
-                                                             MIN_PLANT_RATE_HZ))
+    late_text = ", ".join("%s %.0f us" % (name, us) for name, us in sorted(latest.items()))
+    kept = (bool(lowest) and min(lowest.values()) >= MIN_PLANT_RATE_HZ and
+            all(us <= MAX_PLANT_LATENESS_P99_US for us in latest.values()))
+    return (kept, "lowest plant loop rates %s (needed: %.0f Hz), largest wake-up lateness p99 "
+            "%s (allowed: %.0f us)" % (text or "none reported", MIN_PLANT_RATE_HZ,
+                                       late_text or "none reported", MAX_PLANT_LATENESS_P99_US))
 
 
 def run(build_dir, cases, args):
@@ -790,9 +843,9 @@ def run(build_dir, cases, args):
                                stations.log("operator")))
             return
         case.seconds = time.time() - t0
-        case.note("teleoperation after %.1f s (master port %d%s)"
+        case.note("teleoperation after %.1f s (master port %d%s; %s)"
                   % (case.seconds, port, ", scenario " + args.scenario if args.scenario else
-                     ", the human at rest"))
+                     ", the human at rest", stations.scheduling))
         for name, body in (("operator_manager_killed", case_operator_killed),
                            ("avatar_manager_killed", case_avatar_killed)):
             if args.case and not name.startswith(args.case):
