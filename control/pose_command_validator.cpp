@@ -1,5 +1,6 @@
 #include "avatar_telemanip/control/pose_command_validator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -109,7 +110,7 @@ CommandStatus PoseCommandValidator::evaluate(PoseCommand& command, std::int64_t 
       return CommandStatus::kStampOlderThanLastAccepted;
     }
   }
-  if (command.stamp_ns > now_ns + future_tolerance_ns_) {
+  if (command.stamp_ns > std::max(now_ns, command.receipt_ns) + future_tolerance_ns_) {
     return CommandStatus::kStampInFuture;
   }
   return CommandStatus::kAccepted;

@@ -254,6 +254,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     c.orientation_torso_hand = Eigen::Quaterniond(o.w, o.x, o.y, o.z);
     c.frame_id.assign(msg.header.frame_id.data(), msg.header.frame_id.size());
     c.stamp_ns = static_cast<std::int64_t>(msg.header.stamp.toNSec());
+    c.receipt_ns = static_cast<std::int64_t>(event.getReceiptTime().toNSec());
     c.sequence = msg.seq;
     const std::string& publisher = event.getPublisherName();
     c.publisher_id.assign(publisher.data(), publisher.size());

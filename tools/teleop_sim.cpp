@@ -20,6 +20,7 @@
 //        [--feedback-gain G] [--torque-feedback-scale S] [--observer-off] [--observer-bin K]
 //        [--human-stiffness N_PER_M]
 //        [--human-damping NS_PER_M]
+//        [--operator-limit-gain-scale S] [--avatar-limit-gain-scale S] [--no-avatar-prediction]
 // The feed-forward shares (0..1) of the avatar impedance: 0 and 0 is Eq. (10) exactly.
 #include <sys/stat.h>
 #include <algorithm>
@@ -69,6 +70,9 @@ struct Options {
   bool observer = true;            // false: clamps at the top of their range (beta stays 1)
   double human_stiffness_n_per_m = -1.0;  // the simulated human's hand; < 0: the default
   double human_damping_n_s_per_m = -1.0;
+  double operator_limit_gain_scale = -1.0;  // on the operator's gamma_p, gamma_v; < 0: 1
+  double avatar_limit_gain_scale = -1.0;    // on the predicted avatar's gamma_p, gamma_v
+  bool avatar_prediction = true;            // false: tau_la off (Eq. 8)
   int max_shift_ms = 200;
 };
 
@@ -82,7 +86,9 @@ struct Options {
          "       [--no-lower-arm-feedback] [--command-gain G] [--feedback-max-torque-nm T]\n"
          "       [--feedback-gain G] [--torque-feedback-scale S] [--observer-off]\n"
          "       [--observer-bin K]\n"
-         "       [--human-stiffness N_PER_M] [--human-damping NS_PER_M]\n";
+         "       [--human-stiffness N_PER_M] [--human-damping NS_PER_M]\n"
+         "       [--operator-limit-gain-scale S] [--avatar-limit-gain-scale S]\n"
+         "       [--no-avatar-prediction]\n";
   std::exit(2);
 }
 
@@ -151,6 +157,12 @@ Options parse(int argc, char** argv) {
       o.human_stiffness_n_per_m = parseNumber(a, value(), 0.0, 5000.0);
     } else if (a == "--human-damping") {
       o.human_damping_n_s_per_m = parseNumber(a, value(), 0.0, 500.0);
+    } else if (a == "--operator-limit-gain-scale") {
+      o.operator_limit_gain_scale = parseNumber(a, value(), 0.0, 10.0);
+    } else if (a == "--avatar-limit-gain-scale") {
+      o.avatar_limit_gain_scale = parseNumber(a, value(), 0.0, 10.0);
+    } else if (a == "--no-avatar-prediction") {
+      o.avatar_prediction = false;
     } else {
       usage("unknown argument '" + a + "'");
     }
@@ -352,6 +364,15 @@ int main(int argc, char** argv) {
     }
     if (o.acceleration_feedforward >= 0.0)
       config.avatar_acceleration_feedforward = o.acceleration_feedforward;
+    if (o.operator_limit_gain_scale >= 0.0) {
+      config.operator_arm.operator_limits.position_gain *= o.operator_limit_gain_scale;
+      config.operator_arm.operator_limits.velocity_gain *= o.operator_limit_gain_scale;
+    }
+    if (o.avatar_limit_gain_scale >= 0.0) {
+      config.operator_arm.avatar_model.limits.position_gain *= o.avatar_limit_gain_scale;
+      config.operator_arm.avatar_model.limits.velocity_gain *= o.avatar_limit_gain_scale;
+    }
+    config.operator_arm.avatar_limit_avoidance_enabled = o.avatar_prediction;
     at::system::TeleopSystem system(config, &scenario);
     system.setScenario(&scenario, o.lead_in_s);
 

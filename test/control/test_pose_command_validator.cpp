@@ -121,6 +121,29 @@ TEST_F(ValidatorTest, RejectsAStampInTheFutureBeyondTheToleranceAndCountsIt) {
   EXPECT_EQ(next(c), CommandStatus::kAccepted);
 }
 
+// The controller checks at its robot state's stamp; a state handled late (here 50 ms after its
+// stamp) must not make a command stamped at its arrival read as future.
+TEST_F(ValidatorTest, TheFutureIsJudgedFromTheCommandsReceiptWhenThatIsLater) {
+  const std::int64_t tolerance_ns = 20 * kMs;
+  // A receipt time before the check's time does not move the check earlier.
+  PoseCommand c = command(now_ + tolerance_ns, ++sequence_);
+  c.receipt_ns = now_ - 100 * kMs;
+  EXPECT_EQ(next(c), CommandStatus::kAccepted);
+  // Without one (0), the check's time alone.
+  c = command(now_ + 60 * kMs, ++sequence_);
+  EXPECT_EQ(next(c), CommandStatus::kStampInFuture);
+  // Received 50 ms after the state the controller checks at, stamped at its arrival: accepted.
+  const std::int64_t receipt_ns = now_ + 50 * kMs;
+  c = command(receipt_ns, ++sequence_);
+  c.receipt_ns = receipt_ns;
+  EXPECT_EQ(next(c), CommandStatus::kAccepted);
+  // Stamped beyond the tolerance after its own receipt: future.
+  c = command(receipt_ns + kMs + tolerance_ns + 1, ++sequence_);
+  c.receipt_ns = receipt_ns + kMs;
+  EXPECT_EQ(next(c), CommandStatus::kStampInFuture);
+  EXPECT_EQ(validator_.counters().count(CommandStatus::kStampInFuture), 2u);
+}
+
 TEST_F(ValidatorTest, ASecondPublisherStopsTheStreamUntilItHasBeenSilentFor1s) {
   EXPECT_EQ(next(command(now_, ++sequence_, "/intruder")), CommandStatus::kMultiplePublishers);
   EXPECT_TRUE(validator_.publisherConflict());

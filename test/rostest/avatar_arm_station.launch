@@ -23,12 +23,6 @@
     </node>
     <node pkg="nodelet" type="nodelet" name="plant" output="$(arg output)"
           args="load avatar_telemanip/StationPlant manager"/>
-    <!-- The arm checks a command's stamp against its robot state's stamp, and on this one
-         machine the test node and rostopic (starting up) share the cores with the station: a
-         state callback that runs 20 ms after its stamp made a command stamped "now" read as future once. The
-         future_stamp case stamps its commands 1 s ahead; the tolerance itself is a gtest
-         (test_pose_command_validator). -->
-    <param name="$(arg side)_arm/future_stamp_tolerance_s" value="0.1"/>
     <node pkg="nodelet" type="nodelet" name="$(arg side)_arm" output="$(arg output)"
           args="load avatar_telemanip/AvatarArm manager"/>
   </group>

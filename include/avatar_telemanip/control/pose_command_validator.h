@@ -5,7 +5,7 @@
 // quaternion is far from unit length (a small error is normalised instead), when its frame is
 // not the expected one, when more than one publisher commands the stream, when it repeats the
 // sequence number of the last accepted command, when its stamp is older than the last accepted
-// one, or when its stamp lies in the future beyond a tolerance. The stream's history (last stamp
+// one, or when its stamp lies in the future (after its receipt) beyond a tolerance. The stream's history (last stamp
 // and sequence) belongs to one publisher: when a different publisher takes over after the first
 // has been silent, the history starts again.
 //
@@ -31,6 +31,11 @@ struct PoseCommand {
   Eigen::Quaterniond orientation_torso_hand = Eigen::Quaterniond::Identity();
   FixedName frame_id;          // frame the pose is expressed in
   std::int64_t stamp_ns = 0;   // [ns] the operator's sample time
+  /// [ns] when the receiver took the command in (ROS: the subscription's receipt time), on the
+  /// stamps' clock; 0: unknown. A stamp is "in the future" against the later of this and the
+  /// check's time: the controller checks at its robot state's stamp, which on a loaded machine
+  /// can lie well before the moment a command stamped "now" arrived.
+  std::int64_t receipt_ns = 0;
   std::uint64_t sequence = 0;  // increasing per operator session
   FixedName publisher_id;      // who sent it (ROS: the publisher's caller id)
   int publisher_count = 0;     // publishers the subscriber sees on the topic (0: unknown)
@@ -77,7 +82,8 @@ class PoseCommandValidator {
  public:
   explicit PoseCommandValidator(const PoseCommandValidatorParameters& parameters = {});
 
-  /// Checks command at the receiver's time now_ns (same clock as the stamps), normalises its
+  /// Checks command at the receiver's time now_ns (same clock as the stamps; the future check
+  /// takes the later of now_ns and command.receipt_ns), normalises its
   /// quaternion when the error is small, counts the verdict and returns it. An accepted command
   /// becomes the stream's last accepted one.
   CommandStatus check(PoseCommand& command, std::int64_t now_ns);
