@@ -317,6 +317,10 @@ int main(int argc, char** argv) {
   // arm that only rests would flatter the mean.
   double sum_error = 0.0, sum_latency = 0.0;
   int arms_counted = 0;
+  // Per side, over the tasks that arm performs: the mean of every evaluated tick.
+  std::array<double, 2> side_error_sum_mm{};
+  std::array<long long, 2> side_ticks{};
+  std::array<int, 2> side_tasks{};
   std::ofstream shifts(o.output_dir + "/error_vs_shift.csv");
   shifts << "task,side,shift_ms,error_mm\n";
 
@@ -485,6 +489,9 @@ int main(int argc, char** argv) {
         sum_error += r.mean_error_mm;
         sum_latency += r.latency_ms;
         ++arms_counted;
+        side_error_sum_mm[s] += r.mean_error_mm * static_cast<double>(r.evaluated);
+        side_ticks[s] += r.evaluated;
+        ++side_tasks[s];
       }
     }
     std::cout << "   " << end_s << " s simulated in " << wall_s << " s (real-time factor " << rtf
@@ -499,6 +506,18 @@ int main(int argc, char** argv) {
               << " arms that perform a task (commanded hand travel > 5 cm): translation error "
               << sum_error / arms_counted << " mm (paper: 6.6 mm), latency at the error minimum "
               << sum_latency / arms_counted << " ms (paper: 44 ms round trip).\n";
+    std::cout << "Per arm, over every tick of the tasks it performs:";
+    for (int s = 0; s < 2; ++s) {
+      if (side_ticks[s] == 0)
+        continue;
+      char part[160];
+      std::snprintf(part, sizeof(part), " %s %.2f mm (%d tasks, %.1f s)",
+                    at::plant::toString(static_cast<Side>(s)),
+                    side_error_sum_mm[s] / static_cast<double>(side_ticks[s]), side_tasks[s],
+                    static_cast<double>(side_ticks[s]) * at::kControlPeriodS);
+      std::cout << part << (s == 0 && side_ticks[1] > 0 ? ";" : "");
+    }
+    std::cout << ".\n";
   }
   std::cout << "Safety stops in all tasks (Table 3): torque " << stops_total[0] << ", velocity "
             << stops_total[1] << ", force " << stops_total[2] << ", communication "
