@@ -25,6 +25,8 @@ const char* toString(CommandStatus status) {
       return "stamp older than the last accepted";
     case CommandStatus::kStampInFuture:
       return "stamp in the future";
+    case CommandStatus::kStampTooOld:
+      return "stamp older than the maximum age";
   }
   return "unknown";
 }
@@ -50,6 +52,10 @@ void PoseCommandValidatorParameters::validate() const {
     throw std::invalid_argument("future_stamp_tolerance_s = " +
                                 std::to_string(future_stamp_tolerance_s) + " is outside [0, 10] s");
   }
+  if (!(max_command_age_s > 0.0 && max_command_age_s <= 10.0)) {
+    throw std::invalid_argument("max_command_age_s = " + std::to_string(max_command_age_s) +
+                                " is outside (0, 10] s");
+  }
   if (!(publisher_silence_s > 0.0 && publisher_silence_s <= 60.0)) {
     throw std::invalid_argument("publisher_silence_s = " + std::to_string(publisher_silence_s) +
                                 " is outside (0, 60] s");
@@ -62,6 +68,7 @@ PoseCommandValidator::PoseCommandValidator(const PoseCommandValidatorParameters&
   expected_frame_ = FixedName(parameters_.expected_frame);
   future_tolerance_ns_ =
       static_cast<std::int64_t>(std::llround(parameters_.future_stamp_tolerance_s * 1e9));
+  max_age_ns_ = static_cast<std::int64_t>(std::llround(parameters_.max_command_age_s * 1e9));
   publisher_silence_ns_ =
       static_cast<std::int64_t>(std::llround(parameters_.publisher_silence_s * 1e9));
 }
@@ -110,8 +117,12 @@ CommandStatus PoseCommandValidator::evaluate(PoseCommand& command, std::int64_t 
       return CommandStatus::kStampOlderThanLastAccepted;
     }
   }
-  if (command.stamp_ns > std::max(now_ns, command.receipt_ns) + future_tolerance_ns_) {
+  const std::int64_t checked_at_ns = std::max(now_ns, command.receipt_ns);
+  if (command.stamp_ns > checked_at_ns + future_tolerance_ns_) {
     return CommandStatus::kStampInFuture;
+  }
+  if (command.stamp_ns < now_ns - max_age_ns_) {
+    return CommandStatus::kStampTooOld;
   }
   return CommandStatus::kAccepted;
 }

@@ -102,6 +102,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
       readOptional(pnh, "acceleration_feedforward", p.acceleration_feedforward);
       readOptional(pnh, "tuning_time_constant_s", p.tuning_time_constant_s);
       readOptional(pnh, "future_stamp_tolerance_s", p.command.future_stamp_tolerance_s);
+      readOptional(pnh, "max_command_age_s", p.command.max_command_age_s);
       int tare_samples = 200;
       readOptional(pnh, "ft_tare_samples", tare_samples);
       checkRange(pnh, "ft_tare_samples", tare_samples, 1, 100000);

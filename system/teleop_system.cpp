@@ -129,6 +129,8 @@ void applyStationArmConfig(const std::string& path,
   read("acceleration_feedforward", p.acceleration_feedforward);
   read("max_torque_step_nm", p.max_torque_step_nm);
   read("reflex_wait_s", p.reflex_wait_s);
+  read("future_stamp_tolerance_s", p.command.future_stamp_tolerance_s);
+  read("max_command_age_s", p.command.max_command_age_s);
 }
 
 }  // namespace
@@ -255,6 +257,11 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
       ap.velocity_feedforward = *config_.avatar_velocity_feedforward;
     if (config_.avatar_acceleration_feedforward)
       ap.acceleration_feedforward = *config_.avatar_acceleration_feedforward;
+    // A link configured slower than the commands' maximum age would deliver only stale ones:
+    // the age limit keeps its margin above the configured delay.
+    ap.command.max_command_age_s =
+        std::max(ap.command.max_command_age_s,
+                 config_.delay_operator_to_avatar_ticks * kControlPeriodS + 0.25);
     ap.pose_torso_base =
         nodelets::poseTorsoBase(avatar_xml, avatar_model, "avatar/torso", av + "hand");
     ap.pose_hand_sensor = nodelets::poseTipLink(avatar_model, av + "ft_sensor");

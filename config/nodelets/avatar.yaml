@@ -18,11 +18,16 @@ left_arm:
   ft_tare_samples: 200     # [samples] at 500 Hz: 0.4 s of standing still at start-up
   velocity_feedforward: 1.0
   acceleration_feedforward: 1.0
+  # [s] a hand pose command stamped longer ago than this is refused: after a link outage the
+  # link delivers what it buffered, where the operator's hand was (the fade-in starts from the
+  # first fresh command instead)
+  max_command_age_s: 0.25
 right_arm:
   side: right
   ft_tare_samples: 200
   velocity_feedforward: 1.0
   acceleration_feedforward: 1.0
+  max_command_age_s: 0.25
 # Hand controllers (control::AvatarHandController); the hand (svh | sih) is the station file's
 # arms/<side>/end_effector.
 left_hand:

@@ -136,6 +136,71 @@ TEST(CommandStep, AStepFasterThanAHandIsNotFedForward) {
   EXPECT_LT(bounded, 0.9 * unbounded);
 }
 
+// A link outage of 1 s while the operator's hand moved 5 cm, then the link delivers its buffer
+// (the commands of the outage, 1 ms apart) ten per tick before the fresh ones. The controller
+// takes the newest command of each tick: those older than max_command_age_s (0.25 s) are refused
+// and the arm holds where it stopped; the fade-in starts with the first young enough command and
+// runs its 3 s once, to the fresh stream's pose.
+TEST(CommandBacklog, AfterAnOutageTheBufferedCommandsAreRefusedAndTheFadeStartsWithTheFresh) {
+  Loop loop("left", [](control::AvatarArmParameters&) {});
+  const Eigen::Isometry3d home = loop.homeInTorso();
+  const Eigen::Quaterniond orientation(home.linear());
+  const Eigen::Vector3d start = home.translation();
+  std::uint64_t sequence = 0;
+  while (loop.time() < 4.0) {
+    loop.submit(makeCommand(start, orientation, loop.plant().stampNs(), ++sequence));
+    loop.tick(false);
+  }
+  ASSERT_EQ(loop.controller().state(), AvatarArmState::kFollowing);
+  const std::int64_t outage_start_ns = loop.plant().stampNs();
+  const Eigen::Vector3d moved = start + Eigen::Vector3d(0.0, 0.05, 0.0);
+  for (int i = 0; i < 1000; ++i)
+    loop.tick(false);
+  EXPECT_EQ(loop.controller().state(), AvatarArmState::kHolding);
+  const Eigen::Vector3d held = loop.handInTorso().translation();
+  int burst_ticks = 0, old_seen = 0, holding_ticks = 0, fading_ticks = 0;
+  auto count_state = [&](AvatarArmState st) {
+    holding_ticks += st == AvatarArmState::kHolding;
+    fading_ticks += st == AvatarArmState::kFadingIn;
+  };
+  for (int i = 0; i < 1000; i += 10) {
+    for (int k = 0; k < 10; ++k)
+      loop.submit(makeCommand(start + (i + k) / 999.0 * (moved - start), orientation,
+                              outage_start_ns + (i + k) * kMs, ++sequence));
+    old_seen += outage_start_ns + (i + 9) * kMs < loop.plant().stampNs() - 250 * kMs;
+    count_state(loop.tick(false).state);
+    ++burst_ticks;
+  }
+  const std::uint64_t too_old =
+      loop.controller().diagnostics().commands.count(CommandStatus::kStampTooOld);
+  const double drift_m = (loop.handInTorso().translation() - held).norm();
+  const int holding_in_burst = holding_ticks;
+  int ticks = 0;
+  while (loop.controller().state() != AvatarArmState::kFollowing && ticks < 5000) {
+    loop.submit(makeCommand(moved, orientation, loop.plant().stampNs(), ++sequence));
+    count_state(loop.tick(false).state);
+    ++ticks;
+  }
+  for (int i = 0; i < 1000; ++i) {
+    loop.submit(makeCommand(moved, orientation, loop.plant().stampNs(), ++sequence));
+    loop.tick(false);
+  }
+  const double error_m = (loop.handInTorso().translation() - moved).norm();
+  std::printf(
+      "FIGURE: 1 s outage, then its buffer over %d ticks: %llu refused as older than 0.25 s (of "
+      "%d seen that old), held %d ticks of the burst, hand moved %.3f mm while held; faded in "
+      "over %d ticks (nominal 3000, once), then %.2f mm from the fresh command\n",
+      burst_ticks, static_cast<unsigned long long>(too_old), old_seen, holding_in_burst,
+      1e3 * drift_m, fading_ticks, 1e3 * error_m);
+  EXPECT_EQ(too_old, static_cast<std::uint64_t>(old_seen));
+  EXPECT_GE(old_seen, 75);
+  EXPECT_EQ(holding_in_burst, old_seen);  // held until the first young enough command
+  EXPECT_LT(drift_m, 5e-3);
+  EXPECT_NEAR(fading_ticks, 3000, 2);
+  EXPECT_EQ(loop.controller().diagnostics().fades_started, 2u);  // start-up and this one
+  EXPECT_LT(error_m, 3e-3);
+}
+
 TEST_F(BadCommandTest, NaNPositionIsRejectedCountedAndTheArmKeepsFollowing) {
   PoseCommand bad = good();
   bad.position_torso_hand_m.x() = std::numeric_limits<double>::quiet_NaN();

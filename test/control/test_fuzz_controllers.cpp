@@ -413,6 +413,16 @@ TEST(FuzzControllers, AvatarArmTorqueStaysFiniteWithinEffortAndStepLimitsUnderCo
       ++commands;
       ++inputs;
     }
+    // During a silence, now and then the backlog of a link outage: the first command the link
+    // buffered, stamped just after the last one that came through (too old once the silence
+    // has lasted max_command_age_s).
+    if (command_mode == 1 && gen.chance(0.002)) {
+      PoseCommand backlog = avatar_test::makeCommand(
+          home_in_torso.translation(), home_orientation, last_command_stamp_ns + kMs, ++sequence);
+      controller.submitCommand(backlog);
+      ++commands;
+      ++inputs;
+    }
 
     // The wrist F/T sensor at 1 kHz.
     if (gen.chance(0.9)) {

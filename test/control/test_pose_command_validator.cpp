@@ -144,6 +144,25 @@ TEST_F(ValidatorTest, TheFutureIsJudgedFromTheCommandsReceiptWhenThatIsLater) {
   EXPECT_EQ(validator_.counters().count(CommandStatus::kStampInFuture), 2u);
 }
 
+// After a link outage the link delivers what it buffered: newer than the last command that came
+// through, but from where the operator's hand was up to the outage's length ago.
+TEST_F(ValidatorTest, ABacklogOlderThanTheMaximumAgeIsRefusedAndCounted) {
+  const std::int64_t last_ns = now_ - kMs;  // the last accepted command's stamp
+  now_ += 2000 * kMs;                       // a 2 s outage
+  PoseCommand c = command(last_ns + kMs, ++sequence_);
+  EXPECT_EQ(next(c), CommandStatus::kStampTooOld);
+  c = command(now_ - 250 * kMs - 1, ++sequence_);  // just over the default 0.25 s
+  EXPECT_EQ(next(c), CommandStatus::kStampTooOld);
+  EXPECT_EQ(validator_.counters().count(CommandStatus::kStampTooOld), 2u);
+  c = command(now_ - 250 * kMs, ++sequence_);
+  EXPECT_EQ(next(c), CommandStatus::kAccepted);
+  c = command(now_, ++sequence_);
+  EXPECT_EQ(next(c), CommandStatus::kAccepted);
+  // A replay older than the last accepted one is named as that, whatever its age.
+  c = command(now_ - 1000 * kMs, ++sequence_);
+  EXPECT_EQ(next(c), CommandStatus::kStampOlderThanLastAccepted);
+}
+
 TEST_F(ValidatorTest, ASecondPublisherStopsTheStreamUntilItHasBeenSilentFor1s) {
   EXPECT_EQ(next(command(now_, ++sequence_, "/intruder")), CommandStatus::kMultiplePublishers);
   EXPECT_TRUE(validator_.publisherConflict());
@@ -174,8 +193,9 @@ TEST_F(ValidatorTest, MoreThanOnePublisherSeenByTheSubscriberIsAConflict) {
 
 TEST_F(ValidatorTest, AnotherPublisherTakesOverWithAFreshHistoryAfterTheFirstFellSilent) {
   now_ += 1500 * kMs;
-  // The new operator's clock and counter start lower than the old one's.
-  PoseCommand c = command(500 * kMs, 1, "/operator2");
+  // The new operator's counter starts again (its stamps are on the shared clock: older ones
+  // than the maximum age would be a backlog).
+  PoseCommand c = command(now_, 1, "/operator2");
   EXPECT_EQ(next(c), CommandStatus::kAccepted);
   EXPECT_STREQ(validator_.activePublisher().c_str(), "/operator2");
   EXPECT_FALSE(validator_.publisherConflict());
@@ -193,6 +213,14 @@ TEST(PoseCommandValidatorParameters, ValidateNamesTheBadParameter) {
   p = PoseCommandValidatorParameters();
   p.expected_frame = "";
   EXPECT_THROW(PoseCommandValidator{p}, std::invalid_argument);
+  p = PoseCommandValidatorParameters();
+  p.max_command_age_s = 0.0;
+  try {
+    p.validate();
+    FAIL() << "accepted a zero maximum age";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_command_age_s"), std::string::npos);
+  }
   p = PoseCommandValidatorParameters();
   p.future_stamp_tolerance_s = -1.0;
   EXPECT_THROW(p.validate(), std::invalid_argument);

@@ -5,7 +5,8 @@
 // quaternion is far from unit length (a small error is normalised instead), when its frame is
 // not the expected one, when more than one publisher commands the stream, when it repeats the
 // sequence number of the last accepted command, when its stamp is older than the last accepted
-// one, or when its stamp lies in the future (after its receipt) beyond a tolerance. The stream's history (last stamp
+// one, when its stamp lies in the future (after its receipt) beyond a tolerance, or when it is
+// older than a maximum age (a backlog after a link outage). The stream's history (last stamp
 // and sequence) belongs to one publisher: when a different publisher takes over after the first
 // has been silent, the history starts again.
 //
@@ -51,14 +52,19 @@ enum class CommandStatus : std::uint8_t {
   kDuplicateSequence,
   kStampOlderThanLastAccepted,
   kStampInFuture,
+  kStampTooOld,  // older than max_command_age_s at its check: a backlog, not the operator now
 };
-constexpr int kCommandStatusCount = 8;
+constexpr int kCommandStatusCount = 9;
 const char* toString(CommandStatus status);
 
 struct PoseCommandValidatorParameters {
   std::string expected_frame = "torso";     // station-neutral torso frame of the common contract
   double quaternion_norm_tolerance = 1e-3;  // [1] |norm - 1| up to this is normalised
   double future_stamp_tolerance_s = 0.02;   // [s] clock offset allowed between the stations
+  /// [s] a command stamped longer ago than this at its check is refused, (0, 10]: what a link
+  /// delivers after an outage (the commands it buffered) is where the operator's hand was, and
+  /// following it would replay the past. Above the link's delay and the clock offset.
+  double max_command_age_s = 0.25;
   /// [s] a second publisher counts as gone after this long without a command from it; the same
   /// silence of the first publisher hands the stream to the second.
   double publisher_silence_s = 1.0;
@@ -109,6 +115,7 @@ class PoseCommandValidator {
   PoseCommandValidatorParameters parameters_;
   FixedName expected_frame_;
   std::int64_t future_tolerance_ns_ = 0;
+  std::int64_t max_age_ns_ = 0;
   std::int64_t publisher_silence_ns_ = 0;
 
   CommandCounters counters_;

@@ -40,17 +40,20 @@ machine, and the robots' communication and velocity reflexes stop arms after the
 such a run, like any run whose plant loops fell below MIN_PLANT_RATE_HZ, is reported as skipped
 with the rates.
 
-Not in the test suite (its name does not match test_*.py). At SCHED_FIFO it passed six runs of
-nine here: in one the avatar host's `rosbag record` hung after SIGINT (its bag is now
-reindexed, below); after another the operator's manager kept spinning at 92 % of its core once
-told to shut down and outlived the run, so the next three found no real time and skipped
-(roscpp's ros::spin() loops over the disabled callback queue during shutdown and, pinned at the
-same FIFO priority, starves the thread that ros::shutdown() joins: README, Performance). SCHED_RR
-shares the core among equal priorities and shuts down; it passed two runs of three, and in the
-third the avatar's fade-in after the link's return took 4.73 s instead of 3.0 +- 0.15 s (not
-yet understood).
+In the test suite where the machine allows network namespaces and real-time scheduling
+(--schedule auto; without it the case is skipped, and says why). History: at SCHED_FIFO it
+passed six runs of nine; in one the avatar host's `rosbag record` hung after SIGINT (its bag is
+now reindexed, below); after another the operator's manager kept spinning at 92 % of its core
+once told to shut down and outlived the run (roscpp's ros::spin() loops over the disabled
+callback queue during shutdown and, pinned at the same FIFO priority, starves the thread that
+ros::shutdown() joins: README, Performance). SCHED_RR shares the core among equal priorities
+and shuts down. In one RR run of three the avatar's fade-in after the link's return took 4.73 s
+instead of 3.0 +- 0.15 s, and began 1.07 s after the return: the link then delivered the
+commands it had buffered during the cut, a second old, and a jump among them restarted the
+fade. The avatar arm now refuses commands older than max_command_age_s (0.25 s) and fades in
+with the first fresh one, 0.05 s after the return.
 
-Usage: /usr/bin/python3 test/scripts/two_hosts.py --junit FILE [--build-dir DIR]
+Usage: /usr/bin/python3 test/scripts/test_two_hosts.py --junit FILE [--build-dir DIR]
        [--scenario NAME] [--scenario-arg ARG] [--keep] [--schedule auto|rr|fifo|default]
 """
 
@@ -520,6 +523,14 @@ def master_up(hosts, env):
 
 
 def run_case(build_dir, case, args, work, hosts, procs):
+    schedule = args.schedule
+    if schedule == "auto":
+        if not realtime_permitted():
+            raise Skip("two hosts in real time: SCHED_RR is not permitted here (CAP_SYS_NICE); "
+                       "under the default scheduler the 1 kHz traffic through the veth pair "
+                       "keeps the plants' loops below real time on two cores (--schedule "
+                       "default runs it anyway)")
+        schedule = "rr"
     hosts.create()
     case.note("hosts: %s (%s, master) and %s (%s), veth %s <-> %s"
               % (hosts.ns["operator"], OPERATOR_IP, hosts.ns["avatar"], AVATAR_IP,
@@ -539,9 +550,6 @@ def run_case(build_dir, case, args, work, hosts, procs):
     require(wait_for(lambda: master_up(hosts, envs["avatar"]), 30.0, 0.2),
             "the master on the operator host cannot be reached from the avatar host:\n"
             + procs.log("roscore"))
-    schedule = args.schedule
-    if schedule == "auto":
-        schedule = "rr" if realtime_permitted() else "default"
     prefixes = manager_prefixes(schedule)
     case.note("schedule %s (managers: operator '%s', avatar '%s')"
               % (schedule, prefixes["operator"], prefixes["avatar"]))
