@@ -1,12 +1,16 @@
 """What the script tests share: their JUnit XML (catkin_test_results reads it: one testsuite of
 cases, each with a name, a duration, an optional failure text and captured output), the build
 folder above the result file, a free port for a test's own ROS master, the devel space's
-environment for that master, and child processes in their own process groups."""
+environment for that master, child processes in their own process groups, a test case with
+its notes, and the forward kinematics of a URDF chain."""
+import math
 import os
 import signal
 import socket
 import subprocess
 import xml.etree.ElementTree as ET
+
+import numpy as np
 
 
 def find_build_dir(junit_path):
@@ -105,3 +109,86 @@ class Processes:
     def stop(self):
         for _, p in reversed(self.procs):
             self.end(p)
+
+
+class Case:
+    def __init__(self, name):
+        self.name = name
+        self.failure = None
+        self.skipped = ""
+        self.seconds = 0.0
+        self.output = ""
+
+    def note(self, text):
+        print("%s: %s" % (self.name, text), flush=True)
+        self.output += text + "\n"
+
+
+class Failed(Exception):
+    pass
+
+
+def require(condition, text):
+    if not condition:
+        raise Failed(text)
+
+
+# ------------------------------------------------------------------ forward kinematics
+def _rpy(r, p, y):
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), \
+        math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def _axis_angle(axis, angle):
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * k.dot(k)
+
+
+class Chain:
+    """The joints from root_link to tip_link of a URDF: the tip's position in the root frame
+    for the 7 arm joints (the chain's revolute joints, in order)."""
+
+    def __init__(self, urdf_xml, root_link, tip_link):
+        joints = {}
+        for joint in ET.fromstring(urdf_xml).iter("joint"):
+            child = joint.find("child").get("link")
+            joints[child] = joint
+        steps = []
+        link = tip_link
+        while link != root_link:
+            require(link in joints, "no chain from %s to %s in the URDF" % (root_link, tip_link))
+            joint = joints[link]
+            origin = joint.find("origin")
+            xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None
+                                      else "0 0 0").split()]
+            rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None
+                                      else "0 0 0").split()]
+            t = np.eye(4)
+            t[:3, :3] = _rpy(*rpy)
+            t[:3, 3] = xyz
+            axis = None
+            if joint.get("type") != "fixed":
+                axis_el = joint.find("axis")
+                axis = np.array([float(v) for v in (axis_el.get("xyz") if axis_el is not None
+                                                    else "1 0 0").split()])
+                axis = axis / np.linalg.norm(axis)
+            steps.append((t, axis))
+            link = joint.find("parent").get("link")
+        self.steps = list(reversed(steps))
+        require(sum(1 for _, a in self.steps if a is not None) == 7,
+                "the chain %s -> %s has not 7 joints" % (root_link, tip_link))
+
+    def position(self, q):
+        t = np.eye(4)
+        i = 0
+        for origin, axis in self.steps:
+            t = t.dot(origin)
+            if axis is not None:
+                r = np.eye(4)
+                r[:3, :3] = _axis_angle(axis, q[i])
+                t = t.dot(r)
+                i += 1
+        return t[:3, 3].copy()

@@ -21,7 +21,7 @@ import tempfile
 import time
 import xmlrpc.client
 
-from script_test_support import find_build_dir, free_port, write_junit
+from script_test_support import (Case, find_build_dir, free_port, write_junit)
 
 PACKAGE = "avatar_telemanip"
 CLASS = "avatar_telemanip/StationPlant"
@@ -70,14 +70,6 @@ def nodelet_command():
     if os.path.exists("/usr/lib/nodelet/nodelet"):
         return ["/usr/lib/nodelet/nodelet"]
     return ["rosrun", "nodelet", "nodelet"]
-
-
-class Case:
-    def __init__(self, name):
-        self.name = name
-        self.failure = None
-        self.seconds = 0.0
-        self.output = ""
 
 
 def run(build_dir, cases, keep):

@@ -63,12 +63,12 @@ import tempfile
 import threading
 import time
 import traceback
-import xml.etree.ElementTree as ET
 import xmlrpc.client
 
 import numpy as np
 
-from script_test_support import Processes, devel_env, find_build_dir, free_port, write_junit
+from script_test_support import (Case, Chain, Failed, Processes, devel_env, find_build_dir, free_port,
+                                 require, write_junit)
 
 SIDE = "right"
 START_TIMEOUT_S = 60.0  # master, both stations, F/T tares, the avatar's first fade (3 s)
@@ -124,89 +124,6 @@ REFLEX_NAMES = {1: "joint torque", 2: "joint velocity", 3: "Cartesian force",
                 4: "communication", 5: "joint limit", 6: "Cartesian torque"}  # ArmState.REFLEX_*
 STATE_NAMES = {HOLDING: "holding", FADING_IN: "fading in", FOLLOWING: "following",
                STOPPED: "stopped"}
-
-
-class Case:
-    def __init__(self, name):
-        self.name = name
-        self.failure = None
-        self.skipped = ""
-        self.seconds = 0.0
-        self.output = ""
-
-    def note(self, text):
-        print("%s: %s" % (self.name, text), flush=True)
-        self.output += text + "\n"
-
-
-class Failed(Exception):
-    pass
-
-
-def require(condition, text):
-    if not condition:
-        raise Failed(text)
-
-
-# ------------------------------------------------------------------ forward kinematics
-def _rpy(r, p, y):
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), \
-        math.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
-
-
-def _axis_angle(axis, angle):
-    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
-    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * k.dot(k)
-
-
-class Chain:
-    """The joints from root_link to tip_link of a URDF: the tip's position in the root frame
-    for the 7 arm joints (the chain's revolute joints, in order)."""
-
-    def __init__(self, urdf_xml, root_link, tip_link):
-        joints = {}
-        for joint in ET.fromstring(urdf_xml).iter("joint"):
-            child = joint.find("child").get("link")
-            joints[child] = joint
-        steps = []
-        link = tip_link
-        while link != root_link:
-            require(link in joints, "no chain from %s to %s in the URDF" % (root_link, tip_link))
-            joint = joints[link]
-            origin = joint.find("origin")
-            xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None
-                                      else "0 0 0").split()]
-            rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None
-                                      else "0 0 0").split()]
-            t = np.eye(4)
-            t[:3, :3] = _rpy(*rpy)
-            t[:3, 3] = xyz
-            axis = None
-            if joint.get("type") != "fixed":
-                axis_el = joint.find("axis")
-                axis = np.array([float(v) for v in (axis_el.get("xyz") if axis_el is not None
-                                                    else "1 0 0").split()])
-                axis = axis / np.linalg.norm(axis)
-            steps.append((t, axis))
-            link = joint.find("parent").get("link")
-        self.steps = list(reversed(steps))
-        require(sum(1 for _, a in self.steps if a is not None) == 7,
-                "the chain %s -> %s has not 7 joints" % (root_link, tip_link))
-
-    def position(self, q):
-        t = np.eye(4)
-        i = 0
-        for origin, axis in self.steps:
-            t = t.dot(origin)
-            if axis is not None:
-                r = np.eye(4)
-                r[:3, :3] = _axis_angle(axis, q[i])
-                t = t.dot(r)
-                i += 1
-        return t[:3, 3].copy()
 
 
 # ------------------------------------------------------------------ the watching node

@@ -32,7 +32,7 @@ import xmlrpc.client
 import numpy as np
 import yaml
 
-from script_test_support import Processes, devel_env, find_build_dir, free_port, write_junit
+from script_test_support import (Case, Processes, devel_env, find_build_dir, free_port, write_junit)
 
 PACKAGE = "avatar_telemanip"
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
@@ -148,14 +148,6 @@ def robot_shares(view, background, grid):
 def grab(display):
     from PIL import ImageGrab  # python3-pil, built with XCB
     return ImageGrab.grab(xdisplay=display)
-
-
-class Case:
-    def __init__(self, name):
-        self.name = name
-        self.failure = None
-        self.seconds = 0.0
-        self.output = ""
 
 
 def start_xvfb(procs, work):

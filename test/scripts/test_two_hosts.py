@@ -70,7 +70,8 @@ import time
 import traceback
 import xml.etree.ElementTree as ET
 
-from script_test_support import Processes, devel_env, find_build_dir, free_port, write_junit
+from script_test_support import (Case, Chain, Failed, Processes, devel_env, find_build_dir, free_port,
+                                 require, write_junit)
 
 SCENARIO = "free_motion"  # 20 s of reaching and waving; both hands
 SIDE = "right"
@@ -105,30 +106,8 @@ MODE_REFLEX = 2
 CLONE_NEWNET = 0x40000000
 
 
-class Case:
-    def __init__(self, name):
-        self.name = name
-        self.failure = ""
-        self.skipped = ""
-        self.seconds = 0.0
-        self.output = ""
-
-    def note(self, text):
-        print("%s: %s" % (self.name, text), flush=True)
-        self.output += text + "\n"
-
-
-class Failed(Exception):
-    pass
-
-
 class Skip(Exception):
     pass
-
-
-def require(condition, text):
-    if not condition:
-        raise Failed(text)
 
 
 def run(cmd, check=True):
@@ -194,71 +173,6 @@ class Hosts:
             run(["ip", "netns", "del", ns], check=False)
         self.created = []
         run(["ip", "link", "del", self.veth["operator"]], check=False)  # if never moved
-
-
-# ------------------------------------------------------------------ forward kinematics
-def _rpy(r, p, y):
-    cr, sr, cp, sp, cy, sy = (math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y),
-                              math.sin(y))
-    return [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr]]
-
-
-def _matmul(a, b):
-    return [[sum(a[i][k] * b[k][j] for k in range(len(b))) for j in range(len(b[0]))]
-            for i in range(len(a))]
-
-
-def _transform(rotation, translation):
-    return [rotation[0] + [translation[0]], rotation[1] + [translation[1]],
-            rotation[2] + [translation[2]], [0.0, 0.0, 0.0, 1.0]]
-
-
-def _axis_rotation(axis, angle):
-    x, y, z = axis
-    c, s, v = math.cos(angle), math.sin(angle), 1.0 - math.cos(angle)
-    return [[c + x * x * v, x * y * v - z * s, x * z * v + y * s],
-            [y * x * v + z * s, c + y * y * v, y * z * v - x * s],
-            [z * x * v - y * s, z * y * v + x * s, c + z * z * v]]
-
-
-class Chain:
-    """The joints from root_link to tip_link of a URDF: the tip's position in the root frame for
-    the chain's 7 revolute joints."""
-
-    def __init__(self, urdf_xml, root_link, tip_link):
-        joints = dict((j.find("child").get("link"), j)
-                      for j in ET.fromstring(urdf_xml).iter("joint"))
-        steps, link = [], tip_link
-        while link != root_link:
-            require(link in joints, "no chain from %s to %s in the URDF" % (root_link, tip_link))
-            joint = joints[link]
-            origin = joint.find("origin")
-            xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None
-                                      else "0 0 0").split()]
-            rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None
-                                      else "0 0 0").split()]
-            axis = None
-            if joint.get("type") != "fixed":
-                el = joint.find("axis")
-                axis = [float(v) for v in (el.get("xyz") if el is not None else "1 0 0").split()]
-                n = math.sqrt(sum(a * a for a in axis))
-                axis = [a / n for a in axis]
-            steps.append((_transform(_rpy(*rpy), xyz), axis))
-            link = joint.find("parent").get("link")
-        self.steps = list(reversed(steps))
-        require(sum(1 for _, a in self.steps if a is not None) == 7,
-                "the chain %s -> %s has not 7 joints" % (root_link, tip_link))
-
-    def position(self, q):
-        t, i = _transform([[1, 0, 0], [0, 1, 0], [0, 0, 1]], [0, 0, 0]), 0
-        for origin, axis in self.steps:
-            t = _matmul(t, origin)
-            if axis is not None:
-                t = _matmul(t, _transform(_axis_rotation(axis, q[i]), [0, 0, 0]))
-                i += 1
-        return (t[0][3], t[1][3], t[2][3])
 
 
 def distance(a, b):
