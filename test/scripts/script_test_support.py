@@ -192,3 +192,27 @@ class Chain:
                 t = t.dot(r)
                 i += 1
         return t[:3, 3].copy()
+
+
+def realtime_permitted(priority=80):
+    """Whether this process may run a child in a real-time class (root or CAP_SYS_NICE), and
+    has the two cores or more that manager_prefixes() gives the stations one each."""
+    if (os.cpu_count() or 1) < 2:
+        return False
+    try:
+        return subprocess.run(["chrt", "-r", str(priority), "true"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode == 0
+    except OSError:
+        return False
+
+
+def manager_prefixes(schedule, priority=80):
+    """Each station's manager launch-prefix: with `rr` (SCHED_RR) or `fifo` (SCHED_FIFO) at
+    priority and a core of its own, as each station computer runs its 1 kHz loops (the
+    operator's on the first core, the avatar's on the last); empty with `default`."""
+    if schedule not in ("rr", "fifo"):
+        return {"operator": "", "avatar": ""}
+    last = max(0, (os.cpu_count() or 1) - 1)
+    policy = "-r" if schedule == "rr" else "-f"
+    return {"operator": "taskset -c 0 chrt %s %d" % (policy, priority),
+            "avatar": "taskset -c %d chrt %s %d" % (last, policy, priority)}

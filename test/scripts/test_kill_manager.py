@@ -57,7 +57,6 @@ import math
 import os
 import shutil
 import signal
-import subprocess
 import sys
 import tempfile
 import threading
@@ -68,7 +67,7 @@ import xmlrpc.client
 import numpy as np
 
 from script_test_support import (Case, Chain, Failed, Processes, devel_env, find_build_dir, free_port,
-                                 require, write_junit)
+                                 manager_prefixes, realtime_permitted, require, write_junit)
 
 SIDE = "right"
 START_TIMEOUT_S = 60.0  # master, both stations, F/T tares, the avatar's first fade (3 s)
@@ -247,22 +246,6 @@ def wait_for_sample(w, name, t0, predicate, timeout_s, period_s=0.02):
 
 
 # ------------------------------------------------------------------ the two stations
-def real_time_prefixes():
-    """{station: manager launch-prefix}: each station's nodelet manager at SCHED_RR
-    RT_PRIORITY on a core of its own, as a station computer runs its 1 kHz loops, where this
-    process may do so (CAP_SYS_NICE, at least two cores); else ({}, the reason)."""
-    cores = os.cpu_count() or 1
-    if cores < 2:
-        return {}, "one core only"
-    try:
-        subprocess.run(["taskset", "-c", "0", "chrt", "-r", str(RT_PRIORITY), "true"],
-                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    except (OSError, subprocess.CalledProcessError):
-        return {}, "chrt -r %d is not permitted here" % RT_PRIORITY
-    return {"operator": "taskset -c 0 chrt -r %d" % RT_PRIORITY,
-            "avatar": "taskset -c %d chrt -r %d" % (cores - 1, RT_PRIORITY)}, ""
-
-
 class Stations:
     def __init__(self, procs, env, scenario_args):
         self.procs = procs
@@ -270,11 +253,13 @@ class Stations:
         self.scenario_args = scenario_args
         self.launches = {}
         self.starts = collections.Counter()
-        self.prefixes, why_not = real_time_prefixes()
+        rt = realtime_permitted(RT_PRIORITY)
+        self.prefixes = manager_prefixes("rr" if rt else "default", RT_PRIORITY)
         self.scheduling = (
-            "managers at SCHED_RR %d, operator on core 0, avatar on core %d"
-            % (RT_PRIORITY, (os.cpu_count() or 1) - 1) if self.prefixes else
-            "default scheduler at niceness %d (%s)" % (STATION_NICENESS, why_not))
+            "managers: operator '%s', avatar '%s'" % (self.prefixes["operator"],
+                                                       self.prefixes["avatar"]) if rt else
+            "default scheduler at niceness %d (SCHED_RR not permitted here, or one core)"
+            % STATION_NICENESS)
 
     def start(self, station):
         self.starts[station] += 1
@@ -282,7 +267,7 @@ class Stations:
         args = ["nice", "-n", str(niceness), "roslaunch", "avatar_telemanip",
                 "%s_station.launch" % station, "sim:=true", "output:=log"]
         args += self.scenario_args
-        if station in self.prefixes:
+        if self.prefixes[station]:
             args.append("manager_prefix:=%s" % self.prefixes[station])
         self.launches[station] = self.procs.start("%s_launch" % station, args, self.env)
 

@@ -71,7 +71,7 @@ import traceback
 import xml.etree.ElementTree as ET
 
 from script_test_support import (Case, Chain, Failed, Processes, devel_env, find_build_dir, free_port,
-                                 require, write_junit)
+                                 manager_prefixes, realtime_permitted, require, write_junit)
 
 SCENARIO = "free_motion"  # 20 s of reaching and waving; both hands
 SIDE = "right"
@@ -398,27 +398,6 @@ def launch_args(source_dir, station, scenario_arg, scenario, manager_prefix=""):
     return args
 
 
-def realtime_permitted():
-    """Whether this process may run a child in a real-time class (root or CAP_SYS_NICE)."""
-    try:
-        return subprocess.run(["chrt", "-r", str(RT_PRIORITY), "true"],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode == 0
-    except OSError:
-        return False
-
-
-def manager_prefixes(schedule):
-    """Each host's manager launch-prefix: with `rr` (SCHED_RR) or `fifo` (SCHED_FIFO) at
-    RT_PRIORITY and a core of its own, as each station computer runs its 1 kHz loops (the
-    operator's on the first core, the avatar's on the last); empty with `default`."""
-    if schedule not in ("rr", "fifo"):
-        return {"operator": "", "avatar": ""}
-    last = max(0, (os.cpu_count() or 1) - 1)
-    policy = "-r" if schedule == "rr" else "-f"
-    return {"operator": "taskset -c 0 chrt %s %d" % (policy, RT_PRIORITY),
-            "avatar": "taskset -c %d chrt %s %d" % (last, policy, RT_PRIORITY)}
-
-
 def host_env(base, host_ip, master_ip, port, ros_home):
     env = dict(base)
     env.update({"ROS_IP": host_ip, "ROS_MASTER_URI": "http://%s:%d" % (master_ip, port),
@@ -439,7 +418,7 @@ def master_up(hosts, env):
 def run_case(build_dir, case, args, work, hosts, procs):
     schedule = args.schedule
     if schedule == "auto":
-        if not realtime_permitted():
+        if not realtime_permitted(RT_PRIORITY):
             raise Skip("two hosts in real time: SCHED_RR is not permitted here (CAP_SYS_NICE); "
                        "under the default scheduler the 1 kHz traffic through the veth pair "
                        "keeps the plants' loops below real time on two cores (--schedule "
@@ -464,7 +443,7 @@ def run_case(build_dir, case, args, work, hosts, procs):
     require(wait_for(lambda: master_up(hosts, envs["avatar"]), 30.0, 0.2),
             "the master on the operator host cannot be reached from the avatar host:\n"
             + procs.log("roscore"))
-    prefixes = manager_prefixes(schedule)
+    prefixes = manager_prefixes(schedule, RT_PRIORITY)
     case.note("schedule %s (managers: operator '%s', avatar '%s')"
               % (schedule, prefixes["operator"], prefixes["avatar"]))
     launches = {}
