@@ -511,9 +511,10 @@ int main(int argc, char** argv) {
       if (side_ticks[s] == 0)
         continue;
       char part[160];
-      std::snprintf(part, sizeof(part), " %s %.2f mm (%d tasks, %.1f s)",
+      std::snprintf(part, sizeof(part), " %s %.2f mm (%d task%s, %.1f s)",
                     at::plant::toString(static_cast<Side>(s)),
                     side_error_sum_mm[s] / static_cast<double>(side_ticks[s]), side_tasks[s],
+                    side_tasks[s] == 1 ? "" : "s",
                     static_cast<double>(side_ticks[s]) * at::kControlPeriodS);
       std::cout << part << (s == 0 && side_ticks[1] > 0 ? ";" : "");
     }
