@@ -134,7 +134,8 @@ GloveStatus AvatarHandController::check(const GloveSample& sample, std::int64_t 
   // Time first: a stale or reordered sample says nothing about the link being alive.
   if (sample.stamp_ns < now_ns - toNs(parameters_.max_sample_age_s))
     return GloveStatus::kStale;
-  if (sample.stamp_ns > now_ns + toNs(parameters_.future_stamp_tolerance_s))
+  if (sample.stamp_ns >
+      std::max(now_ns, sample.receipt_ns) + toNs(parameters_.future_stamp_tolerance_s))
     return GloveStatus::kFuture;
   if (have_sample_ && sample.stamp_ns <= last_stamp_ns_)
     return GloveStatus::kOutOfOrder;

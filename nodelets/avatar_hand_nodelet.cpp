@@ -174,9 +174,11 @@ class AvatarHandNodelet : public nodelet::Nodelet {
   }
 
   // --- subscriber thread -----------------------------------------------------------------
-  void onGlove(const GloveState::ConstPtr& msg) {
+  void onGlove(const ros::MessageEvent<const GloveState>& event) {
+    const GloveState::ConstPtr& msg = event.getConstMessage();
     glove_scratch_.assign(msg->joints_rad.data(), msg->joints_rad.size());
     glove_scratch_.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
+    glove_scratch_.receipt_ns = static_cast<std::int64_t>(event.getReceiptTime().toNSec());
     glove_scratch_.sequence = msg->header.seq;
     controller_->submitGlove(glove_scratch_);
   }

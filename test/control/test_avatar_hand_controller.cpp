@@ -156,6 +156,28 @@ TEST_F(AvatarHandControllerTest, EachBadSampleIsRejectedCountedByReasonAndTheHan
   EXPECT_EQ(controller.diagnostics().sequence_gaps, 20u - 1u - 1u);  // 2..19 never accepted
 }
 
+// The controller checks at its hand state's stamp; a state handled late (here 30 ms after its
+// stamp) must not make a sample stamped at its arrival read as future.
+TEST_F(AvatarHandControllerTest, TheFutureIsJudgedFromTheSamplesReceiptWhenThatIsLater) {
+  send(gloveAt(0.2));
+  tick();
+  GloveSample s = sampleOf(gloveAt(0.4), now_ns + 30 * kMs, ++sequence);
+  s.receipt_ns = now_ns + 30 * kMs;
+  controller.submitGlove(s);
+  tick();
+  EXPECT_EQ(controller.lastGloveStatus(), GloveStatus::kOk);
+  // Stamped beyond the 10 ms tolerance after its own receipt: future.
+  s = sampleOf(gloveAt(0.6), now_ns + 42 * kMs, ++sequence);
+  s.receipt_ns = now_ns + 31 * kMs;
+  controller.submitGlove(s);
+  tick();
+  EXPECT_EQ(controller.lastGloveStatus(), GloveStatus::kFuture);
+  // Without a receipt time, the check's time alone.
+  controller.submitGlove(sampleOf(gloveAt(0.6), now_ns + 31 * kMs, ++sequence));
+  tick();
+  EXPECT_EQ(controller.lastGloveStatus(), GloveStatus::kFuture);
+}
+
 TEST_F(AvatarHandControllerTest, CommunicationLossAfter100msHoldsWhereTheHandIsAndReleasesBrakes) {
   const HandMapping svh = HandMapping::defaultSvh();
   const int index = svh.channelIndex("index_distal");
