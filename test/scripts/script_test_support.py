@@ -8,6 +8,7 @@ import os
 import signal
 import socket
 import subprocess
+import time
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -216,3 +217,14 @@ def manager_prefixes(schedule, priority=80):
     policy = "-r" if schedule == "rr" else "-f"
     return {"operator": "taskset -c 0 chrt %s %d" % (policy, priority),
             "avatar": "taskset -c %d chrt %s %d" % (last, policy, priority)}
+
+
+def wait_for(predicate, timeout_s, period_s=0.02):
+    """predicate()'s first true value within timeout_s (polled every period_s), else its last."""
+    deadline = time.time() + timeout_s
+    while time.time() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(period_s)
+    return predicate()

@@ -67,7 +67,8 @@ import xmlrpc.client
 import numpy as np
 
 from script_test_support import (Case, Chain, Failed, Processes, devel_env, find_build_dir, free_port,
-                                 manager_prefixes, realtime_permitted, require, write_junit)
+                                 manager_prefixes, realtime_permitted, require, wait_for,
+                                 write_junit)
 
 SIDE = "right"
 START_TIMEOUT_S = 60.0  # master, both stations, F/T tares, the avatar's first fade (3 s)
@@ -219,16 +220,6 @@ class Watcher:
                 if stamp > t0 and name.endswith(suffix):
                     return values
         return None
-
-
-def wait_for(predicate, timeout_s, period_s=0.02):
-    deadline = time.time() + timeout_s
-    while time.time() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(period_s)
-    return predicate()
 
 
 def wait_for_sample(w, name, t0, predicate, timeout_s, period_s=0.02):

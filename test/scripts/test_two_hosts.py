@@ -71,7 +71,8 @@ import traceback
 import xml.etree.ElementTree as ET
 
 from script_test_support import (Case, Chain, Failed, Processes, devel_env, find_build_dir, free_port,
-                                 manager_prefixes, realtime_permitted, require, write_junit)
+                                 manager_prefixes, realtime_permitted, require, wait_for,
+                                 write_junit)
 
 SCENARIO = "free_motion"  # 20 s of reaching and waving; both hands
 SIDE = "right"
@@ -238,16 +239,6 @@ class Live:
         return (self.state is not None and self.fade is not None and now - self.state[0] < 0.5
                 and now - self.fade[0] < 0.5 and self.state[1] == FOLLOWING
                 and now - self.following_since >= STEADY_FOLLOWING_S and self.fade[1] >= 1.0)
-
-
-def wait_for(predicate, timeout_s, period_s=0.05):
-    deadline = time.time() + timeout_s
-    while time.time() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(period_s)
-    return predicate()
 
 
 def read_bag(path, topics):
