@@ -257,11 +257,9 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
       ap.velocity_feedforward = *config_.avatar_velocity_feedforward;
     if (config_.avatar_acceleration_feedforward)
       ap.acceleration_feedforward = *config_.avatar_acceleration_feedforward;
-    // A link configured slower than the commands' maximum age would deliver only stale ones:
-    // the age limit keeps its margin above the configured delay.
-    ap.command.max_command_age_s =
-        std::max(ap.command.max_command_age_s,
-                 config_.delay_operator_to_avatar_ticks * kControlPeriodS + 0.25);
+    // The configured maximum age is the margin over the network; the simulated link's own
+    // delay comes on top (a link slower than the age limit would deliver only stale commands).
+    ap.command.max_command_age_s += config_.delay_operator_to_avatar_ticks * kControlPeriodS;
     ap.pose_torso_base =
         nodelets::poseTorsoBase(avatar_xml, avatar_model, "avatar/torso", av + "hand");
     ap.pose_hand_sensor = nodelets::poseTipLink(avatar_model, av + "ft_sensor");

@@ -12,7 +12,7 @@ instead of starting a fade):
  - quaternion_not_unit: the orientation quaternion scaled by 1.5;
  - wrong_frame: header.frame_id "world" instead of "torso";
  - stale_stamp: stamped 0.5 s before the last valid command;
- - future_stamp: stamped 1 s ahead (the test station's tolerance is 0.1 s);
+ - future_stamp: stamped 1 s ahead (the tolerance is 0.02 s, after the command's receipt);
  - second_publisher: another node (rostopic pub) commands the same topic at 100 Hz;
  - duplicate_sequence: once the arm has applied a valid command (its feedback names that
    sequence number), the same sequence number and stamp again (a replay), before the next valid
