@@ -248,13 +248,22 @@ std::vector<WorldObject> defaultWorldObjects() {
   }
   {
     // Aluminium bar (peg): 20 x 20 x 150 mm, 0.16 kg, lying along its x; frame at its centre.
+    // Its square section is four rows of spheres along the edges (a 20 mm square with 5.5 mm
+    // round edges), nine to a row, so it lies on a face and cannot roll as a cylinder would;
+    // its corners reach 11.9 mm from the axis, inside the part's 12 mm hole.
     WorldObject bar;
     bar.name = "peg";
     bar.mass_kg = 0.16;
     bar.inertia_diagonal_kg_m2 = Eigen::Vector3d(1.1e-5, 3.0e-4, 3.0e-4);
-    for (int i = -1; i <= 1; ++i)
-      bar.spheres.push_back({Eigen::Vector3d(0.06 * i, 0, 0), 0.011});
-    bar.pose_torso_object = pose(0.45, -0.10, top + 0.011, 0.0);
+    constexpr double kEdgeRadius = 0.0055, kEdgeOffset = 0.0045, kEndCentre = 0.075 - kEdgeRadius;
+    constexpr int kStations = 9;
+    for (int i = 0; i < kStations; ++i) {
+      const double x = -kEndCentre + 2.0 * kEndCentre * i / (kStations - 1);
+      for (double y : {-kEdgeOffset, kEdgeOffset})
+        for (double z : {-kEdgeOffset, kEdgeOffset})
+          bar.spheres.push_back({Eigen::Vector3d(x, y, z), kEdgeRadius});
+    }
+    bar.pose_torso_object = pose(0.45, -0.10, top + 0.010, 0.0);
     objects.push_back(bar);
   }
   {
@@ -1545,6 +1554,30 @@ int StationSimulator::objectGraspedBy(int index) const {
   const Grasp& g = impl_->grasps.at(static_cast<std::size_t>(index));
   return g.active ? g.side : -1;
 }
+std::vector<StationSimulator::FingerTip> StationSimulator::fingerTipsInWorld(Side side) const {
+  const Impl& sim = *impl_;
+  const State& s = sim.integrator->getState();
+  std::vector<FingerTip> tips;
+  for (int i = 0; i < static_cast<int>(sim.roles.size()); ++i) {
+    const SurfaceRole& role = sim.roles[static_cast<std::size_t>(i)];
+    if (role.part != Part::kFinger || role.side != static_cast<int>(side))
+      continue;
+    const SimTK::ContactSurfaceIndex index(i);
+    const SimTK::ContactGeometry& geometry = sim.tracker.getContactSurface(index).getShape();
+    if (!SimTK::ContactGeometry::Sphere::isInstance(geometry))
+      continue;
+    const SimTK::MobilizedBody& body = sim.tracker.getMobilizedBody(index);
+    const SimTK::Vec3 centre =
+        body.getBodyTransform(s) * sim.tracker.getContactSurfaceTransform(index).p();
+    FingerTip tip;
+    tip.channel = role.finger;
+    tip.thumb = role.thumb;
+    tip.centre_world = Eigen::Vector3d(centre[0], centre[1], centre[2]);
+    tip.radius_m = SimTK::ContactGeometry::Sphere::getAs(geometry).getRadius();
+    tips.push_back(tip);
+  }
+  return tips;
+}
 Eigen::Isometry3d StationSimulator::humanHandPoseInWorld(Side side) const {
   const ArmSim& arm = impl_->arms[static_cast<int>(side)];
   if (!arm.human.isValid())
@@ -1553,13 +1586,20 @@ Eigen::Isometry3d StationSimulator::humanHandPoseInWorld(Side side) const {
       impl_->matter.getMobilizedBody(arm.human).getBodyTransform(impl_->integrator->getState()));
 }
 
-void StationSimulator::setObjectPoseInWorld(int index, const Eigen::Isometry3d& pose) {
+void StationSimulator::setObjectPoseInWorld(int index,
+                                            const Eigen::Isometry3d& pose,
+                                            const Vector6d& velocity_world) {
   Impl& sim = *impl_;
   State& s = sim.integrator->updAdvancedState();
   const MobilizedBody& body =
       sim.matter.getMobilizedBody(sim.objects.at(static_cast<std::size_t>(index)));
   body.setQToFitTransform(s, toSimTK(pose));
-  body.setUToFitVelocity(s, SpatialVec(Vec3(0), Vec3(0)));
+  if (!velocity_world.allFinite())
+    throw std::invalid_argument("StationSimulator::setObjectPoseInWorld: non-finite velocity");
+  body.setUToFitVelocity(s, SpatialVec(Vec3(velocity_world[3], velocity_world[4],
+                                            velocity_world[5]),
+                                       Vec3(velocity_world[0], velocity_world[1],
+                                            velocity_world[2])));
   sim.integrator->reinitialize(Stage::Position, false);
   sim.system.realize(sim.integrator->getState(), Stage::Acceleration);
   sim.measureKinematics(sim.integrator->getState(), false);

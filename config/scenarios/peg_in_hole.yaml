@@ -29,5 +29,5 @@ hands:
       - {t: 16.0000, position: [0.5000, 0.1200, -0.1200], rpy: [1.5708, 0.0, 0.0], fingers: 0.0}
       - {t: 18.0000, position: [0.4000, 0.2000, -0.3000], rpy: [3.1416, 0.0, 0.0], fingers: 0.0}
 objects:  # avatar world, in avatar/torso (table top at z = -0.35)
-  peg: {position: [0.4500, -0.1000, -0.3390], rpy: [0.0, 0.0, 1.5708]}
+  peg: {position: [0.4500, -0.1000, -0.3400], rpy: [0.0, 0.0, 1.5708]}
   hole_part: {position: [0.4500, 0.1500, -0.3500], rpy: [0.0, 0.0, 0.0]}

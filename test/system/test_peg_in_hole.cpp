@@ -8,13 +8,17 @@
 // The criterion is checked here on the avatar simulator of config/scenarios/peg_in_hole.yaml: the
 // bar released upright in the hole drops to the bottom and counts as inserted; the scenario's
 // start (bar lying beside the part) and a bar held upright above the hole or beside it do not.
-// The task is judged while the hand still holds the bar (or at its release): the simulator's bar
-// is three spheres on its axis and the hole a ring of six spheres around the bar's lowest one, so
-// a released bar tilted by a few degrees falls over (measured: 2 deg -> flat within 3 s); a solid
-// bar in a 28 mm hole would stand.
+// The task is judged while the hand still holds the bar (or at its release). The simulator's bar
+// is four rows of spheres along its edges (a square section: it lies on a face and does not roll,
+// checked below against the same bar as a cylinder) and the hole a ring of six spheres around
+// its lower end: a bar released upright with a 2 deg tilt stands in the hole, one tilted by 5 deg
+// or more leans on the ring's rounded rim (measured: 18.5 deg after 3 s) rather than at the
+// few degrees a 28 mm deep hole allows.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <utility>
 #include <cstdio>
 #include <string>
 
@@ -123,9 +127,58 @@ TEST_F(PegInHoleWorld, BarReleasedUprightInTheHoleDropsToTheBottomInserted) {
       "FIGURE: released in the hole, after 0.1 s: tilt %.2f deg, lateral %.4f m, depth %.4f m\n",
       s.tilt_rad * 180 / M_PI, s.lateral_m, s.depth_m);
   EXPECT_TRUE(s.inserted());
-  // Down to the table: the bar's end sphere (11 mm radius, 71 mm from its centre) on the top.
-  EXPECT_NEAR(s.depth_m, kHoleDepthM + (kPegHalfLengthM - 0.071), 0.003);
+  // Down to the table: the bar's end (its end spheres reach the full half-length) on the top.
+  EXPECT_NEAR(s.depth_m, kHoleDepthM, 0.003);
   EXPECT_LT(s.tilt_rad, 5.0 * M_PI / 180.0);
+}
+
+/// Sends the bar across the table as it lies in the scenario (axis along the world y): 0.3 m/s
+/// in x, spinning about its axis as a rolling 20 mm cylinder would (30 rad/s). Returns how far
+/// its centre went in the first second and in the second after it.
+std::pair<double, double> sendRolling(plant::StationSimulator& sim, int peg) {
+  const Eigen::Isometry3d start = sim.objectPoseInWorld(peg);
+  Vector6d v = Vector6d::Zero();
+  v[0] = 0.3;
+  v.tail<3>() = 30.0 * Eigen::Vector3d::UnitY();
+  sim.setObjectPoseInWorld(peg, start, v);
+  for (int k = 0; k < 1000; ++k)
+    sim.step();
+  const Eigen::Isometry3d after_1s = sim.objectPoseInWorld(peg);
+  for (int k = 0; k < 1000; ++k)
+    sim.step();
+  const Eigen::Isometry3d after_2s = sim.objectPoseInWorld(peg);
+  return {(after_1s.translation() - start.translation()).norm(),
+          (after_2s.translation() - after_1s.translation()).norm()};
+}
+
+TEST_F(PegInHoleWorld, BarSentRollingAcrossTheTableComesToRestOnAFace) {
+  const Eigen::Isometry3d start = sim_->objectPoseInWorld(peg_);
+  ASSERT_NEAR(std::abs(start.linear().col(0).y()), 1.0, 1e-6);
+  const auto [travel_m, drift_m] = sendRolling(*sim_, peg_);
+  const Eigen::Isometry3d end = sim_->objectPoseInWorld(peg_);
+  // The reference in the same world: the bar as a cylinder (three spheres on its axis).
+  const plant::Scenario scenario = test::scenario("peg_in_hole");
+  plant::StationSimulatorConfig config = plant::StationSimulatorConfig::load(
+      plant::StationKind::kAvatar, test::kSource, test::kUrdf + "/avatar.urdf");
+  config.applyScenario(scenario);
+  for (plant::WorldObject& o : config.objects)
+    if (o.name == "peg")
+      o.spheres = {{Eigen::Vector3d(-0.065, 0, 0), 0.01},
+                   {Eigen::Vector3d(0, 0, 0), 0.01},
+                   {Eigen::Vector3d(0.065, 0, 0), 0.01}};
+  plant::StationSimulator cylinder_world(config);
+  const auto [cylinder_travel_m, cylinder_drift_m] =
+      sendRolling(cylinder_world, objectIndex(cylinder_world, "peg"));
+  std::printf(
+      "FIGURE: bar sent rolling at 0.3 m/s: travel %.4f m in 1 s, then %.5f m in the next 1 s "
+      "(as a cylinder: %.4f m, then %.4f m); centre %.4f m above where it lay, axis z %.4f\n",
+      travel_m, drift_m, cylinder_travel_m, cylinder_drift_m,
+      end.translation().z() - start.translation().z(), end.linear().col(0).z());
+  EXPECT_GT(cylinder_drift_m, 0.1);  // the reference keeps rolling
+  EXPECT_LT(travel_m, 0.15);          // it tumbles over a few faces (measured 0.088 m)
+  EXPECT_LT(drift_m, 0.0005);
+  EXPECT_NEAR(end.translation().z(), start.translation().z(), 0.002);  // lies on a face
+  EXPECT_LT(std::abs(end.linear().col(0).z()), 0.02);
 }
 
 TEST_F(PegInHoleWorld, BarHeldAboveTheHoleOrBesideItIsNotInserted) {
@@ -233,6 +286,7 @@ TEST_F(VrModeWholeSystem, AvatarHandFollowsHeldStrokesOnlyAndTheToggleClosesTheH
   EXPECT_GT(closed_rad - open_rad, 0.3);
   EXPECT_EQ(s.avatarStation().armState(Side::kRight).mode, plant::ArmMode::kMoving);
 }
+
 
 }  // namespace
 }  // namespace system

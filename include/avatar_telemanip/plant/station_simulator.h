@@ -256,10 +256,24 @@ class StationSimulator {
   const std::string& objectName(int index) const;
   Eigen::Isometry3d objectPoseInWorld(int index) const;
   int objectGraspedBy(int index) const;
+  /// The avatar hand's finger-tip contact spheres (one per finger channel, in reporting order):
+  /// centre in the station world [m] and radius [m]; empty without contact. Allocates (tests,
+  /// diagnostics).
+  struct FingerTip {
+    int channel = -1;
+    bool thumb = false;
+    Eigen::Vector3d centre_world = Eigen::Vector3d::Zero();
+    double radius_m = 0.0;
+  };
+  std::vector<FingerTip> fingerTipsInWorld(Side side) const;
   /// The human's hand body (operator): its pose in the station world.
   Eigen::Isometry3d humanHandPoseInWorld(Side side) const;
-  /// Puts an object at a world pose at rest (tests; before or between steps).
-  void setObjectPoseInWorld(int index, const Eigen::Isometry3d& pose_world_object);
+  /// Puts an object at a world pose, at rest or moving with velocity_world (linear [m/s] of
+  /// the object's frame origin, then angular [rad/s], world axes) (tests; before or between
+  /// steps).
+  void setObjectPoseInWorld(int index,
+                            const Eigen::Isometry3d& pose_world_object,
+                            const Vector6d& velocity_world = Vector6d::Zero());
   /// Sets both arms' joints at rest and holds them there (tests; resets the interfaces).
   void resetArms(const std::array<Vector7d, kNumSides>& q);
 
