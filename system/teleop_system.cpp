@@ -228,6 +228,8 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
     avatar_config.arm[s].friction_enabled = config_.avatar_friction;
     operator_config.arm[s].friction_enabled = config_.operator_friction;
   }
+  if (config_.avatar_integrator)
+    avatar_config.integrator = *config_.avatar_integrator;
   if (config_.operator_human)
     operator_config.human = *config_.operator_human;
   avatar_ = std::make_unique<plant::StationSimulator>(avatar_config);

@@ -21,6 +21,7 @@
 //        [--human-stiffness N_PER_M]
 //        [--human-damping NS_PER_M]
 //        [--operator-limit-gain-scale S] [--avatar-limit-gain-scale S] [--no-avatar-prediction]
+//        [--avatar-integrator semi_explicit_euler2|semi_explicit_euler]
 // The feed-forward shares (0..1) of the avatar impedance: 0 and 0 is Eq. (10) exactly.
 #include <sys/stat.h>
 #include <algorithm>
@@ -73,6 +74,7 @@ struct Options {
   double operator_limit_gain_scale = -1.0;  // on the operator's gamma_p, gamma_v; < 0: 1
   double avatar_limit_gain_scale = -1.0;    // on the predicted avatar's gamma_p, gamma_v
   bool avatar_prediction = true;            // false: tau_la off (Eq. 8)
+  std::string avatar_integrator;            // empty: the station file's
   int max_shift_ms = 200;
 };
 
@@ -88,7 +90,8 @@ struct Options {
          "       [--observer-bin K]\n"
          "       [--human-stiffness N_PER_M] [--human-damping NS_PER_M]\n"
          "       [--operator-limit-gain-scale S] [--avatar-limit-gain-scale S]\n"
-         "       [--no-avatar-prediction]\n";
+         "       [--no-avatar-prediction]\n"
+         "       [--avatar-integrator semi_explicit_euler2|semi_explicit_euler]\n";
   std::exit(2);
 }
 
@@ -163,6 +166,12 @@ Options parse(int argc, char** argv) {
       o.avatar_limit_gain_scale = parseNumber(a, value(), 0.0, 10.0);
     } else if (a == "--no-avatar-prediction") {
       o.avatar_prediction = false;
+    } else if (a == "--avatar-integrator") {
+      o.avatar_integrator = value();
+      if (o.avatar_integrator != "semi_explicit_euler2" &&
+          o.avatar_integrator != "semi_explicit_euler")
+        usage("--avatar-integrator must be semi_explicit_euler2 or semi_explicit_euler, not '" +
+              o.avatar_integrator + "'");
     } else {
       usage("unknown argument '" + a + "'");
     }
@@ -377,6 +386,11 @@ int main(int argc, char** argv) {
       config.operator_arm.avatar_model.limits.velocity_gain *= o.avatar_limit_gain_scale;
     }
     config.operator_arm.avatar_limit_avoidance_enabled = o.avatar_prediction;
+    if (!o.avatar_integrator.empty())
+      config.avatar_integrator =
+          o.avatar_integrator == "semi_explicit_euler"
+              ? at::plant::StationSimulatorConfig::Integrator::kSemiExplicitEuler
+              : at::plant::StationSimulatorConfig::Integrator::kSemiExplicitEuler2;
     at::system::TeleopSystem system(config, &scenario);
     system.setScenario(&scenario, o.lead_in_s);
 

@@ -10,10 +10,13 @@
 
 station: avatar
 
-# The simulator's integrator (plant/station_simulator.h): semi_explicit_euler2 refines the step
-# where light objects and the fingers meet stiff contact; the fixed-step semi_explicit_euler
-# costs about half but can blow up in hard contact (a forearm pressed on the table).
-integrator: semi_explicit_euler2
+# The simulator's integrator (plant/station_simulator.h): the fixed-step semi_explicit_euler
+# (one dynamics evaluation per 1 ms tick) or the error-controlled semi_explicit_euler2 (two per
+# tick, about 2.1 x the cost). Every task and test of the package runs with the fixed step,
+# contacts of the fingers, light objects and forearms with the table included. A world that
+# starts with bodies deep inside one another is its limit: with links 3-13 cm inside the table,
+# Simbody's contact forces came out non-finite on the 33rd tick (semi_explicit_euler2 went on).
+integrator: semi_explicit_euler
 
 # Collision thresholds of both avatar arms (FCI setCollisionBehavior) on the estimated external
 # joint torques [Nm] and the external wrench per base axis [N], [Nm]. The avatar holds objects

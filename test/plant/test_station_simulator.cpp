@@ -258,9 +258,17 @@ TEST(StationSimulator, ArmEstimateSeesALowerArmContactThatTheWristSensorDoesNot)
           }
     ASSERT_GT(best, 0.12) << "no pose keeps the hand clear of the table";
     config.home_q[static_cast<int>(Side::kRight)] = q;
+    // The left arm in the mirror image of that pose, so the raised table top (a half-space)
+    // lies below it too rather than through its links.
+    Vector7d mirrored = q;
+    for (int i : {0, 2, 4, 6})
+      mirrored[i] = -q[i];
+    config.home_q[static_cast<int>(Side::kLeft)] = mirrored;
     config.table_top_centre.z() = lowestForearm(q) - 0.01;
   }
   StationSimulator sim(config);
+  ASSERT_LT(sim.armLinkContactForceInWorld(Side::kLeft).norm(), 1e-9)
+      << "the left arm starts in the table";
   const Vector6d raw = pressDown(sim, model, Side::kRight, 15.0, 3000, true);
   const Side side = Side::kRight;
   ASSERT_GT(sim.armLinkContactForceInWorld(side).norm(), 5.0) << "the forearm is not on the table";

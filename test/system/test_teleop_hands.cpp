@@ -427,7 +427,9 @@ TEST(TeleopHands, LinkCutHoldsTheAvatarFingersAndReleasesTheGloveBrakesWithinThe
   // Until the hold, the fingers finish their way to the last command received, their servo
   // overshooting it by about a degree; the glove meanwhile closes by tens of degrees.
   EXPECT_LT(beyond_last_target_deg, 2.0) << "the avatar fingers followed the glove in the cut";
-  EXPECT_GT(human_flexion_change_deg, 10.0) << "the glove did not move during the cut";
+  // Released, the glove follows the human's closing finger (10 deg and more in this cut);
+  // braked, it would stand still.
+  EXPECT_GT(human_flexion_change_deg, 5.0) << "the glove did not move during the cut";
   EXPECT_LE(release_ms,
             brake_timeout_ms + config.delay_avatar_to_operator_ticks * kControlPeriodS * 1e3 + 1.0);
   EXPECT_FALSE(brake_during_release) << "a glove brake came back during the cut";

@@ -37,11 +37,15 @@
 //  - Grasp: when the thumb and another finger press an object (each above
 //    grasp_contact_force_n), a stiff spring-damper (a soft weld) holds the object at its
 //    current pose in the hand; it lets go when fewer than two fingers touch it.
-//  - Integration: SemiExplicitEuler2 (default; max step 1 ms, fixed accuracy, so stiff contact
-//    of light bodies is refined where needed) or the fixed-step SemiExplicitEuler (about half
-//    the cost, but it can blow up in hard contact such as a forearm pressed on the table);
-//    inputs are held constant over the step (zero-order hold, as the Panda's), friction,
-//    stops, finger servos and couplings act continuously.
+//  - Integration: the station file chooses (`integrator:`) the fixed-step SemiExplicitEuler
+//    (one dynamics evaluation per 1 ms tick; the avatar's) or SemiExplicitEuler2 (max step
+//    1 ms, fixed accuracy, two evaluations per tick, about 2.1 x the cost; the operator's, whose
+//    simulated human is tuned with it; the default here). A world that starts with bodies deep
+//    inside one another is the fixed step's limit: with links 3-13 cm inside the table,
+//    Simbody's contact forces came out non-finite on the 33rd tick and the step threw, where
+//    SemiExplicitEuler2 went on. Inputs are held constant over the step
+//    (zero-order hold, as the Panda's); friction, stops, finger servos and couplings act
+//    continuously.
 //  - Estimates and sensors: each step evaluates the dynamics once at its start with that step's
 //    torques (the integrator reuses that evaluation); the torque-residual estimate, the sensor
 //    mount's reaction, the finger currents and the contact forces come from it, so they

@@ -106,6 +106,8 @@ struct TeleopSystemConfig {
   /// Simulator changes applied after StationSimulatorConfig::load() (tests).
   bool avatar_friction = true;
   bool operator_friction = true;
+  /// The avatar simulator's integrator instead of the station file's (evaluations).
+  std::optional<plant::StationSimulatorConfig::Integrator> avatar_integrator;
   /// The simulated human's impedance (evaluations: a relaxed or a firm grip); unset: the
   /// simulator's defaults.
   std::optional<plant::SimulatedHumanParameters> operator_human;
