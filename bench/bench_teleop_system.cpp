@@ -105,6 +105,16 @@ std::map<std::string, double>& figures() {
   static std::map<std::string, double> f;
   return f;
 }
+/// The integrator each station-alone figure was measured with (key: as in figures()).
+std::map<std::string, std::string>& integratorNames() {
+  static std::map<std::string, std::string> n;
+  return n;
+}
+const char* integratorName(at::plant::StationSimulatorConfig::Integrator integrator) {
+  return integrator == at::plant::StationSimulatorConfig::Integrator::kSemiExplicitEuler
+             ? "SemiExplicitEuler"
+             : "SemiExplicitEuler2";
+}
 
 // ------------------------------------------------------------------ the whole system
 
@@ -258,12 +268,15 @@ void BM_StationAlone(benchmark::State& state,
     sum_s += seconds(t0, t1);
     state.SetIterationTime(seconds(t0, t1));
   }
-  figures()[std::string(avatar ? "avatar_alone" : "operator_alone") + (standard ? "" : "_see")] =
-      1e6 * sum_s / static_cast<double>(state.iterations());
+  const std::string key =
+      std::string(avatar ? "avatar_alone" : "operator_alone") + (standard ? "" : "_other");
+  figures()[key] = 1e6 * sum_s / static_cast<double>(state.iterations());
+  integratorNames()[key] = integratorName(integrator);
   state.counters["system_integrator"] = standard;
 }
-// As in the system (SemiExplicitEuler2, error-controlled: a full and two half steps per tick),
-// and with the plain first-order SemiExplicitEuler (one evaluation per tick) for comparison.
+// Each station with both integrators: the one its station file gives (as in the system) is the
+// reference of the other (SemiExplicitEuler: one evaluation per tick; SemiExplicitEuler2,
+// error-controlled: two).
 using Integrator = at::plant::StationSimulatorConfig::Integrator;
 BENCHMARK_CAPTURE(BM_StationAlone,
                   avatar,
@@ -462,9 +475,9 @@ BENCHMARK(BM_OnePairPlantsOnTwoThreads)
 void printTable() {
   std::map<std::string, double>& f = figures();
   auto has = [&](const std::string& key) { return f.count(key) != 0; };
-  auto row = [](const char* figure, double measured, const std::string& reference,
+  auto row = [](const std::string& figure, double measured, const std::string& reference,
                 double reference_value) {
-    std::printf("| %s | %.1f | %s %.1f | %.2f |\n", figure, measured, reference.c_str(),
+    std::printf("| %s | %.1f | %s %.1f | %.2f |\n", figure.c_str(), measured, reference.c_str(),
                 reference_value, measured / reference_value);
   };
   std::printf("\nThe whole system per 1 ms tick [us], each figure beside its reference:\n");
@@ -510,12 +523,12 @@ void printTable() {
     if (has("operator_controller"))
       row("operator arm controller (replayed)", f["operator_controller"], "step()", step);
   }
-  if (has("avatar_alone") && has("avatar_alone_see"))
-    row("avatar station alone, SemiExplicitEuler", f["avatar_alone_see"],
-        "SemiExplicitEuler2 (as in the system)", f["avatar_alone"]);
-  if (has("operator_alone") && has("operator_alone_see"))
-    row("operator station alone, SemiExplicitEuler", f["operator_alone_see"],
-        "SemiExplicitEuler2 (as in the system)", f["operator_alone"]);
+  for (const char* station : {"avatar", "operator"}) {
+    const std::string key = std::string(station) + "_alone";
+    if (has(key) && has(key + "_other"))
+      row(std::string(station) + " station alone, " + integratorNames()[key + "_other"],
+          f[key + "_other"], integratorNames()[key] + " (as in the system)", f[key]);
+  }
   if (has("pairs1")) {
     for (int n : {1, 2, kMaxPairs}) {
       const std::string key = "pairs" + std::to_string(n);
