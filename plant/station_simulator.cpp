@@ -1589,13 +1589,14 @@ Eigen::Isometry3d StationSimulator::humanHandPoseInWorld(Side side) const {
 void StationSimulator::setObjectPoseInWorld(int index,
                                             const Eigen::Isometry3d& pose,
                                             const Vector6d& velocity_world) {
+  if (!pose.matrix().allFinite() || !velocity_world.allFinite())
+    throw std::invalid_argument(
+        "StationSimulator::setObjectPoseInWorld: non-finite pose or velocity");
   Impl& sim = *impl_;
   State& s = sim.integrator->updAdvancedState();
   const MobilizedBody& body =
       sim.matter.getMobilizedBody(sim.objects.at(static_cast<std::size_t>(index)));
   body.setQToFitTransform(s, toSimTK(pose));
-  if (!velocity_world.allFinite())
-    throw std::invalid_argument("StationSimulator::setObjectPoseInWorld: non-finite velocity");
   body.setUToFitVelocity(s, SpatialVec(Vec3(velocity_world[3], velocity_world[4],
                                             velocity_world[5]),
                                        Vec3(velocity_world[0], velocity_world[1],

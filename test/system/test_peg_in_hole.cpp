@@ -17,10 +17,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
-#include <utility>
 #include <cstdio>
+#include <limits>
+#include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "avatar_telemanip/control/vr_controller.h"
 #include "avatar_telemanip/plant/scenario.h"
@@ -181,6 +182,21 @@ TEST_F(PegInHoleWorld, BarSentRollingAcrossTheTableComesToRestOnAFace) {
   EXPECT_LT(std::abs(end.linear().col(0).z()), 0.02);
 }
 
+TEST_F(PegInHoleWorld, ANonFiniteObjectVelocityIsRefusedAndLeavesTheObjectWhereItWas) {
+  const Eigen::Isometry3d start = sim_->objectPoseInWorld(peg_);
+  Vector6d v = Vector6d::Zero();
+  v[4] = std::numeric_limits<double>::quiet_NaN();
+  Eigen::Isometry3d moved = start;
+  moved.translation().x() += 0.05;
+  try {
+    sim_->setObjectPoseInWorld(peg_, moved, v);
+    ADD_FAILURE() << "a NaN velocity was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+  }
+  EXPECT_LT((sim_->objectPoseInWorld(peg_).translation() - start.translation()).norm(), 1e-12);
+}
+
 TEST_F(PegInHoleWorld, BarHeldAboveTheHoleOrBesideItIsNotInserted) {
   // Judged at the pose (no stepping): 5 mm above the top face, on the centre line.
   const Eigen::Isometry3d part = sim_->objectPoseInWorld(part_);
@@ -286,7 +302,6 @@ TEST_F(VrModeWholeSystem, AvatarHandFollowsHeldStrokesOnlyAndTheToggleClosesTheH
   EXPECT_GT(closed_rad - open_rad, 0.3);
   EXPECT_EQ(s.avatarStation().armState(Side::kRight).mode, plant::ArmMode::kMoving);
 }
-
 
 }  // namespace
 }  // namespace system
