@@ -110,11 +110,6 @@ std::map<std::string, std::string>& integratorNames() {
   static std::map<std::string, std::string> n;
   return n;
 }
-const char* integratorName(at::plant::StationSimulatorConfig::Integrator integrator) {
-  return integrator == at::plant::StationSimulatorConfig::Integrator::kSemiExplicitEuler
-             ? "SemiExplicitEuler"
-             : "SemiExplicitEuler2";
-}
 
 // ------------------------------------------------------------------ the whole system
 
@@ -271,7 +266,7 @@ void BM_StationAlone(benchmark::State& state,
   const std::string key =
       std::string(avatar ? "avatar_alone" : "operator_alone") + (standard ? "" : "_other");
   figures()[key] = 1e6 * sum_s / static_cast<double>(state.iterations());
-  integratorNames()[key] = integratorName(integrator);
+  integratorNames()[key] = at::plant::StationSimulatorConfig::integratorName(integrator);
   state.counters["system_integrator"] = standard;
 }
 // Each station with both integrators: the one its station file gives (as in the system) is the

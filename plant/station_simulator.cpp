@@ -311,6 +311,20 @@ std::vector<WorldObject> defaultWorldObjects() {
   return objects;
 }
 
+const char* StationSimulatorConfig::integratorName(Integrator integrator) {
+  return integrator == Integrator::kSemiExplicitEuler ? "semi_explicit_euler"
+                                                      : "semi_explicit_euler2";
+}
+
+StationSimulatorConfig::Integrator StationSimulatorConfig::parseIntegrator(
+    const std::string& name) {
+  for (Integrator i : {Integrator::kSemiExplicitEuler2, Integrator::kSemiExplicitEuler})
+    if (name == integratorName(i))
+      return i;
+  throw std::invalid_argument("integrator = '" + name +
+                              "' must be semi_explicit_euler2 or semi_explicit_euler");
+}
+
 void ContactParameters::validate() const {
   auto require = [](bool ok, const std::string& name, double v, const std::string& range) {
     if (!ok)
@@ -411,14 +425,10 @@ StationSimulatorConfig StationSimulatorConfig::load(StationKind kind,
     }
   }
   if (const YAML::Node integrator = root["integrator"]) {
-    const std::string name = integrator.as<std::string>();
-    if (name == "semi_explicit_euler2") {
-      c.integrator = Integrator::kSemiExplicitEuler2;
-    } else if (name == "semi_explicit_euler") {
-      c.integrator = Integrator::kSemiExplicitEuler;
-    } else {
-      throw std::invalid_argument(station_file + ": integrator = '" + name +
-                                  "' must be semi_explicit_euler2 or semi_explicit_euler");
+    try {
+      c.integrator = parseIntegrator(integrator.as<std::string>());
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(station_file + ": " + e.what());
     }
   }
   if (kind == StationKind::kAvatar) {

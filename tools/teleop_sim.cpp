@@ -25,6 +25,7 @@
 // The feed-forward shares (0..1) of the avatar impedance: 0 and 0 is Eq. (10) exactly.
 #include <sys/stat.h>
 #include <algorithm>
+#include <optional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -74,7 +75,7 @@ struct Options {
   double operator_limit_gain_scale = -1.0;  // on the operator's gamma_p, gamma_v; < 0: 1
   double avatar_limit_gain_scale = -1.0;    // on the predicted avatar's gamma_p, gamma_v
   bool avatar_prediction = true;            // false: tau_la off (Eq. 8)
-  std::string avatar_integrator;            // empty: the station file's
+  std::optional<at::plant::StationSimulatorConfig::Integrator> avatar_integrator;  // unset: file
   int max_shift_ms = 200;
 };
 
@@ -167,11 +168,11 @@ Options parse(int argc, char** argv) {
     } else if (a == "--no-avatar-prediction") {
       o.avatar_prediction = false;
     } else if (a == "--avatar-integrator") {
-      o.avatar_integrator = value();
-      if (o.avatar_integrator != "semi_explicit_euler2" &&
-          o.avatar_integrator != "semi_explicit_euler")
-        usage("--avatar-integrator must be semi_explicit_euler2 or semi_explicit_euler, not '" +
-              o.avatar_integrator + "'");
+      try {
+        o.avatar_integrator = at::plant::StationSimulatorConfig::parseIntegrator(value());
+      } catch (const std::invalid_argument& e) {
+        usage(std::string("--avatar-integrator: ") + e.what());
+      }
     } else {
       usage("unknown argument '" + a + "'");
     }
@@ -386,11 +387,7 @@ int main(int argc, char** argv) {
       config.operator_arm.avatar_model.limits.velocity_gain *= o.avatar_limit_gain_scale;
     }
     config.operator_arm.avatar_limit_avoidance_enabled = o.avatar_prediction;
-    if (!o.avatar_integrator.empty())
-      config.avatar_integrator =
-          o.avatar_integrator == "semi_explicit_euler"
-              ? at::plant::StationSimulatorConfig::Integrator::kSemiExplicitEuler
-              : at::plant::StationSimulatorConfig::Integrator::kSemiExplicitEuler2;
+    config.avatar_integrator = o.avatar_integrator;
     at::system::TeleopSystem system(config, &scenario);
     system.setScenario(&scenario, o.lead_in_s);
 

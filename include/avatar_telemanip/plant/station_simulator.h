@@ -153,6 +153,11 @@ struct StationSimulatorConfig {
   std::vector<WorldObject> objects;  // avatar: free objects
 
   enum class Integrator { kSemiExplicitEuler2, kSemiExplicitEuler };
+  /// The station files' names of the integrators ("semi_explicit_euler2",
+  /// "semi_explicit_euler"); parseIntegrator throws std::invalid_argument naming the allowed
+  /// ones.
+  static const char* integratorName(Integrator integrator);
+  static Integrator parseIntegrator(const std::string& name);
   Integrator integrator = Integrator::kSemiExplicitEuler2;
   double integrator_accuracy = 1e-2;  // relative accuracy (SemiExplicitEuler2)
   double gravity_m_per_s2 = 9.81;     // [m/s^2]
