@@ -44,7 +44,9 @@ BENCHMARK(BM_ReferencePinChainStep)->Unit(benchmark::kMicrosecond);
 
 // kAvatarVaseNoContact: the vase world with contact switched off (the same bodies and fingers,
 // no contact surfaces): beside kAvatarVase it gives what contact costs in a step.
-enum class World { kAvatarFull, kAvatarVase, kAvatarVaseNoContact, kOperator };
+// kAvatarVaseCoupled: the vase world with the hands' coupled joints simulated
+// (finger_couplings: 17 more bodies, each on a coordinate coupler).
+enum class World { kAvatarFull, kAvatarVase, kAvatarVaseNoContact, kAvatarVaseCoupled, kOperator };
 
 void BM_StationStep(benchmark::State& state,
                     World world,
@@ -57,8 +59,11 @@ void BM_StationStep(benchmark::State& state,
   const Scenario scenario =
       Scenario::fromFile(sourceDir() + (avatar ? "/config/scenarios/vase_place_harsh.yaml"
                                                : "/config/scenarios/waving.yaml"));
-  if (world == World::kAvatarVase || world == World::kAvatarVaseNoContact)
+  if (world == World::kAvatarVase || world == World::kAvatarVaseNoContact ||
+      world == World::kAvatarVaseCoupled)
     config.applyScenario(scenario);
+  if (world == World::kAvatarVaseCoupled)
+    config.finger_couplings = true;
   if (world == World::kAvatarVaseNoContact)
     config.contact.enabled = false;
   if (world == World::kAvatarFull) {
@@ -119,6 +124,11 @@ BENCHMARK_CAPTURE(BM_StationStep,
 BENCHMARK_CAPTURE(BM_StationStep,
                   avatar_vase_see,
                   World::kAvatarVase,
+                  StationSimulatorConfig::Integrator::kSemiExplicitEuler)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_StationStep,
+                  avatar_vase_coupled_fingers_see,
+                  World::kAvatarVaseCoupled,
                   StationSimulatorConfig::Integrator::kSemiExplicitEuler)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_StationStep,

@@ -373,6 +373,12 @@ void FingerServoParameters::validate() const {
           rotor_inertia_kg_m2, "[1e-6, 1] kg m^2");
   require(stop_stiffness_nm_per_rad >= 0.0 && stop_stiffness_nm_per_rad <= 1000.0,
           "stop_stiffness_nm_per_rad", stop_stiffness_nm_per_rad, "[0, 1000] Nm/rad");
+  require(coupling_stiffness_nm_per_rad > 0.0 && coupling_stiffness_nm_per_rad <= 1000.0,
+          "coupling_stiffness_nm_per_rad", coupling_stiffness_nm_per_rad, "(0, 1000] Nm/rad");
+  require(coupling_damping_nm_s_per_rad >= 0.0 && coupling_damping_nm_s_per_rad <= 10.0,
+          "coupling_damping_nm_s_per_rad", coupling_damping_nm_s_per_rad, "[0, 10] Nms/rad");
+  require(coupling_inertia_kg_m2 >= 1e-6 && coupling_inertia_kg_m2 <= 1.0,
+          "coupling_inertia_kg_m2", coupling_inertia_kg_m2, "[1e-6, 1] kg m^2");
 }
 
 StationSimulatorConfig StationSimulatorConfig::load(StationKind kind,
@@ -422,6 +428,13 @@ StationSimulatorConfig StationSimulatorConfig::load(StationKind kind,
         a.external_moment_threshold_nm =
             readVector3(reflex["external_moment_threshold_nm"],
                         station_file + ": reflex.external_moment_threshold_nm");
+    }
+  }
+  if (const YAML::Node couplings = root["finger_couplings"]) {
+    try {
+      c.finger_couplings = couplings.as<bool>();
+    } catch (const YAML::Exception&) {
+      throw std::invalid_argument(station_file + ": finger_couplings must be true or false");
     }
   }
   if (const YAML::Node integrator = root["integrator"]) {
@@ -554,6 +567,12 @@ struct ArmSim {
   bool ft_ready = false;
   UrdfMassProperties end_effector;
   std::vector<FingerChannel> fingers;
+  struct Coupled {
+    std::string name;
+    MobilizedBodyIndex body, channel_body;
+    double multiplier = 1.0, offset = 0.0;
+  };
+  std::vector<Coupled> coupled;  // with finger_couplings
   std::vector<std::string> finger_names;
   std::vector<std::vector<int>> finger_fingers;
   std::vector<FingerChannelState> finger_states;
@@ -685,6 +704,18 @@ void StationForces::calcForce(const State& s,
       tau += stopTorque(q, u, f.lower, f.upper, servo.stop_stiffness_nm_per_rad, 0.0);
       body.applyOneMobilityForce(s, 0, tau, mobility_forces);
     }
+    // The linkages of the coupled joints, elastic: energy k/2 e^2 with e = q_c - m q_ch - c;
+    // the channel's joint carries m times the reaction (its drive feels the finger's load).
+    for (const ArmSim::Coupled& c : arm.coupled) {
+      const MobilizedBody& body = matter.getMobilizedBody(c.body);
+      const MobilizedBody& channel = matter.getMobilizedBody(c.channel_body);
+      const double e = body.getOneQ(s, 0) - c.multiplier * channel.getOneQ(s, 0) - c.offset;
+      const double ed = body.getOneU(s, 0) - c.multiplier * channel.getOneU(s, 0);
+      const double tau =
+          -servo.coupling_stiffness_nm_per_rad * e - servo.coupling_damping_nm_s_per_rad * ed;
+      body.applyOneMobilityForce(s, 0, tau, mobility_forces);
+      channel.applyOneMobilityForce(s, 0, -c.multiplier * tau, mobility_forces);
+    }
     if (arm.human.isValid()) {
       const MobilizedBody& hand = matter.getMobilizedBody(arm.human);
       const MobilizedBody& glove = matter.getMobilizedBody(arm.distal);
@@ -807,7 +838,13 @@ void World::build() {
       std::vector<int> fingers;
       std::vector<int> brake_fingers;  // `brake_fingers` when given, else `fingers`
     };
+    // A coupled joint (`coupled` in the hand file): q = multiplier * q_channel + offset.
+    struct CouplingSpec {
+      std::string channel_joint;  // full URDF joint name of its channel
+      double multiplier = 1.0, offset = 0.0;
+    };
     std::map<std::string, ChannelSpec> channel_by_joint;  // full URDF joint name -> spec
+    std::map<std::string, CouplingSpec> coupling_by_joint;  // full URDF joint name -> coupling
     std::vector<std::string> channel_order;
     if (config.kind == StationKind::kAvatar && !config.end_effector[side].empty()) {
       const std::string hand_file =
@@ -834,12 +871,26 @@ void World::build() {
           const std::string joint = sp + c["joint"].as<std::string>();
           channel_by_joint[joint] = spec;
           channel_order.push_back(joint);
+          if (config.finger_couplings) {
+            for (const auto& coupled : c["coupled"]) {
+              CouplingSpec coupling;
+              coupling.channel_joint = joint;
+              coupling.multiplier = coupled["multiplier"].as<double>();
+              coupling.offset = coupled["offset"].as<double>();
+              const std::string name = sp + coupled["joint"].as<std::string>();
+              if (!std::isfinite(coupling.multiplier) || !std::isfinite(coupling.offset))
+                throw std::invalid_argument(hand_file + ": coupled joint " + name +
+                                            ": multiplier and offset must be finite");
+              coupling_by_joint[name] = coupling;
+            }
+          }
         }
       }
     }
 
     // Walk the subtree below the sensor: each link belongs to the palm (owner -1) or to the
-    // channel whose joint is its nearest channel ancestor.
+    // body of its nearest moving ancestor joint: a channel's joint, or with finger_couplings a
+    // coupled joint (a body of its own, coupled to its channel's below).
     struct OwnedLink {
       urdf::LinkConstSharedPtr link;
       int owner;
@@ -852,9 +903,25 @@ void World::build() {
       Eigen::Isometry3d pose_parent_joint;  // joint frame in the parent owner's frame
       Eigen::Vector3d axis;                 // in the joint (= child link) frame
       MassAccumulator mass;
+      std::string joint;     // full URDF joint name
+      bool coupled = false;  // a coupled joint's body (not a channel)
+      CouplingSpec coupling;
+      int channel = -1;  // the build of its channel (itself for a channel)
     };
     std::vector<ChannelBuild> builds;
     std::map<std::string, int> build_of_joint;
+    // A coupling is simulated where it is a finger's own linkage: its joint lies below its
+    // channel's. The SVH's cross-finger couplings (palm_cup on the thumb's opposition, the index
+    // and ring spread on finger_spread) carry whole fingers on another finger's drive; they
+    // stay at zero as without couplings.
+    auto belowChannel = [](const std::vector<ChannelBuild>& all, int owner,
+                           const std::string& channel_joint) {
+      for (int up = owner; up >= 0; up = all[static_cast<std::size_t>(up)].parent_owner)
+        if (!all[static_cast<std::size_t>(up)].coupled &&
+            all[static_cast<std::size_t>(up)].joint == channel_joint)
+          return true;
+      return false;
+    };
     std::vector<std::pair<urdf::LinkConstSharedPtr, std::pair<int, Eigen::Isometry3d>>> stack;
     for (const auto& child : sensor_link->child_links)
       stack.push_back(
@@ -872,7 +939,23 @@ void World::build() {
         auto it = channel_by_joint.find(joint->name);
         if (it != channel_by_joint.end()) {
           ChannelBuild b;
+          b.joint = joint->name;
           b.spec = it->second;
+          b.parent_owner = owner_pose.first;
+          b.pose_parent_joint = pose_owner_joint;
+          b.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z);
+          build_of_joint[joint->name] = static_cast<int>(builds.size());
+          builds.push_back(b);
+          stack.push_back(
+              {child, {static_cast<int>(builds.size()) - 1, Eigen::Isometry3d::Identity()}});
+        } else if (auto c = coupling_by_joint.find(joint->name);
+                   c != coupling_by_joint.end() &&
+                   belowChannel(builds, owner_pose.first, c->second.channel_joint)) {
+          ChannelBuild b;
+          b.joint = joint->name;
+          b.coupled = true;
+          b.coupling = c->second;
+          b.spec = channel_by_joint.at(c->second.channel_joint);
           b.parent_owner = owner_pose.first;
           b.pose_parent_joint = pose_owner_joint;
           b.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z);
@@ -883,6 +966,18 @@ void World::build() {
         } else {
           stack.push_back({child, {owner_pose.first, pose_owner_joint}});
         }
+      }
+    }
+    for (std::size_t b = 0; b < builds.size(); ++b) {
+      ChannelBuild& build = builds[b];
+      build.channel = static_cast<int>(b);
+      if (build.coupled) {
+        auto it = build_of_joint.find(build.coupling.channel_joint);
+        if (it == build_of_joint.end() || builds[it->second].coupled)
+          throw std::invalid_argument("StationSimulator: hand channel joint '" +
+                                      build.coupling.channel_joint + "' is not below " + sp +
+                                      "ft_sensor in the URDF");
+        build.channel = it->second;
       }
     }
     MassAccumulator palm_mass, total_mass;
@@ -919,6 +1014,7 @@ void World::build() {
 
     const SimTK::ContactCliqueId clique = SimTK::ContactSurface::createNewContactClique();
     std::vector<MobilizedBodyIndex> owner_body(builds.size());
+    std::vector<FingerChannel> channel_of_build(builds.size());
     for (std::size_t b = 0; b < builds.size(); ++b) {
       ChannelBuild& build = builds[b];
       UrdfMassProperties mass = build.mass.result();
@@ -926,8 +1022,12 @@ void World::build() {
         mass.mass_kg = 1e-3;
         mass.inertia_about_com = 1e-8 * Eigen::Matrix3d::Identity();
       }
+      // The drive's inertia reflected to the channel's joint; the linkage's to each coupled
+      // joint.
       mass.inertia_about_com +=
-          config.finger_servo.rotor_inertia_kg_m2 * Eigen::Matrix3d::Identity();
+          (build.coupled ? config.finger_servo.coupling_inertia_kg_m2
+                         : config.finger_servo.rotor_inertia_kg_m2) *
+          Eigen::Matrix3d::Identity();
       const MobilizedBodyIndex parent =
           build.parent_owner < 0 ? arm.distal : owner_body[build.parent_owner];
       Eigen::Isometry3d pose_parent_f = build.pose_parent_joint;
@@ -937,6 +1037,10 @@ void World::build() {
       MobilizedBody::Pin pin(matter.updMobilizedBody(parent), toSimTK(pose_parent_f),
                              SimTK::Body::Rigid(toSimTK(mass)), toSimTK(pose_body_m));
       owner_body[b] = pin.getMobilizedBodyIndex();
+      if (build.coupled) {
+        pin.setDefaultAngle(build.coupling.offset);  // the channels start at 0
+        continue;
+      }
       FingerChannel f;
       f.name = build.spec.name;
       f.mobod = owner_body[b];
@@ -947,7 +1051,16 @@ void World::build() {
       f.fingers = build.spec.fingers;
       f.brake_fingers = build.spec.brake_fingers;
       f.thumb = std::find(f.fingers.begin(), f.fingers.end(), 0) != f.fingers.end();
-      arm.fingers.push_back(f);
+      channel_of_build[b] = f;
+    }
+    // The couplings (held by the force element's elastic linkages).
+    for (std::size_t b = 0; b < builds.size(); ++b) {
+      const ChannelBuild& build = builds[b];
+      if (!build.coupled)
+        continue;
+      arm.coupled.push_back({build.joint, owner_body[b],
+                             owner_body[static_cast<std::size_t>(build.channel)],
+                             build.coupling.multiplier, build.coupling.offset});
     }
     // Report channels in the hand file's order.
     std::vector<FingerChannel> ordered;
@@ -956,7 +1069,7 @@ void World::build() {
       if (it == build_of_joint.end())
         throw std::invalid_argument("StationSimulator: hand channel joint '" + joint +
                                     "' is not below " + sp + "ft_sensor in the URDF");
-      ordered.push_back(arm.fingers[it->second]);
+      ordered.push_back(channel_of_build[it->second]);
     }
     // Contact surfaces of the end-effector (palm boxes and cylinders, finger tips).
     if (with_contact) {
@@ -965,18 +1078,21 @@ void World::build() {
       palm_role.side = side;
       std::vector<SphereShape> spheres;
       for (const OwnedLink& l : owned) {
-        // A finger body touches with the tip of its most distal phalanx only.
+        // A finger body touches with the tip of its most distal phalanx only (with the
+        // couplings: the most distal of its channel's bodies).
+        const bool palm_link = l.owner < 0;
         bool distal_in_owner = true;
         for (const auto& child : l.link->child_links)
           for (const OwnedLink& other : owned)
-            if (other.link == child && other.owner == l.owner)
+            if (other.link == child && other.owner >= 0 && l.owner >= 0 &&
+                builds[other.owner].channel == builds[l.owner].channel)
               distal_in_owner = false;
-        if (l.owner >= 0 && !distal_in_owner)
+        if (!palm_link && !distal_in_owner)
           continue;
         spheres.clear();
-        collisionSpheres(*l.link, l.pose_owner_link, l.owner >= 0, spheres);
+        collisionSpheres(*l.link, l.pose_owner_link, !palm_link, spheres);
         for (const SphereShape& sph : spheres) {
-          if (l.owner < 0) {
+          if (palm_link) {
             addSphere(arm.distal, sph.centre, sph.radius, clique, palm_role);
           } else {
             SurfaceRole role;
@@ -985,8 +1101,10 @@ void World::build() {
             role.thumb =
                 builds[l.owner].spec.fingers.size() == 1 && builds[l.owner].spec.fingers[0] == 0;
             // channel index in reporting order
+            const MobilizedBodyIndex channel_body =
+                owner_body[static_cast<std::size_t>(builds[l.owner].channel)];
             for (std::size_t k = 0; k < ordered.size(); ++k)
-              if (ordered[k].mobod == owner_body[l.owner])
+              if (ordered[k].mobod == channel_body)
                 role.finger = static_cast<int>(k);
             addSphere(owner_body[l.owner], sph.centre, sph.radius, clique, role);
           }
@@ -1587,6 +1705,22 @@ std::vector<StationSimulator::FingerTip> StationSimulator::fingerTipsInWorld(Sid
     tips.push_back(tip);
   }
   return tips;
+}
+std::vector<StationSimulator::CoupledJoint> StationSimulator::coupledJoints(Side side) const {
+  const Impl& sim = *impl_;
+  const State& s = sim.integrator->getState();
+  std::vector<CoupledJoint> out;
+  for (const auto& c : sim.arms[static_cast<int>(side)].coupled) {
+    CoupledJoint j;
+    j.name = c.name;
+    j.q_rad = sim.matter.getMobilizedBody(c.body).getOneQ(s, SimTK::MobilizerQIndex(0));
+    j.q_line_rad =
+        c.multiplier *
+            sim.matter.getMobilizedBody(c.channel_body).getOneQ(s, SimTK::MobilizerQIndex(0)) +
+        c.offset;
+    out.push_back(j);
+  }
+  return out;
 }
 Eigen::Isometry3d StationSimulator::humanHandPoseInWorld(Side side) const {
   const ArmSim& arm = impl_->arms[static_cast<int>(side)];

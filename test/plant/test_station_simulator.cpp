@@ -337,6 +337,8 @@ TEST(StationSimulator, SimulatedHumanMovesTheGloveAndTheSensorFeelsThePush) {
   EXPECT_LT((sim.humanHandPoseInWorld(Side::kRight).translation() - target).norm(), 0.05);
 }
 
+// Also with the hands' coupled joints simulated (finger_couplings): the drive carries the load
+// of the coupled phalanges.
 TEST(StationSimulator, FingersFollowTargetsAndSqueezingRaisesTheMotorCurrent) {
   StationSimulatorConfig config = avatarConfig();
   config.table_enabled = false;  // the closing fingers of the palm-down hand would reach it
@@ -382,12 +384,103 @@ TEST(StationSimulator, FingersFollowTargetsAndSqueezingRaisesTheMotorCurrent) {
     }
     return std::make_pair(current, error);
   };
-  const auto free = closeFingers(false);
-  const auto blocked = closeFingers(true);
-  EXPECT_LT(free.second, 0.05) << "free fingers reach their targets";
-  EXPECT_GT(blocked.first, 3.0 * free.first + 0.1)
-      << "current free " << free.first << " A, squeezing " << blocked.first << " A";
-  EXPECT_GT(blocked.second, 0.1) << "the obstacle stops some finger";
+  for (bool couplings : {false, true}) {
+    SCOPED_TRACE(couplings ? "finger couplings" : "rigid channels");
+    config.finger_couplings = couplings;
+    const auto free = closeFingers(false);
+    const auto blocked = closeFingers(true);
+    EXPECT_LT(free.second, 0.05) << "free fingers reach their targets";
+    EXPECT_GT(blocked.first, 3.0 * free.first + 0.1)
+        << "current free " << free.first << " A, squeezing " << blocked.first << " A";
+    EXPECT_GT(blocked.second, 0.1) << "the obstacle stops some finger";
+  }
+}
+
+// With finger_couplings each coupled hand joint is a body of its own on its coupling line: the
+// fingers curl as the hands' linkages make them (the outer phalanx of a closing index finger
+// turns with its channel), and the channels still reach their targets.
+TEST(StationSimulator, FingerCouplingsKeepEachCoupledJointOnItsLineAsTheHandCloses) {
+  struct Closed {
+    std::vector<StationSimulator::CoupledJoint> right, left;
+    double worst_channel_error_rad = 0.0;
+    double worst_line_error_rad = 0.0;
+    double thumb_index_m = 0.0;  // right hand: closest thumb tip sphere to an index tip sphere
+    std::vector<Eigen::Vector3d> index_tips;  // right hand, in the palm frame
+  };
+  auto close = [](bool couplings) {
+    StationSimulatorConfig c = avatarConfig();
+    c.table_enabled = false;
+    c.finger_couplings = couplings;
+    StationSimulator sim(c);
+    Closed r;
+    std::array<Eigen::VectorXd, kNumSides> targets;
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      const auto& channels = sim.fingerChannels(side);
+      targets[static_cast<int>(side)].resize(static_cast<Eigen::Index>(channels.size()));
+      for (std::size_t k = 0; k < channels.size(); ++k)
+        targets[static_cast<int>(side)][static_cast<Eigen::Index>(k)] = 0.7;  // within all
+    }
+    const Vector7d q_right = sim.armState(Side::kRight).q, q_left = sim.armState(Side::kLeft).q;
+    for (int k = 0; k < 1500; ++k) {
+      sim.setFingerTargets(Side::kRight, targets[static_cast<int>(Side::kRight)]);
+      sim.setFingerTargets(Side::kLeft, targets[static_cast<int>(Side::kLeft)]);
+      const ArmState& sr = sim.armState(Side::kRight);
+      const ArmState& sl = sim.armState(Side::kLeft);
+      stepWith(sim, 300.0 * (q_left - sl.q) - 10.0 * sl.qd, 300.0 * (q_right - sr.q) - 10.0 * sr.qd);
+      for (Side side : {Side::kLeft, Side::kRight})
+        for (const auto& j : sim.coupledJoints(side))
+          r.worst_line_error_rad =
+              std::max(r.worst_line_error_rad, std::abs(j.q_rad - j.q_line_rad));
+    }
+    for (Side side : {Side::kLeft, Side::kRight})
+      for (const FingerChannelState& f : sim.fingerChannels(side))
+        r.worst_channel_error_rad =
+            std::max(r.worst_channel_error_rad, std::abs(f.position_rad - f.target_rad));
+    r.right = sim.coupledJoints(Side::kRight);
+    r.left = sim.coupledJoints(Side::kLeft);
+    const auto tips = sim.fingerTipsInWorld(Side::kRight);
+    const auto& names = sim.fingerChannelNames(Side::kRight);
+    const Eigen::Isometry3d world_palm = sim.poseWorldBase(Side::kRight) *
+                                         sim.armState(Side::kRight).pose_base_hand;
+    r.thumb_index_m = 1e9;
+    for (const auto& a : tips) {
+      if (names[static_cast<std::size_t>(a.channel)].find("index") != std::string::npos)
+        r.index_tips.push_back(world_palm.inverse() * a.centre_world);
+      if (!a.thumb)
+        continue;
+      for (const auto& b : tips)
+        if (names[static_cast<std::size_t>(b.channel)].find("index") != std::string::npos)
+          r.thumb_index_m = std::min(r.thumb_index_m, (a.centre_world - b.centre_world).norm());
+    }
+    return r;
+  };
+  const Closed rigid = close(false);
+  const Closed coupled = close(true);
+  std::printf("FIGURE: every channel closed to 0.7 rad: coupled joints right %zu, left %zu, "
+              "off their lines by at most %.2e rad; channels within %.4f rad of their targets "
+              "(rigid channels: %.4f); thumb tip to index tip %.1f mm (rigid channels: %.1f mm)\n",
+              coupled.right.size(), coupled.left.size(), coupled.worst_line_error_rad,
+              coupled.worst_channel_error_rad, rigid.worst_channel_error_rad,
+              1e3 * coupled.thumb_index_m, 1e3 * rigid.thumb_index_m);
+  EXPECT_TRUE(rigid.right.empty());
+  EXPECT_EQ(coupled.right.size(), 8u);  // SVH: 20 joints, 9 channels, 3 cross-finger couplings
+  EXPECT_EQ(coupled.left.size(), 4u);   // SIH: 11 joints, 5 channels, the pinky on the ring
+  EXPECT_LT(coupled.worst_line_error_rad, 0.01);  // the elastic linkages, accelerating fingers
+  EXPECT_LT(coupled.worst_channel_error_rad, 0.05);
+  // The index finger's outer phalanx turned with its channel: 1.045 * 0.7 = 0.73 rad.
+  bool index_tip_curled = false;
+  for (const auto& j : coupled.right)
+    if (j.name.find("index_tip") != std::string::npos)
+      index_tip_curled = j.q_rad > 0.6;
+  EXPECT_TRUE(index_tip_curled);
+  // And its tip sphere is somewhere else than on the straight outer phalanx: it sits 13.5 mm
+  // beyond the tip joint, turned by 0.73 rad, 9.6 mm.
+  ASSERT_EQ(rigid.index_tips.size(), coupled.index_tips.size());
+  ASSERT_FALSE(coupled.index_tips.empty());
+  double moved_m = 0.0;
+  for (std::size_t k = 0; k < rigid.index_tips.size(); ++k)
+    moved_m = std::max(moved_m, (rigid.index_tips[k] - coupled.index_tips[k]).norm());
+  EXPECT_GT(moved_m, 0.008) << "the index tip moved " << moved_m << " m";
 }
 
 }  // namespace

@@ -125,6 +125,16 @@ struct FingerServoParameters {
   double torque_constant_nm_per_a = 0.5;    // [Nm/A] joint torque per motor current
   double rotor_inertia_kg_m2 = 2e-4;        // [kg m^2] reflected drive inertia about the joint
   double stop_stiffness_nm_per_rad = 20.0;  // [Nm/rad] at the channel's limits
+  /// The linkage of a coupled joint to its channel (with finger_couplings): a torsion spring
+  /// and damper on q_coupled - multiplier * q_channel - offset, and the linkage's inertia
+  /// reflected to the coupled joint. The semi-explicit step of 1 ms bounds them: the linkage
+  /// rings at about 120 Hz with a damping ratio of about 0.4 (measured limits of a stable step
+  /// with 2e-5 kg m^2: damping below about 0.03 Nms/rad at 20 Nm/rad); a 1 N tip load on a
+  /// 25 mm lever bends it by 2.5 mrad. With the drive's full inertia on every coupled joint the
+  /// channels' servos, carrying several times their inertia, fell into a 4 Hz limit cycle.
+  double coupling_stiffness_nm_per_rad = 10.0;  // [Nm/rad]
+  double coupling_damping_nm_s_per_rad = 0.01;  // [Nms/rad]
+  double coupling_inertia_kg_m2 = 2e-5;         // [kg m^2] about each coupled joint
 
   void validate() const;
 };
@@ -148,6 +158,18 @@ struct StationSimulatorConfig {
   std::array<FtSensorParameters, kNumSides> ft{};
   ContactParameters contact;
   FingerServoParameters finger_servo;
+  /// The hands' coupled joints (`coupled` in config/hands/<hand>.yaml, the URDF's <mimic>).
+  /// false: each actuated channel moves its links as one rigid body, the coupled joints inside
+  /// it held at zero (a finger whose outer joint is coupled stays straight there). true: each
+  /// coupled joint moves a body of its own, held on q = multiplier * q_channel + offset by a
+  /// stiff elastic linkage (FingerServoParameters::coupling_*), so the fingers curl as the
+  /// hand's linkages make them; the channel's drive carries the load of the whole finger
+  /// (station file: finger_couplings). Simulated are a finger's own linkages, the coupled
+  /// joints below their channel's joint; the others (the SVH's palm_cup and index and ring
+  /// spread, the SIH's little finger) carry whole fingers on another finger's drive and stay
+  /// fixed as without couplings. A force element, not Simbody constraints: coordinate couplers
+  /// for the hands' couplings made the avatar station's step 9 times slower.
+  bool finger_couplings = false;
   SimulatedHumanParameters human;
   bool human_attached = true;        // operator: the human holds the gloves
   std::vector<WorldObject> objects;  // avatar: free objects
@@ -275,6 +297,14 @@ class StationSimulator {
     double radius_m = 0.0;
   };
   std::vector<FingerTip> fingerTipsInWorld(Side side) const;
+  /// With finger_couplings: each coupled hand joint of that side, its angle in the simulation
+  /// and the angle its coupling line gives for its channel's angle [rad] (empty otherwise).
+  struct CoupledJoint {
+    std::string name;  // full URDF joint name
+    double q_rad = 0.0;
+    double q_line_rad = 0.0;  // multiplier * q_channel + offset
+  };
+  std::vector<CoupledJoint> coupledJoints(Side side) const;
   /// The human's hand body (operator): its pose in the station world.
   Eigen::Isometry3d humanHandPoseInWorld(Side side) const;
   /// Puts an object at a world pose, at rest or moving with velocity_world (linear [m/s] of
