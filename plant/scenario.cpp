@@ -174,6 +174,19 @@ Scenario Scenario::fromYaml(const std::string& yaml_text, const std::string& sou
       keyframe.position_torso_hand = r.vector3(r.required(k, kf, "position"), kf + ".position");
       const Eigen::Vector3d rpy = r.vector3(r.required(k, kf, "rpy"), kf + ".rpy");
       keyframe.orientation_torso_hand = quaternionFromRpy(rpy[0], rpy[1], rpy[2]);
+      if (!keyframes.empty()) {
+        // The hand turns along the shorter arc between keyframes; near 180 deg that arc has no
+        // defined direction (a hand turned palm up -> palm down could go either way round).
+        const double turn_rad =
+            keyframes.back().orientation_torso_hand.angularDistance(keyframe.orientation_torso_hand);
+        if (turn_rad > kMaxKeyframeTurnRad) {
+          std::ostringstream what;
+          what << "turns the hand by " << turn_rad * 180.0 / M_PI << " deg from the keyframe before"
+               << " (more than " << kMaxKeyframeTurnRad * 180.0 / M_PI
+               << " deg has no defined direction of turn); add a keyframe in between";
+          r.fail(k["rpy"], kf + ".rpy", what.str());
+        }
+      }
       if (const YAML::Node fingers = k["fingers"]) {
         const std::string ff = kf + ".fingers";
         if (fingers.IsScalar()) {

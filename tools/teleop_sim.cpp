@@ -311,8 +311,24 @@ void writeCsv(const std::string& path,
 
 }  // namespace
 
+namespace {
+int run(const Options& o);
+}  // namespace
+
+// A scenario, station or URDF file that cannot be used ends the run with its message (which
+// names the file and the field) instead of an uncaught exception.
 int main(int argc, char** argv) {
   const Options o = parse(argc, argv);
+  try {
+    return run(o);
+  } catch (const std::exception& e) {
+    std::cerr << "teleop_sim: " << e.what() << std::endl;
+    return 1;
+  }
+}
+
+namespace {
+int run(const Options& o) {
   makeDirs(o.output_dir);
   const int delay_ticks = static_cast<int>(std::lround(o.delay_ms));
 
@@ -539,3 +555,4 @@ int main(int argc, char** argv) {
             << "/error_vs_shift.csv\n";
   return 0;
 }
+}  // namespace

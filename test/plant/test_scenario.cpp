@@ -35,6 +35,31 @@ TEST(Scenario, EveryShippedScenarioParsesAndScriptsBothHands) {
   EXPECT_NEAR(vase.object("vase")->pose_torso_object.translation().z(), -0.35, 1e-9);
 }
 
+// Consecutive keyframes 180 deg apart (the shipped waving and high five had them: palm down at
+// home to palm back, raised) leave the turn's direction to rounding; they are refused with the
+// keyframe named, and 140 deg is taken.
+TEST(Scenario, AKeyframeTurnOfUndefinedDirectionIsRefused) {
+  auto turn = [](const char* yaw_rad) {
+    return std::string("name: turn\n"
+                       "duration_s: 4.0\n"
+                       "hands:\n"
+                       "  right:\n"
+                       "    - {t: 0.0, position: [0.4, -0.2, -0.3], rpy: [0, 0, 0]}\n"
+                       "    - {t: 2.0, position: [0.4, -0.2, -0.3], rpy: [0, 0, ") +
+           yaw_rad + "]}\n";
+  };
+  try {
+    Scenario::fromYaml(turn("3.1416"), "turn.yaml");
+    FAIL() << "expected ScenarioError";
+  } catch (const ScenarioError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("turn.yaml:6:"), std::string::npos) << what;
+    EXPECT_NE(what.find("hands.right[1].rpy"), std::string::npos) << what;
+    EXPECT_NE(what.find("turns the hand by 180"), std::string::npos) << what;
+  }
+  EXPECT_NO_THROW(Scenario::fromYaml(turn("2.4435"), "turn.yaml"));  // 140 deg
+}
+
 TEST(Scenario, BadFieldIsNamedWithItsLine) {
   const std::string text =
       "name: broken\n"

@@ -16,7 +16,9 @@
 //
 // rpy is the URDF fixed-axis convention, R = Rz(yaw) Ry(pitch) Rx(roll). fingers is one closure
 // for all five fingers or five (thumb, index, middle, ring, pinky), 0 open .. 1 closed.
-// Keyframe times increase strictly and lie in [0, duration_s]. Before the first keyframe the
+// Keyframe times increase strictly and lie in [0, duration_s]. Between keyframes the hand turns
+// along the shorter arc, so consecutive orientations differ by at most kMaxKeyframeTurnRad
+// (near 180 deg the arc has no defined direction). Before the first keyframe the
 // hand holds the first pose; after the last one it holds the last pose. A hand that is not
 // listed has no script (the simulated human leaves that hand relaxed where it is).
 //
@@ -43,6 +45,7 @@ class ScenarioError : public std::runtime_error {
 };
 
 constexpr int kNumFingers = 5;  // thumb, index, middle, ring, pinky
+constexpr double kMaxKeyframeTurnRad = 150.0 * 3.14159265358979323846 / 180.0;
 using FingerArray = std::array<double, kNumFingers>;
 
 struct HandKeyframe {
