@@ -4,8 +4,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "avatar_telemanip/plant/arm_model.h"
 #include "avatar_telemanip/plant/scenario.h"
@@ -394,6 +399,53 @@ TEST(StationSimulator, FingersFollowTargetsAndSqueezingRaisesTheMotorCurrent) {
         << "current free " << free.first << " A, squeezing " << blocked.first << " A";
     EXPECT_GT(blocked.second, 0.1) << "the obstacle stops some finger";
   }
+}
+
+// The station file's finger_couplings and integrator keys: read when valid, refused with the key
+// named when not.
+TEST(StationSimulator, StationFileFingerCouplingsAndIntegratorAreReadOrRefusedByName) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("at_station_file_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "config");
+  fs::copy(kSource + "/config", dir / "config", fs::copy_options::recursive);
+  const fs::path station = dir / "config/stations/avatar.yaml";
+  std::string original;
+  {
+    std::ifstream in(station);
+    original.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  auto loadWith = [&](const std::string& extra) {
+    std::ofstream(station) << original << "\n" << extra << "\n";
+    return StationSimulatorConfig::load(StationKind::kAvatar, dir.string(), kUrdf + "/avatar.urdf");
+  };
+  EXPECT_FALSE(loadWith("").finger_couplings);
+  EXPECT_TRUE(loadWith("finger_couplings: true").finger_couplings);
+  auto refusal = [&](const std::string& extra) {
+    try {
+      loadWith(extra);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refusal("finger_couplings: sometimes").find("finger_couplings"), std::string::npos)
+      << refusal("finger_couplings: sometimes");
+  // The station file sets integrator once already; a second key would be a YAML error, so the
+  // original's line is replaced.
+  const std::string key = "integrator: semi_explicit_euler";
+  const std::size_t at = original.find(key);
+  ASSERT_NE(at, std::string::npos);
+  std::string bad = original;
+  bad.replace(at, original.find('\n', at) - at, "integrator: runge_kutta");
+  std::ofstream(station) << bad;
+  try {
+    StationSimulatorConfig::load(StationKind::kAvatar, dir.string(), kUrdf + "/avatar.urdf");
+    ADD_FAILURE() << "an unknown integrator was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("runge_kutta"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 // With finger_couplings each coupled hand joint is a body of its own on its coupling line: the
