@@ -19,8 +19,9 @@
 // Threading model:
 //  - arm_state callback (the nodelet's single-threaded queue): update() and the two publishes,
 //    from message pools; no allocation, no lock, no string building;
-//  - ft_raw and hand_pose_command callbacks (multi-threaded queue; one subscription never runs
-//    concurrently with itself): converted to fixed-size samples and handed over wait-free;
+//  - ft_raw and hand_pose_command callbacks (the nodelet's own input queue and its one thread,
+//    nodelets/input_queue.h, which also says why not the multi-threaded queue): converted to
+//    fixed-size samples and handed over wait-free;
 //  - the dynamic_reconfigure thread: setTuning();
 //  - a diagnostics timer: readDiagnostics() (wait-free snapshot) and the update cost histogram
 //    (steady clock around update(); median, p99 and max over the 1 s since the previous report);
@@ -50,6 +51,7 @@
 #include "avatar_telemanip/control/avatar_arm_controller.h"
 #include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/ft_tare.h"
+#include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/recover_caller.h"
@@ -80,10 +82,13 @@ Vector6d fromMsg(const geometry_msgs::Wrench& msg) {
 }  // namespace
 
 class AvatarArmNodelet : public nodelet::Nodelet {
+ public:
+  ~AvatarArmNodelet() override { inputs_.shutdown({&ft_sub_, &pose_sub_}); }
+
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
-    ros::NodeHandle& mt_nh = getMTNodeHandle();
+    ros::NodeHandle input_nh = inputs_.handle(nh);
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     control::AvatarArmParameters p;
     try {
@@ -138,9 +143,11 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     feedback_pub_ = nh.advertise<AvatarFeedback>(side_ + "/feedback", 10);
     const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
     state_sub_ = nh.subscribe(side_ + "/arm_state", 10, &AvatarArmNodelet::onState, this, fast);
-    ft_sub_ = mt_nh.subscribe(side_ + "/ft_raw", 10, &AvatarArmNodelet::onForceTorque, this, fast);
-    pose_sub_ = mt_nh.subscribe(side_ + "/hand_pose_command", 10, &AvatarArmNodelet::onPoseCommand,
-                                this, fast);
+    ft_sub_ =
+        input_nh.subscribe(side_ + "/ft_raw", 10, &AvatarArmNodelet::onForceTorque, this, fast);
+    pose_sub_ = input_nh.subscribe(side_ + "/hand_pose_command", 10,
+                                   &AvatarArmNodelet::onPoseCommand, this, fast);
+    inputs_.start();
 
     reconfigure_ =
         std::make_unique<dynamic_reconfigure::Server<AvatarArmConfig>>(reconfigure_mutex_, pnh);
@@ -350,6 +357,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   ros::WallTime tare_done_at_;
   TickCostHistogram update_cost_;  // controller_->update() [ns], written by the robot's thread
 
+  InputQueue inputs_;  // ft_sub_, pose_sub_
   ros::Subscriber state_sub_, ft_sub_, pose_sub_;
   ros::Publisher command_pub_, feedback_pub_;
   MessagePool<ArmCommand> command_pool_;

@@ -18,8 +18,8 @@
 // Threading model:
 //  - hand_state callback (the nodelet's single-threaded queue): update() and the two publishes,
 //    from message pools; no allocation, no lock, no string building;
-//  - glove_state callback (multi-threaded queue): converted to a fixed-size sample and handed
-//    over wait-free;
+//  - glove_state callback (the nodelet's own input queue and its one thread,
+//    nodelets/input_queue.h): converted to a fixed-size sample and handed over wait-free;
 //  - a diagnostics timer: readDiagnostics() (wait-free snapshot); rejected samples are reported
 //    there and in a throttled warning, never from the hand-state path.
 #include <array>
@@ -38,6 +38,7 @@
 #include "avatar_telemanip/HandCommand.h"
 #include "avatar_telemanip/HandState.h"
 #include "avatar_telemanip/control/avatar_hand_controller.h"
+#include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
 
@@ -59,10 +60,13 @@ void readFingerArray(const ros::NodeHandle& nh,
 }  // namespace
 
 class AvatarHandNodelet : public nodelet::Nodelet {
+ public:
+  ~AvatarHandNodelet() override { inputs_.shutdown({&glove_sub_}); }
+
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
-    ros::NodeHandle& mt_nh = getMTNodeHandle();
+    ros::NodeHandle input_nh = inputs_.handle(nh);
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     try {
       side_ = readSide(pnh);
@@ -106,7 +110,8 @@ class AvatarHandNodelet : public nodelet::Nodelet {
     state_sub_ =
         nh.subscribe(side_ + "/hand_state", 10, &AvatarHandNodelet::onHandState, this, fast);
     glove_sub_ =
-        mt_nh.subscribe(side_ + "/glove_state", 10, &AvatarHandNodelet::onGlove, this, fast);
+        input_nh.subscribe(side_ + "/glove_state", 10, &AvatarHandNodelet::onGlove, this, fast);
+    inputs_.start();
 
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("avatar_" + side_ + "_hand");
@@ -224,6 +229,7 @@ class AvatarHandNodelet : public nodelet::Nodelet {
   std::string side_, hand_;
   bool calibrated_ = false;
   std::unique_ptr<control::AvatarHandController> controller_;
+  InputQueue inputs_;  // glove_sub_
   ros::Subscriber state_sub_, glove_sub_;
   ros::Publisher command_pub_, brakes_pub_;
   MessagePool<HandCommand> command_pool_;

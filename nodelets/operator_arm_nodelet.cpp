@@ -29,7 +29,8 @@
 //
 // Threading model: arm_state on the nodelet's single-threaded queue runs update() and publishes
 // from message pools (no allocation, no lock, no strings); ft_raw and feedback arrive on the
-// multi-threaded queue and are handed over wait-free; reconfigure and diagnostics have their own
+// nodelet's own input queue and its one thread (nodelets/input_queue.h) and are handed over
+// wait-free; reconfigure and diagnostics have their own
 // threads (setting values through the controller's wait-free hand-overs). The cost of update() is
 // timed (steady clock) into a wait-free histogram; diagnostics report its median, p99 and max over
 // the 1 s since the previous report, and likewise the age of the F/T sample each tick used (the
@@ -57,6 +58,7 @@
 #include "avatar_telemanip/control/operator_arm_controller.h"
 #include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/ft_tare.h"
+#include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/recover_caller.h"
@@ -83,6 +85,9 @@ constexpr int kTelemetrySize = 12;
 }  // namespace
 
 class OperatorArmNodelet : public nodelet::Nodelet {
+ public:
+  ~OperatorArmNodelet() override { inputs_.shutdown({&ft_sub_, &feedback_sub_}); }
+
  private:
   struct ForceTorqueRaw {
     Vector6d wrench_in_sensor = Vector6d::Zero();
@@ -91,7 +96,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
 
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
-    ros::NodeHandle& mt_nh = getMTNodeHandle();
+    ros::NodeHandle input_nh = inputs_.handle(nh);
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     std::string avatar_ns = "/avatar";
     try {
@@ -170,9 +175,10 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
     state_sub_ = nh.subscribe(side_ + "/arm_state", 10, &OperatorArmNodelet::onState, this, fast);
     ft_sub_ =
-        mt_nh.subscribe(side_ + "/ft_raw", 10, &OperatorArmNodelet::onForceTorque, this, fast);
+        input_nh.subscribe(side_ + "/ft_raw", 10, &OperatorArmNodelet::onForceTorque, this, fast);
     feedback_sub_ =
-        mt_nh.subscribe(remote + "feedback", 10, &OperatorArmNodelet::onFeedback, this, fast);
+        input_nh.subscribe(remote + "feedback", 10, &OperatorArmNodelet::onFeedback, this, fast);
+    inputs_.start();
 
     reconfigure_ =
         std::make_unique<dynamic_reconfigure::Server<OperatorArmConfig>>(reconfigure_mutex_, pnh);
@@ -413,6 +419,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   TickCostHistogram update_cost_;  // controller_->update() [ns], written by the robot's thread
   TickCostHistogram ft_age_;       // [ns] the state's stamp minus that of the F/T sample it used
 
+  InputQueue inputs_;  // ft_sub_, feedback_sub_
   ros::Subscriber state_sub_, ft_sub_, feedback_sub_;
   ros::Publisher command_pub_, pose_pub_, telemetry_pub_;
   MessagePool<ArmCommand> command_pool_;

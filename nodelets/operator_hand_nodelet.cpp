@@ -14,7 +14,8 @@
 // Threading model:
 //  - glove_state callback (single-threaded queue): forwards the message (zero-copy, never
 //    touched again), update() and one publish from a message pool; no allocation, no lock;
-//  - finger_brakes callback (multi-threaded queue): handed over wait-free;
+//  - finger_brakes callback (the nodelet's own input queue and its one thread,
+//    nodelets/input_queue.h): handed over wait-free;
 //  - a diagnostics timer reads counters the glove path stores atomically.
 #include <array>
 #include <atomic>
@@ -29,6 +30,7 @@
 #include "avatar_telemanip/FingerBrakes.h"
 #include "avatar_telemanip/GloveState.h"
 #include "avatar_telemanip/control/operator_hand_controller.h"
+#include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
 
@@ -36,10 +38,13 @@ namespace avatar_telemanip {
 namespace nodelets {
 
 class OperatorHandNodelet : public nodelet::Nodelet {
+ public:
+  ~OperatorHandNodelet() override { inputs_.shutdown({&brakes_sub_}); }
+
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
-    ros::NodeHandle& mt_nh = getMTNodeHandle();
+    ros::NodeHandle input_nh = inputs_.handle(nh);
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     std::string avatar_ns = "/avatar";
     try {
@@ -66,8 +71,9 @@ class OperatorHandNodelet : public nodelet::Nodelet {
     glove_brakes_pub_ = nh.advertise<FingerBrakes>(side_ + "/glove_brakes", 10);
     glove_sub_ =
         nh.subscribe(side_ + "/glove_state", 10, &OperatorHandNodelet::onGlove, this, fast);
-    brakes_sub_ =
-        mt_nh.subscribe(remote + "finger_brakes", 10, &OperatorHandNodelet::onBrakes, this, fast);
+    brakes_sub_ = input_nh.subscribe(remote + "finger_brakes", 10, &OperatorHandNodelet::onBrakes,
+                                     this, fast);
+    inputs_.start();
 
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("operator_" + side_ + "_hand");
@@ -121,6 +127,7 @@ class OperatorHandNodelet : public nodelet::Nodelet {
 
   std::string side_;
   std::unique_ptr<control::OperatorHandController> controller_;
+  InputQueue inputs_;  // brakes_sub_
   ros::Subscriber glove_sub_, brakes_sub_;
   ros::Publisher remote_glove_pub_, glove_brakes_pub_;
   MessagePool<FingerBrakes> brakes_pool_;

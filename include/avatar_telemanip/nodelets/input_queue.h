@@ -1,0 +1,68 @@
+// A nodelet's own callback queue with one spinner thread, for the inputs that are handed over
+// wait-free to the 1 kHz path (F/T samples, commands, feedback, glove readings) and must not wait
+// behind the nodelet's single-threaded queue (the robot-state callback, publishers, timers,
+// dynamic_reconfigure and diagnostics).
+//
+// Why not the nodelet's multi-threaded queue: a nodelet that is unloaded while one of its
+// callbacks runs is destroyed by that worker thread once the callback returns (nodelet's queues
+// hold the nodelet as their tracked object), after the manager has already dropped both of the
+// nodelet's queues; the queue of the running callback stays alive with it, the other one does not.
+// A nodelet with subscriptions on both of its queues then unsubscribes, in its destructor, from a
+// destroyed queue, and a plant publishing in between enqueues into it (AddressSanitizer: SEGV in
+// ros::Subscription::removeCallback and ros::Subscription::handleMessage during the teardown of
+// sim_launch.test). A queue of the nodelet's own holds no reference to the nodelet, so the
+// nodelet's destructor stops its thread (waiting for a running callback) and unsubscribes while
+// the queue still exists; everything else stays on the single-threaded queue.
+//
+// Usage: handle() gives a NodeHandle on this queue for the input subscriptions; start() after
+// subscribing; the nodelet's destructor calls shutdown() with those subscribers first.
+#pragma once
+
+#include <initializer_list>
+#include <memory>
+
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+
+namespace avatar_telemanip {
+namespace nodelets {
+
+class InputQueue {
+ public:
+  InputQueue() = default;
+  InputQueue(const InputQueue&) = delete;
+  InputQueue& operator=(const InputQueue&) = delete;
+  ~InputQueue() { stop(); }
+
+  /// A copy of `base` (its namespace and remappings) whose callbacks go to this queue.
+  ros::NodeHandle handle(const ros::NodeHandle& base) {
+    ros::NodeHandle h(base);
+    h.setCallbackQueue(&queue_);
+    return h;
+  }
+  /// Starts the spinner thread (once).
+  void start() {
+    if (spinner_)
+      return;
+    spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
+    spinner_->start();
+  }
+  /// Stops the thread (returns once a running callback has returned); idempotent.
+  void stop() {
+    if (spinner_)
+      spinner_->stop();
+  }
+  /// Stops the thread, then unsubscribes `subscribers` from this queue while it exists.
+  void shutdown(std::initializer_list<ros::Subscriber*> subscribers) {
+    stop();
+    for (ros::Subscriber* s : subscribers)
+      s->shutdown();
+  }
+
+ private:
+  ros::CallbackQueue queue_;
+  std::unique_ptr<ros::AsyncSpinner> spinner_;
+};
+
+}  // namespace nodelets
+}  // namespace avatar_telemanip
