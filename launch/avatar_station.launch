@@ -24,6 +24,9 @@
     <rosparam command="load" ns="station" file="$(find avatar_telemanip)/config/stations/avatar.yaml"/>
     <rosparam command="load" file="$(find avatar_telemanip)/config/nodelets/avatar.yaml"/>
     <param name="plant/sync" value="$(arg sync)"/>
+    <!-- sync: the controllers' inputs on each nodelet's single-threaded queue, in queue order
+         (include/avatar_telemanip/nodelets/input_queue.h); real time: a thread of their own. -->
+    <param name="ordered_inputs" value="$(arg sync)"/>
     <param if="$(arg sync)" name="/use_sim_time" value="true"/>
     <param name="plant/link_delay_ms" value="$(arg link_delay_ms)"/>
     <param name="plant/link_drop" value="$(arg link_drop)"/>

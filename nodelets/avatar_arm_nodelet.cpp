@@ -88,7 +88,9 @@ class AvatarArmNodelet : public nodelet::Nodelet {
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
-    ros::NodeHandle input_nh = inputs_.handle(nh);
+    bool ordered_inputs = false;  // the synchronized simulation (nodelets/input_queue.h)
+    readOptional(nh, "ordered_inputs", ordered_inputs);
+    ros::NodeHandle input_nh = inputs_.handle(nh, ordered_inputs);
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     control::AvatarArmParameters p;
     try {

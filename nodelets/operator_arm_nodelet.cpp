@@ -96,7 +96,9 @@ class OperatorArmNodelet : public nodelet::Nodelet {
 
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
-    ros::NodeHandle input_nh = inputs_.handle(nh);
+    bool ordered_inputs = false;  // the synchronized simulation (nodelets/input_queue.h)
+    readOptional(nh, "ordered_inputs", ordered_inputs);
+    ros::NodeHandle input_nh = inputs_.handle(nh, ordered_inputs);
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     std::string avatar_ns = "/avatar";
     try {

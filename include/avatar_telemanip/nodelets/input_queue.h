@@ -14,8 +14,14 @@
 // nodelet's destructor stops its thread (waiting for a running callback) and unsubscribes while
 // the queue still exists; everything else stays on the single-threaded queue.
 //
-// Usage: handle() gives a NodeHandle on this queue for the input subscriptions; start() after
-// subscribing; the nodelet's destructor calls shutdown() with those subscribers first.
+// In the synchronized simulation (the station parameter ordered_inputs, set by the launch files
+// from sync) the inputs stay on the nodelet's single-threaded queue instead: its manager runs one
+// worker thread and relies on every callback running in the order it was queued (DESIGN.md,
+// Time; the plant's markers), which a thread of this queue would not keep; with one queue per
+// nodelet the unload is safe there too.
+//
+// Usage: handle() gives a NodeHandle for the input subscriptions; start() after subscribing; the
+// nodelet's destructor calls shutdown() with those subscribers first.
 #pragma once
 
 #include <initializer_list>
@@ -34,15 +40,19 @@ class InputQueue {
   InputQueue& operator=(const InputQueue&) = delete;
   ~InputQueue() { stop(); }
 
-  /// A copy of `base` (its namespace and remappings) whose callbacks go to this queue.
-  ros::NodeHandle handle(const ros::NodeHandle& base) {
+  /// A copy of `base` (its namespace and remappings) whose callbacks go to this queue; with
+  /// `ordered`, `base` itself (the nodelet's single-threaded queue) and no thread of its own.
+  ros::NodeHandle handle(const ros::NodeHandle& base, bool ordered) {
+    ordered_ = ordered;
+    if (ordered)
+      return base;
     ros::NodeHandle h(base);
     h.setCallbackQueue(&queue_);
     return h;
   }
-  /// Starts the spinner thread (once).
+  /// Starts the spinner thread (once; none with ordered inputs).
   void start() {
-    if (spinner_)
+    if (spinner_ || ordered_)
       return;
     spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
     spinner_->start();
@@ -62,6 +72,7 @@ class InputQueue {
  private:
   ros::CallbackQueue queue_;
   std::unique_ptr<ros::AsyncSpinner> spinner_;
+  bool ordered_ = false;
 };
 
 }  // namespace nodelets
