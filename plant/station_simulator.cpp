@@ -936,11 +936,9 @@ void World::build() {
         urdf::LinkConstSharedPtr child = model->getLink(joint->child_link_name);
         const Eigen::Isometry3d pose_owner_joint =
             owner_pose.second * toEigen(joint->parent_to_joint_origin_transform);
-        auto it = channel_by_joint.find(joint->name);
-        if (it != channel_by_joint.end()) {
-          ChannelBuild b;
+        // A moving body of its own for the child: its links are owned by the new build.
+        auto newBody = [&](ChannelBuild b) {
           b.joint = joint->name;
-          b.spec = it->second;
           b.parent_owner = owner_pose.first;
           b.pose_parent_joint = pose_owner_joint;
           b.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z);
@@ -948,21 +946,20 @@ void World::build() {
           builds.push_back(b);
           stack.push_back(
               {child, {static_cast<int>(builds.size()) - 1, Eigen::Isometry3d::Identity()}});
+        };
+        auto it = channel_by_joint.find(joint->name);
+        if (it != channel_by_joint.end()) {
+          ChannelBuild b;
+          b.spec = it->second;
+          newBody(b);
         } else if (auto c = coupling_by_joint.find(joint->name);
                    c != coupling_by_joint.end() &&
                    belowChannel(builds, owner_pose.first, c->second.channel_joint)) {
           ChannelBuild b;
-          b.joint = joint->name;
           b.coupled = true;
           b.coupling = c->second;
           b.spec = channel_by_joint.at(c->second.channel_joint);
-          b.parent_owner = owner_pose.first;
-          b.pose_parent_joint = pose_owner_joint;
-          b.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z);
-          build_of_joint[joint->name] = static_cast<int>(builds.size());
-          builds.push_back(b);
-          stack.push_back(
-              {child, {static_cast<int>(builds.size()) - 1, Eigen::Isometry3d::Identity()}});
+          newBody(b);
         } else {
           stack.push_back({child, {owner_pose.first, pose_owner_joint}});
         }
