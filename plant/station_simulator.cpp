@@ -255,6 +255,21 @@ std::vector<WorldObject> defaultWorldObjects() {
     bar.name = "peg";
     bar.mass_kg = 0.16;
     bar.inertia_diagonal_kg_m2 = Eigen::Vector3d(1.1e-5, 3.0e-4, 3.0e-4);
+    // The bar, the part and the bar's stand are light and touch each other through small
+    // spheres: with the hands' material (2e7 Pa, 1 s/m) the bar dropped from 4 cm onto the part
+    // made the 1 ms fixed step diverge (NaN) in 8 of 10 drops (test PegInHoleWorld.
+    // BarDroppedOntoThePart...); at 1e7 Pa in 6, at 5e6 Pa and below in none. Their surfaces take
+    // 2e6 Pa (a contact of the fingers with them is as soft as that: Simbody combines the
+    // stiffnesses of the two surfaces in series) and the little dissipation of aluminium and
+    // printed plastic, which bounce (restitution about 0.85 at 1 m/s: Hunt-Crossley
+    // c = 3 (1 - e) / (2 v) = 0.2 s/m; we take 0.1).
+    bar.stiffness_pa = 2e6;
+    bar.dissipation_s_per_m = 0.1;
+    // Smooth aluminium and printed plastic: little friction against the fingers ("very little
+    // friction between the finger and objects", the user study), about 0.35 / 0.3 (combined with
+    // the hands' rubber-like 0.9 / 0.7: 0.5 / 0.42).
+    bar.static_friction = 0.35;
+    bar.dynamic_friction = 0.3;
     constexpr double kEdgeRadius = 0.0055, kEdgeOffset = 0.0045, kEndCentre = 0.075 - kEdgeRadius;
     constexpr int kStations = 9;
     for (int i = 0; i < kStations; ++i) {
@@ -267,20 +282,55 @@ std::vector<WorldObject> defaultWorldObjects() {
     objects.push_back(bar);
   }
   {
-    // Printed part with a hole: a block with a 24 mm hole along its z (for the 20 mm bar),
-    // 0.12 kg; the wall around the hole is a ring of six spheres (0.028 m high).
+    // Printed part with a hole: a block 96 mm across and 28 mm high with a 24 mm bore along its z
+    // (for the 20 mm bar), 0.12 kg. The bore's wall is two rings of eight spheres (8 mm, touching
+    // their neighbours) at 8 and 20 mm height, so the bore is 24 mm wide over most of the depth;
+    // the outside a ring of eight 14 mm spheres. A single ring of six 14 mm spheres narrowed the
+    // bore to 24 mm only at mid-height and opened it to 52 mm at the top: a bar released 3 deg
+    // from upright fell over that rounded lip to 31 deg, tipping the part.
     WorldObject part;
     part.name = "hole_part";
     part.mass_kg = 0.12;
-    part.com_in_object = Eigen::Vector3d(0, 0, 0.02);
-    part.inertia_diagonal_kg_m2 = Eigen::Vector3d(8e-5, 8e-5, 1.3e-4);
-    for (int i = 0; i < 6; ++i) {
-      const double a = M_PI / 3 * i;
-      part.spheres.push_back(
-          {Eigen::Vector3d(0.026 * std::cos(a), 0.026 * std::sin(a), 0.014), 0.014});
+    part.com_in_object = Eigen::Vector3d(0, 0, 0.014);
+    part.inertia_diagonal_kg_m2 = Eigen::Vector3d(6.6e-5, 6.6e-5, 1.2e-4);
+    part.stiffness_pa = 2e6;
+    part.dissipation_s_per_m = 0.1;
+    part.static_friction = 0.35;
+    part.dynamic_friction = 0.3;
+    for (double z : {0.008, 0.020})
+      for (int i = 0; i < 8; ++i) {
+        const double a = M_PI / 4 * i;
+        part.spheres.push_back({Eigen::Vector3d(0.020 * std::cos(a), 0.020 * std::sin(a), z), 0.008});
+      }
+    for (int i = 0; i < 8; ++i) {
+      const double a = M_PI / 4 * (i + 0.5);
+      part.spheres.push_back({Eigen::Vector3d(0.034 * std::cos(a), 0.034 * std::sin(a), 0.014), 0.014});
     }
     part.pose_torso_object = pose(0.45, 0.15, top, 0.0);
     objects.push_back(part);
+  }
+  {
+    // A stand for the bar (optional: peg-in-hole), fixed on the table: a 48 mm high tube, two
+    // rings of six spheres, whose 28 mm bore holds the bar upright with play (it leans at most
+    // about 5 deg) to be picked from above. A bore as tight as the part's (0.1 mm of play) made
+    // the rigid ring and the light bar ring against each other on the 1 ms step.
+    WorldObject stand;
+    stand.name = "bar_stand";
+    stand.mass_kg = 0.3;
+    stand.com_in_object = Eigen::Vector3d(0, 0, 0.024);
+    stand.inertia_diagonal_kg_m2 = Eigen::Vector3d(2.5e-4, 2.5e-4, 3.3e-4);
+    for (double z : {0.012, 0.036})
+      for (int i = 0; i < 6; ++i) {
+        const double a = M_PI / 3 * i;
+        stand.spheres.push_back(
+            {Eigen::Vector3d(0.026 * std::cos(a), 0.026 * std::sin(a), z), 0.012});
+      }
+    stand.stiffness_pa = 2e6;
+    stand.dissipation_s_per_m = 0.1;
+    stand.pose_torso_object = pose(0.42, -0.17, top, 0.0);
+    stand.fixed = true;
+    stand.optional = true;
+    objects.push_back(stand);
   }
   for (int k = 0; k < 3; ++k) {
     // Puzzle pieces: 60 x 60 x 15 mm, 0.05 kg; three spheres of the half thickness each.
@@ -501,6 +551,22 @@ void StationSimulatorConfig::validate() const {
     if (o.spheres.empty() || !(o.mass_kg > 0.0))
       throw std::invalid_argument("StationSimulatorConfig.objects: '" + o.name +
                                   "' needs a positive mass and at least one sphere");
+    if (!(o.stiffness_pa <= 1e12) || (o.stiffness_pa >= 0.0 && o.stiffness_pa < 1e3))
+      throw std::invalid_argument("StationSimulatorConfig.objects: '" + o.name +
+                                  "'.stiffness_pa = " + std::to_string(o.stiffness_pa) +
+                                  " must lie in [1e3, 1e12] Pa (negative: the station's)");
+    if (!(o.dissipation_s_per_m <= 10.0))  // negative: the station's; NaN refused
+      throw std::invalid_argument("StationSimulatorConfig.objects: '" + o.name +
+                                  "'.dissipation_s_per_m = " + std::to_string(o.dissipation_s_per_m) +
+                                  " must be at most 10 s/m (negative: the station's)");
+    if (!(o.static_friction <= 5.0) || !(o.dynamic_friction <= 5.0) ||
+        (o.static_friction >= 0.0) != (o.dynamic_friction >= 0.0) ||
+        (o.static_friction >= 0.0 && o.dynamic_friction > o.static_friction))
+      throw std::invalid_argument("StationSimulatorConfig.objects: '" + o.name +
+                                  "': static_friction = " + std::to_string(o.static_friction) +
+                                  ", dynamic_friction = " + std::to_string(o.dynamic_friction) +
+                                  ": both at most 5, dynamic at most static, or both negative "
+                                  "(the station's)");
   }
 }
 
@@ -540,7 +606,12 @@ struct Grasp {
   Transform X_palm_object;
   int low_contact_ticks = 0;
   double stiffness = 0.0, damping = 0.0;          // [N/m], [Ns/m]
-  double rot_stiffness = 0.0, rot_damping = 0.0;  // [Nm/rad], [Nms/rad]
+  // Per principal axis of the object (its frame's axes): the stiffness of the largest inertia
+  // at grasp_frequency_hz on every axis, and on each axis the damping of grasp_damping_ratio for
+  // that axis' own inertia. The damping of the largest inertia on every axis made a slender
+  // object's step unstable about its long axis (the bar: 27 times its axial inertia, c dt / I = 6
+  // on the 1 ms semi-explicit step; NaN within ticks of the grasp).
+  Vec3 rot_stiffness{0.0}, rot_damping{0.0};  // [Nm/rad], [Nms/rad]
 };
 
 struct ArmSim {
@@ -746,9 +817,16 @@ void StationForces::calcForce(const State& s,
     const Vec3 force =
         g.stiffness * (X_G_desired.p() - X_G_object.p()) + g.damping * (v_desired - v_object);
     const Eigen::Vector3d rot = rotationVector(toEigen(X_G_object.R()), toEigen(X_G_desired.R()));
-    const Vec3 torque =
-        g.rot_stiffness * toVec3(rot) +
-        g.rot_damping * (palm.getBodyAngularVelocity(s) - object.getBodyAngularVelocity(s));
+    // In the object's axes, per principal axis, and back to ground.
+    const SimTK::Rotation& R_G_object = X_G_object.R();
+    const Vec3 rot_in_object = ~R_G_object * toVec3(rot);
+    const Vec3 w_in_object =
+        ~R_G_object * (palm.getBodyAngularVelocity(s) - object.getBodyAngularVelocity(s));
+    Vec3 torque_in_object;
+    for (int i = 0; i < 3; ++i)
+      torque_in_object[i] =
+          g.rot_stiffness[i] * rot_in_object[i] + g.rot_damping[i] * w_in_object[i];
+    const Vec3 torque = R_G_object * torque_in_object;
     object.applyBodyForce(s, SpatialVec(torque, force), body_forces);
     palm.applyForceToBodyPoint(s, g.X_palm_object.p(), -force, body_forces);
     palm.applyBodyTorque(s, -torque, body_forces);
@@ -784,8 +862,9 @@ void World::build() {
   // roles in a map from (body, ordinal) and resolve after realizeTopology().
   std::vector<std::pair<std::pair<MobilizedBodyIndex, int>, SurfaceRole>> pending_roles;
   auto addSphere = [&](MobilizedBodyIndex body, const Eigen::Vector3d& centre, double radius,
-                       SimTK::ContactCliqueId clique, const SurfaceRole& role) {
-    SimTK::ContactSurface surface(SimTK::ContactGeometry::Sphere(radius), material);
+                       SimTK::ContactCliqueId clique, const SurfaceRole& role,
+                       const SimTK::ContactMaterial& sphere_material) {
+    SimTK::ContactSurface surface(SimTK::ContactGeometry::Sphere(radius), sphere_material);
     if (clique.isValid())
       surface.joinClique(clique);
     const int ordinal = matter.updMobilizedBody(body).updBody().addContactSurface(
@@ -1090,7 +1169,7 @@ void World::build() {
         collisionSpheres(*l.link, l.pose_owner_link, !palm_link, spheres);
         for (const SphereShape& sph : spheres) {
           if (palm_link) {
-            addSphere(arm.distal, sph.centre, sph.radius, clique, palm_role);
+            addSphere(arm.distal, sph.centre, sph.radius, clique, palm_role, material);
           } else {
             SurfaceRole role;
             role.part = Part::kFinger;
@@ -1103,7 +1182,7 @@ void World::build() {
             for (std::size_t k = 0; k < ordered.size(); ++k)
               if (ordered[k].mobod == channel_body)
                 role.finger = static_cast<int>(k);
-            addSphere(owner_body[l.owner], sph.centre, sph.radius, clique, role);
+            addSphere(owner_body[l.owner], sph.centre, sph.radius, clique, role, material);
           }
         }
       }
@@ -1124,7 +1203,7 @@ void World::build() {
         spheres.clear();
         collisionSpheres(*link, fromSimTK(arm.chain.link_frames[li]), false, spheres);
         for (const SphereShape& sph : spheres)
-          addSphere(arm.chain.link_bodies[li], sph.centre, sph.radius, clique, link_role);
+          addSphere(arm.chain.link_bodies[li], sph.centre, sph.radius, clique, link_role, material);
       }
     }
     arm.fingers = ordered;
@@ -1164,15 +1243,23 @@ void World::build() {
     SurfaceRole role;
     role.part = Part::kObject;
     role.object = static_cast<int>(o);
+    auto own = [](double value, double station) { return value >= 0.0 ? value : station; };
+    const SimTK::ContactMaterial object_material(
+        own(w.stiffness_pa, cp.stiffness_pa), own(w.dissipation_s_per_m, cp.dissipation_s_per_m),
+        own(w.static_friction, cp.static_friction), own(w.dynamic_friction, cp.dynamic_friction),
+        cp.viscous_friction);
     for (const WorldObject::Sphere& sph : w.spheres)
-      addSphere(objects.back(), sph.centre_in_object, sph.radius_m, clique, role);
+      addSphere(objects.back(), sph.centre_in_object, sph.radius_m, clique, role, object_material);
     Grasp g;
     const double w_grasp = 2.0 * M_PI * cp.grasp_frequency_hz;
     g.stiffness = w.mass_kg * w_grasp * w_grasp;
     g.damping = 2.0 * cp.grasp_damping_ratio * w.mass_kg * w_grasp;
-    const double inertia = w.inertia_diagonal_kg_m2.maxCoeff();
-    g.rot_stiffness = inertia * w_grasp * w_grasp;
-    g.rot_damping = 2.0 * cp.grasp_damping_ratio * inertia * w_grasp;
+    const double largest_inertia = w.inertia_diagonal_kg_m2.maxCoeff();
+    for (int i = 0; i < 3; ++i) {
+      const double inertia = w.inertia_diagonal_kg_m2[i];
+      g.rot_stiffness[i] = largest_inertia * w_grasp * w_grasp;
+      g.rot_damping[i] = 2.0 * cp.grasp_damping_ratio * std::sqrt(g.rot_stiffness[i] * inertia);
+    }
     grasps.push_back(g);
   }
   finger_contacts.assign(objects.size(), {0, 0});

@@ -90,10 +90,18 @@ end_effectors:
         mass: 0.04
         shapes:
           - {box: {size: [0.02, 0.0375, 0.03]}, xyz: [0.01, 0.01875, 0.0]}
-      # thumb (on -y for the right hand)
+      # thumb (on -y for the right hand). Its base sits 60 mm behind the index knuckle; the
+      # opposition axis points back toward the wrist, across the palm and slightly out of it
+      # (0.8 rad from the hand's long axis in the palm plane, tilted 0.2 rad toward the palm
+      # normal), so opposition swings the thumb out of the palm plane and toward the fingers
+      # together. At 0.8 of full closure (the scenarios' grip) the thumb tip then meets the index
+      # tip at its height, 33-34 mm apart centre to centre, which pinches a 20 mm bar (tips 9.5
+      # and 8.5 mm): beside the index with the finger channels rigid, in front of it along the
+      # palm with the coupled joints (finger_couplings). About the palm's long axis alone the
+      # thumb curled back over the wrist and its tip stayed 97-110 mm from the index tip.
       thumb_base:
         parent: base
-        joint: {name: thumb_opposition, xyz: [0.04, -0.03, 0.0], axis: [-1.0, 0.0, 0.0]}
+        joint: {name: thumb_opposition, xyz: [0.08, -0.03, 0.0], axis: [-0.6828189603889091, 0.7030567291014661, 0.19866933079506124]}
         mass: 0.04
         shapes:
           - {box: {size: [0.03, 0.02, 0.025]}, xyz: [0.0, -0.01, 0.0]}

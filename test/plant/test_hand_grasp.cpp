@@ -92,8 +92,11 @@ struct FingerLog {
   double crossing_s = -1.0;          // finger current first above the brake threshold [s]
   double brake_applied_s = -1.0;     // operator glove brake first on [s]
   double glove_at_crossing_rad = 0;  // human's finger flexion (MCP) at the crossing [rad]
-  double glove_max_braked_rad = 0;   // largest flexion while braked, before opening [rad]
+  double glove_max_braked_rad = 0;   // largest flexion while first braked [rad]
+  double first_release_s = -1.0;     // the first brake off after it came on [s]
+  int engagements = 0;               // brake on events before the opening
   double brake_released_s = -1.0;    // brake off after the opening started [s]
+  bool was_applied = false;
 };
 
 TEST(HandGrasp, BrakesStopTheHumansFingersAtContactAndTheVaseIsHeldLiftedAndReleased) {
@@ -220,7 +223,14 @@ TEST(HandGrasp, BrakesStopTheHumansFingersAtContactAndTheVaseIsHeldLiftedAndRele
       }
       if (l.brake_applied_s < 0.0 && applied[f])
         l.brake_applied_s = t;
-      if (applied[f] && t < kOpenStartS)
+      if (applied[f] && !l.was_applied && t < kOpenStartS)
+        ++l.engagements;
+      if (!applied[f] && l.was_applied && l.first_release_s < 0.0)
+        l.first_release_s = t;
+      l.was_applied = applied[f];
+      // The brake holds the finger where it was at contact while the contact lasts; when the
+      // object moves away (the other fingers push it) the finger may close on and brake again.
+      if (applied[f] && t < kOpenStartS && l.first_release_s < 0.0)
         l.glove_max_braked_rad = std::max(l.glove_max_braked_rad, flexion);
       if (t >= kOpenStartS && l.brake_applied_s >= 0.0 && l.brake_released_s < 0.0 && !applied[f])
         l.brake_released_s = t;
@@ -256,10 +266,9 @@ TEST(HandGrasp, BrakesStopTheHumansFingersAtContactAndTheVaseIsHeldLiftedAndRele
     std::printf(
         "FIGURE: finger %d: current above threshold at %.3f s, glove brake on %.0f ms later; "
         "human finger (flexion, glove joint 1) at %.2f deg then, stops at %.2f deg (%.2f deg "
-        "beyond); brake "
-        "off %.0f ms after the opening starts\n",
+        "beyond); brake on %d time(s) before the opening, off %.0f ms after it starts\n",
         f, l.crossing_s, delay_ms, l.glove_at_crossing_rad * kRadToDeg,
-        l.glove_max_braked_rad * kRadToDeg, overshoot_deg,
+        l.glove_max_braked_rad * kRadToDeg, overshoot_deg, l.engagements,
         (l.brake_released_s - kOpenStartS) * 1e3);
     ASSERT_GE(l.brake_applied_s, 0.0) << "finger " << f << ": brake never applied";
     EXPECT_LE(delay_ms, 20.0) << "finger " << f;

@@ -7,8 +7,8 @@ VrController nodelet instead of the operator arms and gloves). This node plays r
 markers from <server>/update_full and sends visualization_msgs/InteractiveMarkerFeedback on
 <server>/feedback with the fields rviz fills (client_id, marker_name, control_name, event_type,
 pose in the marker's frame, mouse_point): MOUSE_DOWN on the right marker, POSE_UPDATEs at 30 Hz
-along the right hand's path of config/scenarios/peg_in_hole.yaml (home -> above the bar -> down to
-it), MOUSE_UP, the menu entry "open / close hand" to close, a second drag that lifts, and a click
+along the right hand's path of config/scenarios/peg_in_hole.yaml (home -> above the bar in its
+stand -> down to it), MOUSE_UP, the menu entry "open / close hand" to close, a second drag that lifts, and a click
 on the button sphere to open.
 
 Asserted:
@@ -223,7 +223,8 @@ class VrPegInHole(unittest.TestCase):
         self.wait_for("the right hand's state", lambda: self.hand_positions is not None, 10.0)
         self.print_objects("start")
         keys = scenario_keyframes(SIDE)
-        home, hover, down, closed, lift = keys[0], keys[1], keys[2], keys[3], keys[4]
+        # home, above the bar in its stand, down to it, closed, closed and held, lifted
+        home, hover, down, lift = keys[0], keys[1], keys[2], keys[5]
 
         # A pose update without a held mouse is not a drag: the hand stays.
         before = self.hand_position()

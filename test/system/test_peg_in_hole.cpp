@@ -7,16 +7,17 @@
 //  - its lower end lies at least kMinDepthM below that face.
 // The criterion is checked here on the avatar simulator of config/scenarios/peg_in_hole.yaml: the
 // bar released upright in the hole drops to the bottom and counts as inserted; the scenario's
-// start (bar lying beside the part) and a bar held upright above the hole or beside it do not.
-// The task is judged while the hand still holds the bar (or at its release). The simulator's bar
-// is four rows of spheres along its edges (a square section: it lies on a face and does not roll,
-// checked below against the same bar as a cylinder) and the hole a ring of six spheres around
-// its lower end: a bar released upright with a 2 deg tilt stands in the hole, one tilted by 5 deg
-// or more leans on the ring's rounded rim (measured: 18.5 deg after 3 s) rather than at the
-// few degrees a 28 mm deep hole allows.
+// start (the bar upright in its stand beside the part) and a bar held upright above the hole or
+// beside it do not. The simulator's bar is four rows of spheres along its edges (a square
+// section: it lies on a face and does not roll, checked below against the same bar as a
+// cylinder) and the bore two rings of spheres: a bar released 3 deg from upright rights itself.
+// Then the task itself in the whole system, in the three operator modes of the user study.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <memory>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
@@ -25,6 +26,7 @@
 
 #include "avatar_telemanip/control/vr_controller.h"
 #include "avatar_telemanip/plant/scenario.h"
+#include "avatar_telemanip/plant/simulated_human.h"
 #include "avatar_telemanip/plant/station_simulator.h"
 #include "avatar_telemanip/system/teleop_system.h"
 #include "teleop_test_support.h"
@@ -111,12 +113,16 @@ class PegInHoleWorld : public ::testing::Test {
   int part_ = -1;
 };
 
-TEST_F(PegInHoleWorld, ScenarioStartWithTheBarBesideThePartIsNotInserted) {
-  run(0.2);
+TEST_F(PegInHoleWorld, ScenarioStartWithTheBarInItsStandBesideThePartIsNotInserted) {
+  run(0.5);
   const PegInsertion s = state();
-  std::printf("FIGURE: start: tilt %.1f deg, depth %.3f m\n", s.tilt_rad * 180 / M_PI, s.depth_m);
+  const Eigen::Isometry3d bar = sim_->objectPoseInWorld(peg_);
+  std::printf("FIGURE: start: bar %.1f deg from upright in its stand, %.3f m from the hole\n",
+              std::acos(std::min(1.0, std::abs(bar.linear().col(0).z()))) * 180 / M_PI,
+              s.lateral_m);
   EXPECT_FALSE(s.inserted());
-  EXPECT_GT(s.tilt_rad, M_PI / 2 - 0.1);  // lying
+  EXPECT_GT(s.lateral_m, 0.1);
+  EXPECT_GT(std::abs(bar.linear().col(0).z()), std::cos(5.0 * M_PI / 180.0));  // stands
 }
 
 TEST_F(PegInHoleWorld, BarReleasedUprightInTheHoleDropsToTheBottomInserted) {
@@ -133,11 +139,14 @@ TEST_F(PegInHoleWorld, BarReleasedUprightInTheHoleDropsToTheBottomInserted) {
   EXPECT_LT(s.tilt_rad, 5.0 * M_PI / 180.0);
 }
 
-/// Sends the bar across the table as it lies in the scenario (axis along the world y): 0.3 m/s
-/// in x, spinning about its axis as a rolling 20 mm cylinder would (30 rad/s). Returns how far
-/// its centre went in the first second and in the second after it.
+/// Lays the bar on the table (axis along the world y, on a face, clear of the stand, the part
+/// and the hands) and sends it across: 0.3 m/s in x, spinning about its axis as a rolling 20 mm
+/// cylinder would (30 rad/s). Returns how far its centre went in the first second and in the
+/// second after it.
 std::pair<double, double> sendRolling(plant::StationSimulator& sim, int peg) {
-  const Eigen::Isometry3d start = sim.objectPoseInWorld(peg);
+  Eigen::Isometry3d start = Eigen::Isometry3d::Identity();
+  start.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  start.translation() = sim.poseWorldTorso() * Eigen::Vector3d(0.40, -0.05, -0.35 + 0.010);
   Vector6d v = Vector6d::Zero();
   v[0] = 0.3;
   v.tail<3>() = 30.0 * Eigen::Vector3d::UnitY();
@@ -153,9 +162,10 @@ std::pair<double, double> sendRolling(plant::StationSimulator& sim, int peg) {
 }
 
 TEST_F(PegInHoleWorld, BarSentRollingAcrossTheTableComesToRestOnAFace) {
-  const Eigen::Isometry3d start = sim_->objectPoseInWorld(peg_);
-  ASSERT_NEAR(std::abs(start.linear().col(0).y()), 1.0, 1e-6);
   const auto [travel_m, drift_m] = sendRolling(*sim_, peg_);
+  const Eigen::Isometry3d start = Eigen::Translation3d(sim_->poseWorldTorso() *
+                                                       Eigen::Vector3d(0.40, -0.05, -0.34)) *
+                                  Eigen::Isometry3d::Identity();
   const Eigen::Isometry3d end = sim_->objectPoseInWorld(peg_);
   // The reference in the same world: the bar as a cylinder (three spheres on its axis).
   const plant::Scenario scenario = test::scenario("peg_in_hole");
@@ -176,7 +186,7 @@ TEST_F(PegInHoleWorld, BarSentRollingAcrossTheTableComesToRestOnAFace) {
       travel_m, drift_m, cylinder_travel_m, cylinder_drift_m,
       end.translation().z() - start.translation().z(), end.linear().col(0).z());
   EXPECT_GT(cylinder_drift_m, 0.1);  // the reference keeps rolling
-  EXPECT_LT(travel_m, 0.15);          // it tumbles over a few faces (measured 0.088 m)
+  EXPECT_LT(travel_m, 0.15);          // it tumbles over a face or two (measured 0.049 m)
   EXPECT_LT(drift_m, 0.0005);
   EXPECT_NEAR(end.translation().z(), start.translation().z(), 0.002);  // lies on a face
   EXPECT_LT(std::abs(end.linear().col(0).z()), 0.02);
@@ -302,6 +312,186 @@ TEST_F(VrModeWholeSystem, AvatarHandFollowsHeldStrokesOnlyAndTheToggleClosesTheH
   EXPECT_GT(closed_rad - open_rad, 0.3);
   EXPECT_EQ(s.avatarStation().armState(Side::kRight).mode, plant::ArmMode::kMoving);
 }
+
+
+// ------------------------------------------------------------------------------------------
+// Objects pressed together or dropped onto each other in the 1 ms fixed step (the avatar's
+// integrator): the bar dropped flat or tilted from 4 cm onto the part, at several offsets from
+// the hole, comes to rest without the step diverging, the part still lying on the table. With
+// the hands' rubber-like dissipation (1 s/m) on the bar and the part instead of their own
+// (0.1 s/m), most of these drops diverged within 10-100 ticks (NaN).
+TEST_F(PegInHoleWorld, BarDroppedOntoThePartComesToRestWithoutTheStepDiverging) {
+  int drops = 0;
+  for (double offset_m : {0.0, 0.01, 0.02, 0.03, 0.04}) {
+    for (double tilt_rad : {0.0, 0.3}) {
+      SetUp();
+      // Away from both hands' start poses (the bar's 150 mm would reach into them).
+      Eigen::Isometry3d part = sim_->objectPoseInWorld(part_);
+      part.translation() += sim_->poseWorldTorso().linear() * Eigen::Vector3d(0.12, -0.16, 0.0);
+      sim_->setObjectPoseInWorld(part_, part);
+      Eigen::Isometry3d bar = Eigen::Isometry3d::Identity();
+      bar.linear() = Eigen::AngleAxisd(tilt_rad, Eigen::Vector3d::UnitY()).toRotationMatrix();
+      bar.translation() = part.translation() +
+                          Eigen::Vector3d(0.0, offset_m, kHoleDepthM + 0.040 + 0.075 * std::sin(tilt_rad) + 0.010);
+      sim_->setObjectPoseInWorld(peg_, bar);
+      ASSERT_NO_THROW(run(1.5)) << "offset " << offset_m << " m, tilt " << tilt_rad << " rad";
+      const Eigen::Isometry3d part_after = sim_->objectPoseInWorld(part_);
+      const Eigen::Isometry3d bar_after = sim_->objectPoseInWorld(peg_);
+      EXPECT_TRUE(bar_after.matrix().allFinite());
+      EXPECT_NEAR(part_after.translation().z(), part.translation().z(), 0.002)
+          << "offset " << offset_m << " m, tilt " << tilt_rad << " rad";
+      EXPECT_GT(part_after.linear()(2, 2), std::cos(0.05));  // still flat on the table
+      EXPECT_LT((part_after.translation() - part.translation()).norm(), 0.10);
+      ++drops;
+    }
+  }
+  std::printf("FIGURE: %d drops of the bar onto the part: every one at rest, the part flat\n",
+              drops);
+}
+
+// A bar released a few degrees from upright in the hole stays in it, leaning on its wall: the
+// bore is 24 mm wide over its depth (two rings of spheres), not only at mid-height (a single
+// ring of six 14 mm spheres let the same bar fall over its lip to 31 deg, tipping the part).
+TEST_F(PegInHoleWorld, BarReleasedThreeDegreesFromUprightStaysInTheHoleLeaningOnItsWall) {
+  Eigen::Isometry3d bar = upright(0.0005, 0.0);
+  bar.linear() = Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+                 bar.linear();
+  sim_->setObjectPoseInWorld(peg_, bar);
+  run(3.0);
+  const PegInsertion s = state();
+  std::printf("FIGURE: released 3 deg from upright: after 3 s tilt %.2f deg, lateral %.4f m\n",
+              s.tilt_rad * 180 / M_PI, s.lateral_m);
+  EXPECT_TRUE(s.inserted());
+  // A 20 mm bar in a 24 mm bore 28 mm deep touches the rim and the opposite wall at about 8 deg;
+  // the soft walls and round spheres allow a few more.
+  EXPECT_LT(s.tilt_rad, 13.0 * M_PI / 180.0);
+}
+
+// ------------------------------------------------------------------------------------------
+// The task in the whole system (config/scenarios/peg_in_hole.yaml, synchronized), in the user
+// study's three operator modes: 1 force feedback on, 2 force feedback off, 3 VR controllers
+// (TeleopSystem::setVrController, what the VrController nodelet does over ROS: the controller
+// held at the script's intended pose with the trigger held throughout, its button pressed when
+// the script's grip closes and again when it opens; the closed set pose is the script's grip).
+// Completed: the left hand grasped the part, the right hand grasped the bar, the bar was inserted
+// (pegInsertion) while the right hand held it, and it is still inserted at the end of the task,
+// after the hand let go and went home.
+class PegInHoleTask : public ::testing::TestWithParam<int> {
+ protected:
+  static constexpr double kLeadInS = 4.0;  // tare, fade-in (as teleop_sim)
+
+  struct Result {
+    bool grasped_bar = false;   // by the right hand, at some tick
+    bool grasped_part = false;  // by the left hand, at some tick
+    double inserted_at_s = -1.0;  // first tick inserted while the right hand holds the bar
+    PegInsertion held;          // the state at that tick
+    PegInsertion end;           // at the end of the task
+    int avatar_stops = 0;       // safety stops of both avatar arms
+  };
+
+  static Result run(int mode) {
+    const plant::Scenario scenario = test::scenario("peg_in_hole");
+    TeleopSystem s(test::baseConfig(), &scenario);
+    s.setScenario(&scenario, kLeadInS);
+    if (mode == 2)
+      for (Side side : {Side::kLeft, Side::kRight})
+        s.operatorArm(side).setForceFeedbackEnabled(false);
+    std::array<std::unique_ptr<control::VrController>, kNumSides> vr;
+    std::array<bool, kNumSides> vr_closed{false, false};
+    if (mode == 3) {
+      for (Side side : {Side::kLeft, Side::kRight}) {
+        // The closed set pose: the script's grip of that hand (each finger's largest closure).
+        plant::FingerArray grip{};
+        for (double t = 0.0; t <= scenario.durationS(); t += 0.1) {
+          const plant::IntendedHand h = scenario.sample(side, t);
+          for (int f = 0; f < plant::kNumFingers; ++f)
+            grip[f] = std::max(grip[f], h.finger_closure[f]);
+        }
+        plant::SimulatedHuman glove;
+        glove.setFingerClosure(side, grip);
+        control::VrControllerParameters p;
+        p.closed_glove_rad = glove.gloveReadings(side);
+        const plant::IntendedHand start = scenario.sample(side, 0.0);
+        const Eigen::Quaterniond q(start.pose_torso_hand.linear());
+        const int i = static_cast<int>(side);
+        vr[i] = std::make_unique<control::VrController>(p, start.pose_torso_hand.translation(), q);
+        vr[i]->pressTrigger(start.pose_torso_hand.translation(), q);
+        s.setVrController(side, vr[i].get());
+      }
+    }
+    const plant::StationSimulator& a = s.avatarStation();
+    const int peg = objectIndex(a, "peg"), part = objectIndex(a, "hole_part");
+    Result r;
+    std::array<plant::ArmMode, kNumSides> last_mode{a.armState(Side::kLeft).mode,
+                                                   a.armState(Side::kRight).mode};
+    const auto ticks = static_cast<std::int64_t>(
+        std::lround((kLeadInS + scenario.durationS()) / kControlPeriodS));
+    for (std::int64_t k = 0; k < ticks; ++k) {
+      if (mode == 3) {
+        const double t = std::max(0.0, s.timeS() - kLeadInS);
+        for (Side side : {Side::kLeft, Side::kRight}) {
+          const int i = static_cast<int>(side);
+          const plant::IntendedHand h = scenario.sample(side, t);
+          vr[i]->moveController(h.pose_torso_hand.translation(),
+                                Eigen::Quaterniond(h.pose_torso_hand.linear()));
+          const double closure =
+              *std::max_element(h.finger_closure.begin(), h.finger_closure.end());
+          if ((closure > 0.5) != vr_closed[i]) {
+            vr[i]->toggleHand();
+            vr_closed[i] = !vr_closed[i];
+          }
+        }
+      }
+      s.step();
+      const PegInsertion now = pegInsertion(a.objectPoseInWorld(peg), a.objectPoseInWorld(part));
+      const bool held = a.objectGraspedBy(peg) == static_cast<int>(Side::kRight);
+      r.grasped_bar = r.grasped_bar || held;
+      r.grasped_part = r.grasped_part || a.objectGraspedBy(part) == static_cast<int>(Side::kLeft);
+      if (held && now.inserted() && r.inserted_at_s < 0.0) {
+        r.inserted_at_s = s.timeS() - kLeadInS;
+        r.held = now;
+      }
+      for (Side side : {Side::kLeft, Side::kRight}) {
+        const plant::ArmMode m = a.armState(side).mode;
+        if (m == plant::ArmMode::kReflex && last_mode[static_cast<int>(side)] != m)
+          ++r.avatar_stops;
+        last_mode[static_cast<int>(side)] = m;
+      }
+    }
+    r.end = pegInsertion(a.objectPoseInWorld(peg), a.objectPoseInWorld(part));
+    return r;
+  }
+};
+
+TEST_P(PegInHoleTask, BothObjectsAreGraspedAndTheBarEndsInTheHole) {
+  const int mode = GetParam();
+  const Result r = run(mode);
+  std::printf(
+      "FIGURE: peg-in-hole, operator mode %d: part grasped %d, bar grasped %d; inserted while "
+      "held at %.2f s (tilt %.1f deg, lateral %.4f m, depth %.4f m); at the end tilt %.1f deg, "
+      "lateral %.4f m, depth %.4f m; avatar stops %d\n",
+      mode, r.grasped_part, r.grasped_bar, r.inserted_at_s, r.held.tilt_rad * 180 / M_PI,
+      r.held.lateral_m, r.held.depth_m, r.end.tilt_rad * 180 / M_PI, r.end.lateral_m,
+      r.end.depth_m, r.avatar_stops);
+  EXPECT_TRUE(r.grasped_part);
+  EXPECT_TRUE(r.grasped_bar);
+  EXPECT_GT(r.inserted_at_s, 0.0);
+  EXPECT_TRUE(r.end.inserted());
+  EXPECT_EQ(r.avatar_stops, 0);
+}
+
+std::string modeName(const ::testing::TestParamInfo<int>& info) {
+  switch (info.param) {
+    case 1:
+      return "ForceFeedbackOn";
+    case 2:
+      return "ForceFeedbackOff";
+    default:
+      return "VrController";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(OperatorModes, PegInHoleTask, ::testing::Values(1, 2, 3), modeName);
 
 }  // namespace
 }  // namespace system

@@ -86,6 +86,16 @@ struct WorldObject {
   Eigen::Vector3d inertia_diagonal_kg_m2{1e-4, 1e-4, 1e-4};  // [kg m^2] about the com
   std::vector<Sphere> spheres;
   Eigen::Isometry3d pose_torso_object = Eigen::Isometry3d::Identity();  // initial pose
+  /// Hunt-Crossley dissipation of the object's surfaces [s/m]; negative: the station's
+  /// (ContactParameters::dissipation_s_per_m). Simbody combines the two surfaces' values of a
+  /// contact weighted by their stiffness.
+  double dissipation_s_per_m = -1.0;
+  /// Hunt-Crossley stiffness of its surfaces [Pa]; negative: the station's.
+  double stiffness_pa = -1.0;
+  /// Static and dynamic friction coefficients of its surfaces; negative: the station's. Simbody
+  /// combines the two surfaces' values of a contact as 2 mu1 mu2 / (mu1 + mu2).
+  double static_friction = -1.0;
+  double dynamic_friction = -1.0;
   bool fixed = false;     // welded to the world where it is placed (a partner's hand)
   bool optional = false;  // only in the world when a scenario places it
 };
