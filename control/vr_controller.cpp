@@ -45,6 +45,7 @@ void VrControllerParameters::validate() const {
   requireRange("translation_scale", translation_scale, 0.0, 10.0);
   requireRange("max_linear_velocity_m_per_s", max_linear_velocity_m_per_s, 0.0, 5.0);
   requireRange("max_angular_velocity_rad_per_s", max_angular_velocity_rad_per_s, 0.0, 20.0);
+  requireRange("max_linear_acceleration_m_per_s2", max_linear_acceleration_m_per_s2, 0.0, 50.0);
   requireRange("quaternion_norm_tolerance", quaternion_norm_tolerance, 0.0, 0.5);
   requireRange("hand_transition_s", hand_transition_s, 0.0, 10.0);
   static const char* axes[3] = {"x", "y", "z"};
@@ -175,14 +176,38 @@ VrInputStatus VrController::apply(const VrControllerInput& input) {
 void VrController::update(double dt_s) {
   if (!std::isfinite(dt_s) || dt_s <= 0.0)
     return;
-  // Position: at most max_linear_velocity * dt along the straight line to the target.
+  // Position: the velocity heads for the target at the speed from which the acceleration bound
+  // still stops it there (and at most max_linear_velocity), and changes by at most
+  // max_linear_acceleration * dt per tick.
   const Eigen::Vector3d error_m = target_position_m_ - command_position_m_;
   const double distance_m = error_m.norm();
-  const double max_step_m = parameters_.max_linear_velocity_m_per_s * dt_s;
-  if (distance_m <= max_step_m)
+  const double a_max = parameters_.max_linear_acceleration_m_per_s2;
+  const double max_dv = a_max * dt_s;
+  if (distance_m <= max_dv * dt_s &&
+      command_velocity_m_per_s_.norm() <= max_dv) {  // arrived and slow: settle on the target
     command_position_m_ = target_position_m_;
-  else
-    command_position_m_ += (max_step_m / distance_m) * error_m;
+    command_velocity_m_per_s_.setZero();
+  } else {
+    // The discrete stopping speed: n ticks of braking by max_dv each cover n (n + 1) / 2 max_dv
+    // dt, so from distance d the speed is n max_dv with n (n + 1) / 2 = d / (max_dv dt).
+    const double n = std::sqrt(0.25 + 2.0 * distance_m / (max_dv * dt_s)) - 0.5;
+    const double speed = std::min(parameters_.max_linear_velocity_m_per_s, n * max_dv);
+    const Eigen::Vector3d wanted =
+        distance_m > 0.0 ? ((speed / distance_m) * error_m).eval() : Eigen::Vector3d::Zero();
+    Eigen::Vector3d dv = wanted - command_velocity_m_per_s_;
+    const double dv_norm = dv.norm();
+    if (dv_norm > max_dv)
+      dv *= max_dv / dv_norm;
+    command_velocity_m_per_s_ += dv;
+    const Eigen::Vector3d step = command_velocity_m_per_s_ * dt_s;
+    // Never past the target along the line to it.
+    if (step.dot(error_m) >= distance_m * distance_m && distance_m > 0.0) {
+      command_position_m_ = target_position_m_;
+      command_velocity_m_per_s_ = error_m / dt_s;
+    } else {
+      command_position_m_ += step;
+    }
+  }
   // Orientation: at most max_angular_velocity * dt along the shortest arc.
   const double angle_rad = command_orientation_.angularDistance(target_orientation_);
   const double max_turn_rad = parameters_.max_angular_velocity_rad_per_s * dt_s;

@@ -18,7 +18,9 @@
 // poses are taken as torso-frame poses), rate (1000 [Hz], 100..2000), marker_scale (0.2 [m]),
 // translation_scale (1.0), max_linear_velocity_m_per_s (0.5), max_angular_velocity_rad_per_s
 // (2.0), hand_transition_s (0.5), workspace_min_m / workspace_max_m (3 numbers each) and
-// open_glove_rad / closed_glove_rad (20 numbers each). The initial hand poses are the station's
+// open_glove_rad / closed_glove_rad (20 numbers each; <side>/open_glove_rad and
+// <side>/closed_glove_rad set one hand's, e.g. a pinch for the right hand and a wider grip for
+// the left). The initial hand poses are the station's
 // home_hand (station/home_hand/<side>/xyz, rpy in the nodelet's namespace), else the hand 0.40 m
 // ahead, 0.20 m to its side and 0.30 m below the shoulders, palm down.
 //
@@ -122,12 +124,17 @@ class VrControllerNodelet : public nodelet::Nodelet {
       readOptionalVector<control::kGloveJoints>(pnh, "closed_glove_rad", p.closed_glove_rad);
       for (int s = 0; s < kSides; ++s) {
         const std::string side = kSideNames[s];
+        control::VrControllerParameters side_p = p;
+        readOptionalVector<control::kGloveJoints>(pnh, side + "/open_glove_rad",
+                                                  side_p.open_glove_rad);
+        readOptionalVector<control::kGloveJoints>(pnh, side + "/closed_glove_rad",
+                                                  side_p.closed_glove_rad);
         Eigen::Vector3d xyz(0.40, s == 0 ? 0.20 : -0.20, -0.30);  // [m]
         Eigen::Vector3d rpy(M_PI, 0.0, 0.0);                      // [rad]
         readOptionalVector<3>(nh, "station/home_hand/" + side + "/xyz", xyz);
         readOptionalVector<3>(nh, "station/home_hand/" + side + "/rpy", rpy);
         const Eigen::Quaterniond q = quaternionFromRpy(rpy[0], rpy[1], rpy[2]);
-        controllers_[s] = std::make_unique<control::VrController>(p, xyz, q);
+        controllers_[s] = std::make_unique<control::VrController>(side_p, xyz, q);
         // The marker starts on the hand; until the first press the snapshot is this pose.
         inputs_[s].position_m = xyz;
         inputs_[s].orientation = q;

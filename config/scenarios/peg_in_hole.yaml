@@ -2,7 +2,7 @@
 # inserted into the part's hole.
 #  - Left hand (SIH): picks the printed part (96 mm across) between thumb and fingers at 0.8
 #    closure, palm down, holds the grip 0.8 s before lifting, sets the part down in front of the
-#    avatar, lets go and goes home (t 0-12 s).
+#    avatar, lets go and goes home (t 0-13 s).
 #  - Right hand (SVH): picks the aluminium bar upright from its stand, palm down, pinched 40 mm
 #    below its top between the fully flexed thumb and the index finger (fingers [1.0, 0.8, 0.6,
 #    0.4, 0.4]); waits beside the part until the left hand is away, lowers the bar into the hole
@@ -14,7 +14,7 @@
 # follows the same poses in avatar/torso.
 name: peg_in_hole
 description: "Bimanual peg-in-hole (the user study, Fig. 11): place the part, insert the bar"
-duration_s: 20.0000
+duration_s: 21.0000
 interpolation: smooth
 hands:
   right:
@@ -31,7 +31,7 @@ hands:
       - {t: 15.5, position: [0.4890, -0.0310, -0.1600], rpy: [3.1416, 0.0, 0.0], fingers: [1.00, 0.80, 0.60, 0.40, 0.40]}
       - {t: 16.5, position: [0.4890, -0.0310, -0.1600], rpy: [3.1416, 0.0, 0.0], fingers: 0.0}
       - {t: 17.5, position: [0.4890, -0.0310, -0.0800], rpy: [3.1416, 0.0, 0.0], fingers: 0.0}
-      - {t: 19.5, position: [0.4000, -0.2000, -0.3000], rpy: [3.1416, 0.0, 0.0], fingers: 0.0}
+      - {t: 20.5, position: [0.4000, -0.2000, -0.3000], rpy: [3.1416, 0.0, 0.0], fingers: 0.0}
   left:
       - {t: 0.0, position: [0.4000, 0.2000, -0.3000], rpy: [3.1416, 0.0, 0.0], fingers: 0.0}
       - {t: 2.0, position: [0.4760, 0.1600, -0.1980], rpy: [3.1416, 0.0, 0.0], fingers: 0.0}
@@ -44,8 +44,8 @@ hands:
       - {t: 8.5, position: [0.5560, 0.0000, -0.2450], rpy: [3.1416, 0.0, 0.0], fingers: 0.8}
       - {t: 9.5, position: [0.5560, 0.0000, -0.2450], rpy: [3.1416, 0.0, 0.0], fingers: 0.0}
       - {t: 10.5, position: [0.5560, 0.0500, -0.1680], rpy: [3.1416, 0.0, 0.0], fingers: 0.0}
-      - {t: 12.0, position: [0.4000, 0.2000, -0.3000], rpy: [3.1416, 0.0, 0.0], fingers: 0.0}
-      - {t: 19.5, position: [0.4000, 0.2000, -0.3000], rpy: [3.1416, 0.0, 0.0], fingers: 0.0}
+      - {t: 13.0, position: [0.4000, 0.2000, -0.3000], rpy: [3.1416, 0.0, 0.0], fingers: 0.0}
+      - {t: 20.5, position: [0.4000, 0.2000, -0.3000], rpy: [3.1416, 0.0, 0.0], fingers: 0.0}
 objects:  # avatar world, in avatar/torso (table top at z = -0.35)
   bar_stand: {position: [0.6600, -0.2000, -0.3500], rpy: [0.0, 0.0, 0.0]}
   peg: {position: [0.6600, -0.2000, -0.2745], rpy: [0.0, -1.5708, 0.0]}

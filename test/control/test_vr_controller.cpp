@@ -90,19 +90,58 @@ TEST(VrController, CommandMovesAtBoundedSpeedTowardAJumpedTarget) {
   // A marker drag delivered as one 0.1 m jump and a 0.5 rad turn.
   vr.moveController(Eigen::Vector3d(0.0, 0.1, 0.0),
                     Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX())));
-  double largest_step_m = 0.0;
-  Eigen::Vector3d last = vr.positionTorsoHandM();
+  double largest_step_m = 0.0, largest_velocity_change = 0.0;
+  Eigen::Vector3d last = vr.positionTorsoHandM(), last_velocity = Eigen::Vector3d::Zero();
   int ticks_to_reach = -1;
   for (int k = 1; k <= 1000; ++k) {
     vr.update(kDt);
+    const Eigen::Vector3d velocity = (vr.positionTorsoHandM() - last) / kDt;
     largest_step_m = std::max(largest_step_m, (vr.positionTorsoHandM() - last).norm());
+    if (ticks_to_reach < 0)
+      largest_velocity_change = std::max(largest_velocity_change, (velocity - last_velocity).norm());
     last = vr.positionTorsoHandM();
+    last_velocity = velocity;
     if (ticks_to_reach < 0 && (last - vr.targetPositionTorsoHandM()).norm() < 1e-12)
       ticks_to_reach = k;
   }
   EXPECT_LE(largest_step_m, 0.25 * kDt + 1e-12);
-  EXPECT_EQ(ticks_to_reach, 400);  // 0.1 m at 0.25 m/s
+  // Up to 0.25 m/s at 2 m/s^2 (0.125 s, 15.6 mm), on at 0.25 m/s, and braking as it started:
+  // 0.1 m in 0.525 s, the velocity changing by at most 2 m/s^2 * 1 ms per tick.
+  EXPECT_NEAR(ticks_to_reach, 525, 5);
+  EXPECT_LE(largest_velocity_change, p.max_linear_acceleration_m_per_s2 * kDt + 1e-9);
   EXPECT_LT(vr.orientationTorsoHand().angularDistance(vr.targetOrientationTorsoHand()), 1e-9);
+}
+
+// An rviz marker dragged at 30 Hz: the target jumps every 33 ms (0.15 m/s on average). With the
+// acceleration bound the command glides along at about the drag's speed, instead of dashing
+// after each jump at full speed and stopping: its velocity changes by at most a_max dt per
+// tick, and it stays within a few millimetres of the drag.
+TEST(VrController, AMarkerDraggedAt30HzGivesASmoothCommand) {
+  VrControllerParameters p;
+  VrController vr = makeController(p);
+  const Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  vr.pressTrigger(Eigen::Vector3d::Zero(), q);
+  Eigen::Vector3d last = vr.positionTorsoHandM(), last_velocity = Eigen::Vector3d::Zero();
+  double largest_velocity_change = 0.0, fastest = 0.0, largest_lag_m = 0.0;
+  for (int k = 1; k <= 2000; ++k) {
+    if (k % 33 == 0)
+      vr.moveController(Eigen::Vector3d(0.15 * k * kDt, 0.0, 0.0), q);
+    vr.update(kDt);
+    const Eigen::Vector3d velocity = (vr.positionTorsoHandM() - last) / kDt;
+    largest_velocity_change = std::max(largest_velocity_change, (velocity - last_velocity).norm());
+    fastest = std::max(fastest, velocity.norm());
+    if (k > 500)  // past the start
+      largest_lag_m =
+          std::max(largest_lag_m, (vr.targetPositionTorsoHandM() - vr.positionTorsoHandM()).norm());
+    last = vr.positionTorsoHandM();
+    last_velocity = velocity;
+  }
+  std::printf("FIGURE: 30 Hz drag at 0.15 m/s: fastest command %.3f m/s (bound %.2f), largest "
+              "velocity change %.4f m/s per tick, largest lag %.4f m\n",
+              fastest, p.max_linear_velocity_m_per_s, largest_velocity_change, largest_lag_m);
+  EXPECT_LE(largest_velocity_change, p.max_linear_acceleration_m_per_s2 * kDt + 1e-9);
+  EXPECT_LT(fastest, 0.30);  // not the 0.5 m/s dashes of a speed bound alone
+  EXPECT_LT(largest_lag_m, 0.015);
 }
 
 TEST(VrController, ToggleClosesAndOpensTheHandInTheTransitionTime) {

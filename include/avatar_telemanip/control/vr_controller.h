@@ -11,8 +11,10 @@
 // (all in the operator torso frame, the frame of the station contract); while it is released
 // the hand holds and the controller may move freely, so pressing again re-anchors (the offset
 // between controller and hand accumulates, as with a VR clutch). The target is clamped to a
-// workspace box, and the command moves toward it at bounded linear and angular speed (a jump of
-// the controller, such as an rviz marker dragged at 30 Hz, never steps the avatar's goal).
+// workspace box, and the command moves toward it at bounded linear speed and acceleration and
+// bounded angular speed (a jump of the controller never steps the avatar's goal; with the speed
+// bound alone, an rviz marker dragged at 30 Hz made the command a 30 Hz train of full-speed
+// dashes and stops, which shook a pinched bar out of the avatar's hand).
 //
 // Hand: each toggle swaps the goal between the open and the closed set pose; the 20 glove-like
 // readings (the layout of the operator's glove, hand_mapping.h) move from one pose to the other
@@ -40,6 +42,8 @@ struct VrControllerParameters {
   double translation_scale = 1.0;               // [1] hand motion per controller motion, (0, 10]
   double max_linear_velocity_m_per_s = 0.5;     // [m/s] command speed, (0, 5]
   double max_angular_velocity_rad_per_s = 2.0;  // [rad/s] command turn rate, (0, 20]
+  /// [m/s^2] command acceleration, (0, 50]: it brakes to stop at a still target.
+  double max_linear_acceleration_m_per_s2 = 2.0;
   double quaternion_norm_tolerance = 1e-3;      // [1] |norm - 1| up to this is normalised, (0, 0.5]
   double hand_transition_s = 0.5;               // [s] open <-> closed, (0, 10]
   // Workspace of the commanded hand position in the torso frame [m], min < max per axis.
@@ -142,6 +146,7 @@ class VrController {
   Eigen::Vector3d target_position_m_ = Eigen::Vector3d::Zero();
   Eigen::Quaterniond target_orientation_ = Eigen::Quaterniond::Identity();
   Eigen::Vector3d command_position_m_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d command_velocity_m_per_s_ = Eigen::Vector3d::Zero();
   Eigen::Quaterniond command_orientation_ = Eigen::Quaterniond::Identity();
   GloveVector glove_rad_ = GloveVector::Zero();
 };

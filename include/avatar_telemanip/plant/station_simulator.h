@@ -102,8 +102,9 @@ struct WorldObject {
 
 /// The paper's objects with their default places on the table (avatar torso frame): a metal
 /// vase (about 1 kg, Fig. 6), an aluminium bar and a printed part with a hole (the user
-/// study's peg-in-hole), three puzzle pieces, and (optional, for the high five and the
-/// handshake) a partner's hand held still in front of the avatar.
+/// study's peg-in-hole), three puzzle pieces, and the optional ones, only where a scenario
+/// places them: a stand that holds the bar upright (peg-in-hole) and a partner's hand held
+/// still in front of the avatar (the high five and the handshake).
 std::vector<WorldObject> defaultWorldObjects();
 
 struct ContactParameters {
