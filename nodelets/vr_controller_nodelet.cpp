@@ -17,7 +17,7 @@
 // nodelet's namespace), marker_frame ("avatar/torso": the frame rviz draws the markers in; its
 // poses are taken as torso-frame poses), rate (1000 [Hz], 100..2000), marker_scale (0.2 [m]),
 // translation_scale (1.0), max_linear_velocity_m_per_s (0.5), max_angular_velocity_rad_per_s
-// (2.0), hand_transition_s (0.5), workspace_min_m / workspace_max_m (3 numbers each) and
+// (2.0), max_linear_acceleration_m_per_s2 (2.0), hand_transition_s (0.5), workspace_min_m / workspace_max_m (3 numbers each) and
 // open_glove_rad / closed_glove_rad (20 numbers each; <side>/open_glove_rad and
 // <side>/closed_glove_rad set one hand's, e.g. a pinch for the right hand and a wider grip for
 // the left). The initial hand poses are the station's
@@ -117,6 +117,7 @@ class VrControllerNodelet : public nodelet::Nodelet {
       readOptional(pnh, "translation_scale", p.translation_scale);
       readOptional(pnh, "max_linear_velocity_m_per_s", p.max_linear_velocity_m_per_s);
       readOptional(pnh, "max_angular_velocity_rad_per_s", p.max_angular_velocity_rad_per_s);
+      readOptional(pnh, "max_linear_acceleration_m_per_s2", p.max_linear_acceleration_m_per_s2);
       readOptional(pnh, "hand_transition_s", p.hand_transition_s);
       readOptionalVector<3>(pnh, "workspace_min_m", p.workspace_min_m);
       readOptionalVector<3>(pnh, "workspace_max_m", p.workspace_max_m);
