@@ -338,6 +338,10 @@ std::vector<WorldObject> defaultWorldObjects() {
     piece.name = "puzzle_" + std::to_string(k);
     piece.mass_kg = 0.05;
     piece.inertia_diagonal_kg_m2 = Eigen::Vector3d(1.6e-5, 1.6e-5, 3.0e-5);
+    // Light, pressed by the fingers through small spheres: the material of the light objects
+    // above (with the hands' the puzzle diverged the 1 ms step, NaN, with 30 ms of link delay).
+    piece.stiffness_pa = 2e6;
+    piece.dissipation_s_per_m = 0.1;
     for (int i = 0; i < 3; ++i) {
       const double a = 2 * M_PI / 3 * i;
       piece.spheres.push_back(
