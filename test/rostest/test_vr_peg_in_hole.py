@@ -36,13 +36,13 @@ import rostest
 import tf2_ros
 import yaml
 from avatar_telemanip.msg import AvatarFeedback, HandState
-from geometry_msgs.msg import Point, Pose, PoseArray
+from geometry_msgs.msg import PoseArray
 from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
 
+import rviz_marker_client as rviz
+
 PKG = "avatar_telemanip"
-SERVER = "/operator/vr_controller"
 SIDE = "right"
-CLIENT_ID = "/rviz/InteractiveMarkers"
 DRAG_RATE_HZ = 30.0           # rviz sends pose updates about this often while dragging
 POSITION_TOLERANCE_M = 0.02   # hand position at a path point
 STILL_TOLERANCE_M = 0.005     # hand motion from a pose update without a held mouse
@@ -51,17 +51,6 @@ SETTLE_S = 1.5                # after a drag or a toggle, before the hand is mea
 # Real time on a loaded machine: a late controller tick trips the robot's communication reflex,
 # and a stopped arm fades in again (3 s) after its recovery, so a path point may be reached late.
 REACH_TIMEOUT_S = 15.0
-MENU_TOGGLE_ENTRY = 1         # the first (only) menu entry
-
-
-def rpy_to_quaternion(roll, pitch, yaw):
-    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
-    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
-    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-    return (cr * cp * cy + sr * sp * sy,   # w
-            sr * cp * cy - cr * sp * sy,   # x
-            cr * sp * cy + sr * cp * sy,   # y
-            cr * cp * sy - sr * sp * cy)   # z
 
 
 def scenario_keyframes(side):
@@ -80,9 +69,9 @@ class VrPegInHole(unittest.TestCase):
         self.objects = None
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
-        self.feedback_pub = rospy.Publisher(SERVER + "/feedback", InteractiveMarkerFeedback,
+        self.feedback_pub = rospy.Publisher(rviz.SERVER + "/feedback", InteractiveMarkerFeedback,
                                             queue_size=100)
-        rospy.Subscriber(SERVER + "/update_full", InteractiveMarkerInit, self.on_init)
+        rospy.Subscriber(rviz.SERVER + "/update_full", InteractiveMarkerInit, self.on_init)
         for side in ("left", "right"):
             rospy.Subscriber("/avatar/%s/feedback" % side, AvatarFeedback, self.on_feedback,
                              callback_args=side, queue_size=10)
@@ -111,29 +100,12 @@ class VrPegInHole(unittest.TestCase):
             self.objects = msg
 
     # --- rviz ------------------------------------------------------------------------------
-    def send(self, event, pose, control="drag", menu_entry=0):
-        f = InteractiveMarkerFeedback()
-        f.header.frame_id = self.marker.header.frame_id
-        f.header.stamp = rospy.Time.now()
-        f.client_id = CLIENT_ID
-        f.marker_name = self.marker.name
-        f.control_name = control
-        f.event_type = event
-        f.pose = pose
-        f.menu_entry_id = menu_entry
-        f.mouse_point = Point(pose.position.x, pose.position.y, pose.position.z)
-        f.mouse_point_valid = event in (InteractiveMarkerFeedback.MOUSE_DOWN,
-                                        InteractiveMarkerFeedback.MOUSE_UP,
-                                        InteractiveMarkerFeedback.BUTTON_CLICK)
-        self.feedback_pub.publish(f)
+    def send(self, event, marker_pose, control="drag", menu_entry=0):
+        self.feedback_pub.publish(rviz.feedback(self.marker, event, marker_pose, control,
+                                                menu_entry))
 
     def pose_of(self, keyframe):
-        pose = Pose()
-        pose.position.x, pose.position.y, pose.position.z = keyframe["position"]
-        w, x, y, z = rpy_to_quaternion(*keyframe["rpy"])
-        pose.orientation.w, pose.orientation.x = w, x
-        pose.orientation.y, pose.orientation.z = y, z
-        return pose
+        return rviz.pose(keyframe["position"], keyframe["rpy"])
 
     def drag(self, start, path):
         """MOUSE_DOWN at start, POSE_UPDATEs along the keyframes of path (linear, their timing),
@@ -188,13 +160,8 @@ class VrPegInHole(unittest.TestCase):
             return sum(self.hand_positions) / len(self.hand_positions)
 
     def wait_for(self, what, predicate, timeout_s):
-        deadline = rospy.get_time() + timeout_s
-        while not rospy.is_shutdown() and rospy.get_time() < deadline:
-            with self.lock:
-                if predicate():
-                    return
-            rospy.sleep(0.1)
-        self.fail("timed out waiting for " + what)
+        if not rviz.wait_for(self.lock, predicate, timeout_s):
+            self.fail("timed out waiting for " + what)
 
     def print_objects(self, label):
         with self.lock:
@@ -244,7 +211,7 @@ class VrPegInHole(unittest.TestCase):
         # Close by the menu entry.
         open_mean = self.mean_channels()
         self.send(InteractiveMarkerFeedback.MENU_SELECT, self.pose_of(down), control="",
-                  menu_entry=MENU_TOGGLE_ENTRY)
+                  menu_entry=rviz.MENU_TOGGLE_ENTRY)
         self.wait_for_hand("closed by the menu entry",
                           lambda: self.mean_channels() - open_mean > CLOSE_RISE_RAD)
         rospy.sleep(SETTLE_S)

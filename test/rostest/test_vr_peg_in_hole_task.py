@@ -26,28 +26,19 @@ import rospy
 import rostest
 import yaml
 from avatar_telemanip.msg import AvatarFeedback
-from geometry_msgs.msg import Point, Pose, PoseArray
+from geometry_msgs.msg import PoseArray
 from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
 
+import rviz_marker_client as rviz
+
 PKG = "avatar_telemanip"
-SERVER = "/operator/vr_controller"
-CLIENT_ID = "/rviz/InteractiveMarkers"
 DRAG_RATE_HZ = 30.0
-MENU_TOGGLE_ENTRY = 1
 SETTLE_S = 2.0                     # after the script, before the world is judged
 PEG_HALF_LENGTH_M = 0.075          # the bar: 20 x 20 x 150 mm, frame at its centre, axis its x
 HOLE_DEPTH_M = 0.028               # the part's top face above its base; the hole along its z
 MAX_TILT_RAD = math.radians(15.0)
 MAX_LATERAL_M = 0.006
 MIN_DEPTH_M = 0.010
-
-
-def quat_from_rpy(roll, pitch, yaw):
-    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
-    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
-    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-    return (cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy)  # w, x, y, z
 
 
 def rotate(q, v):
@@ -124,9 +115,9 @@ class VrPegInHoleTask(unittest.TestCase):
         self.stops = {"left": 0, "right": 0}
         self.objects = None
         self.script_start = rospy.get_time()
-        self.feedback_pub = rospy.Publisher(SERVER + "/feedback", InteractiveMarkerFeedback,
+        self.feedback_pub = rospy.Publisher(rviz.SERVER + "/feedback", InteractiveMarkerFeedback,
                                             queue_size=100)
-        rospy.Subscriber(SERVER + "/update_full", InteractiveMarkerInit, self.on_init)
+        rospy.Subscriber(rviz.SERVER + "/update_full", InteractiveMarkerInit, self.on_init)
         for side in ("left", "right"):
             rospy.Subscriber("/avatar/%s/feedback" % side, AvatarFeedback, self.on_feedback,
                              callback_args=side, queue_size=10)
@@ -154,34 +145,12 @@ class VrPegInHoleTask(unittest.TestCase):
             self.objects = msg
 
     def send(self, side, event, position, rpy, control="drag", menu_entry=0):
-        marker = self.markers[side + "_controller"]
-        f = InteractiveMarkerFeedback()
-        f.header.frame_id = marker.header.frame_id
-        f.header.stamp = rospy.Time.now()
-        f.client_id = CLIENT_ID
-        f.marker_name = marker.name
-        f.control_name = control
-        f.event_type = event
-        f.pose = Pose()
-        f.pose.position.x, f.pose.position.y, f.pose.position.z = position
-        q = quat_from_rpy(*rpy)
-        f.pose.orientation.w, f.pose.orientation.x = q[0], q[1]
-        f.pose.orientation.y, f.pose.orientation.z = q[2], q[3]
-        f.menu_entry_id = menu_entry
-        f.mouse_point = Point(*position)
-        f.mouse_point_valid = event in (InteractiveMarkerFeedback.MOUSE_DOWN,
-                                        InteractiveMarkerFeedback.MOUSE_UP,
-                                        InteractiveMarkerFeedback.BUTTON_CLICK)
-        self.feedback_pub.publish(f)
+        self.feedback_pub.publish(rviz.feedback(self.markers[side + "_controller"], event,
+                                                rviz.pose(position, rpy), control, menu_entry))
 
     def wait_for(self, what, predicate, timeout_s):
-        deadline = rospy.get_time() + timeout_s
-        while not rospy.is_shutdown() and rospy.get_time() < deadline:
-            with self.lock:
-                if predicate():
-                    return
-            rospy.sleep(0.1)
-        self.fail("timed out waiting for " + what)
+        if not rviz.wait_for(self.lock, predicate, timeout_s):
+            self.fail("timed out waiting for " + what)
 
     def world(self, label):
         with self.lock:
@@ -230,7 +199,7 @@ class VrPegInHoleTask(unittest.TestCase):
                     closed[side] = not closed[side]
                     if closed[side]:
                         self.send(side, InteractiveMarkerFeedback.MENU_SELECT, position, rpy,
-                                  control="", menu_entry=MENU_TOGGLE_ENTRY)
+                                  control="", menu_entry=rviz.MENU_TOGGLE_ENTRY)
                     else:
                         self.send(side, InteractiveMarkerFeedback.BUTTON_CLICK, position, rpy,
                                   control="toggle_hand")
