@@ -531,6 +531,24 @@ void StationSimulatorConfig::applyScenario(const Scenario& scenario) {
   objects = placed_objects;
 }
 
+void StationSimulatorConfig::addObjects(const std::vector<ScenarioObject>& added) {
+  const std::vector<WorldObject> known = defaultWorldObjects();
+  for (const ScenarioObject& placed : added) {
+    auto it = std::find_if(known.begin(), known.end(),
+                           [&](const WorldObject& o) { return o.name == placed.name; });
+    if (it == known.end())
+      throw std::invalid_argument("StationSimulatorConfig::addObjects: '" + placed.name +
+                                  "': no such object in the avatar world");
+    if (std::any_of(objects.begin(), objects.end(),
+                    [&](const WorldObject& o) { return o.name == placed.name; }))
+      throw std::invalid_argument("StationSimulatorConfig::addObjects: '" + placed.name +
+                                  "' is in the world already");
+    WorldObject copy = *it;
+    copy.pose_torso_object = placed.pose_torso_object;
+    objects.push_back(copy);
+  }
+}
+
 void StationSimulatorConfig::validate() const {
   if (urdf_xml.empty())
     throw std::invalid_argument("StationSimulatorConfig.urdf_xml is empty");
@@ -1825,6 +1843,10 @@ void StationSimulator::setObjectPoseInWorld(int index,
     throw std::invalid_argument(
         "StationSimulator::setObjectPoseInWorld: non-finite pose or velocity");
   Impl& sim = *impl_;
+  const WorldObject& object = sim.config.objects.at(static_cast<std::size_t>(index));
+  if (object.fixed)
+    throw std::invalid_argument("StationSimulator::setObjectPoseInWorld: '" + object.name +
+                                "' is fixed where the world was built");
   State& s = sim.integrator->updAdvancedState();
   const MobilizedBody& body =
       sim.matter.getMobilizedBody(sim.objects.at(static_cast<std::size_t>(index)));

@@ -222,6 +222,7 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
     else
       avatar_config.applyScenario(*objects_from);
   }
+  avatar_config.addObjects(config_.extra_avatar_objects);
   plant::StationSimulatorConfig operator_config = plant::StationSimulatorConfig::load(
       plant::StationKind::kOperator, config_.source_dir, operator_path);
   for (int s = 0; s < kNumSides; ++s) {

@@ -10,9 +10,10 @@
 // Ends with one line "long_run: PASS" or "long_run: FAIL (<criteria>)" and exit code 0 / 1.
 //
 // One TeleopSystem runs throughout (one observer, one simulator state for the whole run). Its
-// avatar world holds the default objects, or those of the scenario given with --world; the
-// partner hand of the handshake and the high five is welded where that scenario wants it, so
-// those two are not in the default cycle. Before each scenario the objects it places are put
+// avatar world holds the default objects and the fixed optional ones the cycled scenarios place
+// (the bar's stand), or those of the scenario given with --world; the partner hand of the
+// handshake and the high five is welded where that scenario wants it, so those two are not in
+// the default cycle (fixed objects stay where the world was built). Before each scenario the objects it places are put
 // there at rest and the others are parked on the table out of the arms' reach (also during the
 // lead-in). Between scenarios the operator's hands rest at the home pose that every scenario
 // starts and ends with, until both avatar arms follow again with their hands within
@@ -324,8 +325,23 @@ int main(int argc, char** argv) {
   config.delay_operator_to_avatar_ticks = o.delay_ms;
   config.delay_avatar_to_operator_ticks = o.delay_ms;
   std::optional<at::plant::Scenario> world;
-  if (!o.world.empty())
+  if (!o.world.empty()) {
     world = at::plant::Scenario::fromFile(o.source_dir + "/config/scenarios/" + o.world + ".yaml");
+  } else {
+    // The default world lacks the optional objects; add those the cycled scenarios place (the
+    // bar's stand of peg_in_hole), where the first of them places it.
+    for (const std::string& name : o.scenarios) {
+      const at::plant::Scenario s =
+          at::plant::Scenario::fromFile(o.source_dir + "/config/scenarios/" + name + ".yaml");
+      for (const at::plant::ScenarioObject& placed : s.objects()) {
+        for (const at::plant::WorldObject& known : at::plant::defaultWorldObjects())
+          if (known.optional && known.name == placed.name &&
+              std::none_of(config.extra_avatar_objects.begin(), config.extra_avatar_objects.end(),
+                           [&](const at::plant::ScenarioObject& e) { return e.name == placed.name; }))
+            config.extra_avatar_objects.push_back(placed);
+      }
+    }
+  }
   at::system::TeleopSystem system(config, world ? &*world : nullptr);
 
   // Where each object starts (its default pose), and a parking place out of reach on the table.
@@ -338,8 +354,11 @@ int main(int argc, char** argv) {
     torso_object.translation().y() = -1.0 + 0.3 * i;
     parked.push_back(world_torso * torso_object);
   }
+  auto fixed = [&](int i) { return avatar.config().objects[static_cast<std::size_t>(i)].fixed; };
   auto placeObjects = [&](const at::plant::Scenario& scenario) {
     for (int i = 0; i < avatar.objectCount(); ++i) {
+      if (fixed(i))
+        continue;  // welded where the world was built
       const at::plant::ScenarioObject* placed = scenario.object(avatar.objectName(i));
       avatar.setObjectPoseInWorld(
           i, placed != nullptr ? world_torso * placed->pose_torso_object : parked[i]);
@@ -347,7 +366,8 @@ int main(int argc, char** argv) {
   };
 
   for (int i = 0; i < avatar.objectCount(); ++i)  // the lead-in: nothing near the arms
-    avatar.setObjectPoseInWorld(i, parked[i]);
+    if (!fixed(i))
+      avatar.setObjectPoseInWorld(i, parked[i]);
 
   const auto total_ticks =
       static_cast<std::int64_t>(std::llround(o.sim_hours * 3600.0 / at::kControlPeriodS));

@@ -349,6 +349,40 @@ TEST_F(PegInHoleWorld, BarDroppedOntoThePartComesToRestWithoutTheStepDiverging) 
               drops);
 }
 
+// The stand is welded where the world was built: moving it is refused, naming it. A world of the
+// default objects takes it added by name (as the hour-long run adds the optional objects of the
+// scenarios it cycles); an unknown or duplicate name is refused.
+TEST_F(PegInHoleWorld, TheFixedStandRefusesToMoveAndCanBeAddedToTheDefaultWorld) {
+  const int stand = objectIndex(*sim_, "bar_stand");
+  ASSERT_GE(stand, 0);
+  const Eigen::Isometry3d where = sim_->objectPoseInWorld(stand);
+  Eigen::Isometry3d moved = where;
+  moved.translation().x() += 0.1;
+  try {
+    sim_->setObjectPoseInWorld(stand, moved);
+    ADD_FAILURE() << "a fixed object was moved";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'bar_stand' is fixed"), std::string::npos) << e.what();
+  }
+  EXPECT_LT((sim_->objectPoseInWorld(stand).translation() - where.translation()).norm(), 1e-12);
+
+  plant::StationSimulatorConfig config = plant::StationSimulatorConfig::load(
+      plant::StationKind::kAvatar, test::kSource, test::kUrdf + "/avatar.urdf");
+  const std::size_t defaults = config.objects.size();
+  const plant::Scenario scenario = test::scenario("peg_in_hole");
+  const plant::ScenarioObject* placed = scenario.object("bar_stand");
+  ASSERT_NE(placed, nullptr);
+  config.addObjects({*placed});
+  ASSERT_EQ(config.objects.size(), defaults + 1);
+  EXPECT_TRUE(config.objects.back().fixed);
+  EXPECT_THROW(config.addObjects({*placed}), std::invalid_argument);  // already there
+  plant::ScenarioObject unknown = *placed;
+  unknown.name = "no_such_object";
+  EXPECT_THROW(config.addObjects({unknown}), std::invalid_argument);
+  plant::StationSimulator with_stand(config);
+  EXPECT_GE(objectIndex(with_stand, "bar_stand"), 0);
+}
+
 // A bar released a few degrees from upright in the hole stays in it, leaning on its wall: the
 // bore is 24 mm wide over its depth (two rings of spheres), not only at mid-height (a single
 // ring of six 14 mm spheres let the same bar fall over its lip to 31 deg, tipping the part).

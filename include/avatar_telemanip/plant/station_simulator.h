@@ -205,6 +205,10 @@ struct StationSimulatorConfig {
   /// Places the scenario's objects: when the scenario names objects, the world holds exactly
   /// those (from defaultWorldObjects()), at the scenario's poses.
   void applyScenario(const Scenario& scenario);
+  /// Adds these objects (from defaultWorldObjects(), by name) at these poses to the world, e.g.
+  /// the optional ones of several scenarios cycled in one world. Throws std::invalid_argument
+  /// naming an object that is unknown or already in the world.
+  void addObjects(const std::vector<ScenarioObject>& objects);
   void validate() const;
 };
 

@@ -108,6 +108,10 @@ struct TeleopSystemConfig {
   bool operator_friction = true;
   /// The avatar simulator's integrator instead of the station file's (evaluations).
   std::optional<plant::StationSimulatorConfig::Integrator> avatar_integrator;
+  /// Objects added to the avatar world after those of objects_from (by name, at these poses;
+  /// StationSimulatorConfig::addObjects): e.g. the optional ones of the scenarios a long run
+  /// cycles, such as the bar's stand.
+  std::vector<plant::ScenarioObject> extra_avatar_objects;
   /// The simulated human's impedance (evaluations: a relaxed or a firm grip); unset: the
   /// simulator's defaults.
   std::optional<plant::SimulatedHumanParameters> operator_human;
