@@ -219,6 +219,23 @@ int fingerIndex(const std::string& name) {
 
 // ==================================================================== objects and parameters
 
+namespace {
+
+// The bar, the part, the bar's stand and the puzzle pieces are light and touch each other and
+// the fingers through small spheres: with the hands' material (2e7 Pa, 1 s/m) the bar dropped
+// from 4 cm onto the part made the 1 ms fixed step diverge (NaN) in 8 of 10 drops (test
+// PegInHoleWorld.BarDroppedOntoThePart...; at 1e7 Pa in 6, at 5e6 Pa and below in none), and with
+// 30 ms of link delay so did the puzzle. Their surfaces take 2e6 Pa (a contact of the fingers
+// with them is as soft as that: Simbody combines the two surfaces' stiffnesses in series) and
+// the little dissipation of aluminium and printed plastic, which bounce (restitution about 0.85
+// at 1 m/s: Hunt-Crossley c = 3 (1 - e) / (2 v) = 0.2 s/m; we take 0.1).
+void giveLightObjectMaterial(WorldObject& o) {
+  o.stiffness_pa = 2e6;
+  o.dissipation_s_per_m = 0.1;
+}
+
+}  // namespace
+
 std::vector<WorldObject> defaultWorldObjects() {
   std::vector<WorldObject> objects;
   auto pose = [](double x, double y, double z, double yaw) {
@@ -255,16 +272,7 @@ std::vector<WorldObject> defaultWorldObjects() {
     bar.name = "peg";
     bar.mass_kg = 0.16;
     bar.inertia_diagonal_kg_m2 = Eigen::Vector3d(1.1e-5, 3.0e-4, 3.0e-4);
-    // The bar, the part and the bar's stand are light and touch each other through small
-    // spheres: with the hands' material (2e7 Pa, 1 s/m) the bar dropped from 4 cm onto the part
-    // made the 1 ms fixed step diverge (NaN) in 8 of 10 drops (test PegInHoleWorld.
-    // BarDroppedOntoThePart...); at 1e7 Pa in 6, at 5e6 Pa and below in none. Their surfaces take
-    // 2e6 Pa (a contact of the fingers with them is as soft as that: Simbody combines the
-    // stiffnesses of the two surfaces in series) and the little dissipation of aluminium and
-    // printed plastic, which bounce (restitution about 0.85 at 1 m/s: Hunt-Crossley
-    // c = 3 (1 - e) / (2 v) = 0.2 s/m; we take 0.1).
-    bar.stiffness_pa = 2e6;
-    bar.dissipation_s_per_m = 0.1;
+    giveLightObjectMaterial(bar);
     // Smooth aluminium and printed plastic: little friction against the fingers ("very little
     // friction between the finger and objects", the user study), about 0.35 / 0.3 (combined with
     // the hands' rubber-like 0.9 / 0.7: 0.5 / 0.42).
@@ -293,8 +301,7 @@ std::vector<WorldObject> defaultWorldObjects() {
     part.mass_kg = 0.12;
     part.com_in_object = Eigen::Vector3d(0, 0, 0.014);
     part.inertia_diagonal_kg_m2 = Eigen::Vector3d(6.6e-5, 6.6e-5, 1.2e-4);
-    part.stiffness_pa = 2e6;
-    part.dissipation_s_per_m = 0.1;
+    giveLightObjectMaterial(part);
     part.static_friction = 0.35;
     part.dynamic_friction = 0.3;
     for (double z : {0.008, 0.020})
@@ -325,8 +332,7 @@ std::vector<WorldObject> defaultWorldObjects() {
         stand.spheres.push_back(
             {Eigen::Vector3d(0.026 * std::cos(a), 0.026 * std::sin(a), z), 0.012});
       }
-    stand.stiffness_pa = 2e6;
-    stand.dissipation_s_per_m = 0.1;
+    giveLightObjectMaterial(stand);
     stand.pose_torso_object = pose(0.42, -0.17, top, 0.0);
     stand.fixed = true;
     stand.optional = true;
@@ -338,10 +344,7 @@ std::vector<WorldObject> defaultWorldObjects() {
     piece.name = "puzzle_" + std::to_string(k);
     piece.mass_kg = 0.05;
     piece.inertia_diagonal_kg_m2 = Eigen::Vector3d(1.6e-5, 1.6e-5, 3.0e-5);
-    // Light, pressed by the fingers through small spheres: the material of the light objects
-    // above (with the hands' the puzzle diverged the 1 ms step, NaN, with 30 ms of link delay).
-    piece.stiffness_pa = 2e6;
-    piece.dissipation_s_per_m = 0.1;
+    giveLightObjectMaterial(piece);
     for (int i = 0; i < 3; ++i) {
       const double a = 2 * M_PI / 3 * i;
       piece.spheres.push_back(
@@ -513,39 +516,45 @@ StationSimulatorConfig StationSimulatorConfig::load(StationKind kind,
   return c;
 }
 
+namespace {
+
+/// The default object of that name at the placed pose; nullopt when there is none.
+std::optional<WorldObject> placedDefaultObject(const ScenarioObject& placed) {
+  for (WorldObject& o : defaultWorldObjects())
+    if (o.name == placed.name) {
+      o.pose_torso_object = placed.pose_torso_object;
+      return o;
+    }
+  return std::nullopt;
+}
+
+}  // namespace
+
 void StationSimulatorConfig::applyScenario(const Scenario& scenario) {
   if (scenario.objects().empty() || kind != StationKind::kAvatar)
     return;
-  const std::vector<WorldObject> known = defaultWorldObjects();
   std::vector<WorldObject> placed_objects;
   for (const ScenarioObject& placed : scenario.objects()) {
-    auto it = std::find_if(known.begin(), known.end(),
-                           [&](const WorldObject& o) { return o.name == placed.name; });
-    if (it == known.end())
+    std::optional<WorldObject> object = placedDefaultObject(placed);
+    if (!object)
       throw ScenarioError("scenario '" + scenario.name() + "': objects." + placed.name +
                           ": no such object in the avatar world");
-    WorldObject copy = *it;
-    copy.pose_torso_object = placed.pose_torso_object;
-    placed_objects.push_back(copy);
+    placed_objects.push_back(std::move(*object));
   }
   objects = placed_objects;
 }
 
 void StationSimulatorConfig::addObjects(const std::vector<ScenarioObject>& added) {
-  const std::vector<WorldObject> known = defaultWorldObjects();
   for (const ScenarioObject& placed : added) {
-    auto it = std::find_if(known.begin(), known.end(),
-                           [&](const WorldObject& o) { return o.name == placed.name; });
-    if (it == known.end())
+    std::optional<WorldObject> object = placedDefaultObject(placed);
+    if (!object)
       throw std::invalid_argument("StationSimulatorConfig::addObjects: '" + placed.name +
                                   "': no such object in the avatar world");
     if (std::any_of(objects.begin(), objects.end(),
                     [&](const WorldObject& o) { return o.name == placed.name; }))
       throw std::invalid_argument("StationSimulatorConfig::addObjects: '" + placed.name +
                                   "' is in the world already");
-    WorldObject copy = *it;
-    copy.pose_torso_object = placed.pose_torso_object;
-    objects.push_back(copy);
+    objects.push_back(std::move(*object));
   }
 }
 
