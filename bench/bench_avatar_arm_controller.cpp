@@ -39,7 +39,7 @@ std::string urdfDir() {
 
 // The left arm's home configuration of config/stations/avatar.yaml (elbow out) [rad].
 const at::Vector7d kHome =
-    (at::Vector7d() << 0.5215, 1.0263, -0.8551, -2.3894, -1.6966, 2.0094, 0.6562).finished();
+    (at::Vector7d() << 0.5482, 1.0133, -0.8820, -2.4661, -1.7279, 2.0142, 0.7139).finished();
 constexpr int kTrajectoryTicks = 4000;
 
 struct Fixture {

@@ -99,7 +99,8 @@ void LimitAvoidance::setParams(const LimitAvoidanceParams& params) {
 
 bool LimitAvoidance::compute(const Vector7d& q,
                              const Vector7d& qd,
-                             LimitAvoidanceOutput& out) const {
+                             LimitAvoidanceOutput& out,
+                             double velocity_share) const {
   if (!q.allFinite() || !qd.allFinite()) {
     out.torque_nm.setZero();
     out.alpha.setZero();
@@ -110,6 +111,8 @@ bool LimitAvoidance::compute(const Vector7d& q,
   const double t_p = params_.position_threshold_rad;
   const double t_v = params_.velocity_threshold_rad_per_s;
   const double clamp = params_.max_torque_nm;
+  // A non-finite share counts as the full velocity part (the safe side).
+  const double share = std::isfinite(velocity_share) ? std::clamp(velocity_share, 0.0, 1.0) : 1.0;
   for (int i = 0; i < kArmDof; ++i) {
     // Eq. (5): position part, away from the nearer limit.
     const double to_lower = q[i] - lower_rad_[i];
@@ -120,12 +123,13 @@ bool LimitAvoidance::compute(const Vector7d& q,
         (lower_is_nearer ? 1.0 : -1.0) * hyperbolicTerm(params_.position_gain[i], d_p, t_p, clamp);
     // Velocity part, against the motion.
     const double d_v = max_velocity_rad_per_s_[i] - std::abs(qd[i]);
-    const double velocity_term =
-        (qd[i] >= 0.0 ? -1.0 : 1.0) * hyperbolicTerm(params_.velocity_gain[i], d_v, t_v, clamp);
+    const double velocity_term = share * (qd[i] >= 0.0 ? -1.0 : 1.0) *
+                                 hyperbolicTerm(params_.velocity_gain[i], d_v, t_v, clamp);
+    const double d_v_weighed = share * d_v + (1.0 - share) * t_v;
     // Eq. (6).
     out.torque_nm[i] = std::clamp(position_term + velocity_term, -clamp, clamp);
     // Eq. (7).
-    out.alpha[i] = std::clamp(2.0 * std::min(d_p / t_p, d_v / t_v) - 1.0, 0.0, 1.0);
+    out.alpha[i] = std::clamp(2.0 * std::min(d_p / t_p, d_v_weighed / t_v) - 1.0, 0.0, 1.0);
     out.position_distance_rad[i] = d_p;
     out.velocity_distance_rad_per_s[i] = d_v;
   }

@@ -143,6 +143,10 @@ void OperatorArmControllerParams::validate() const {
   require(inRange(reflex_wait_s, 1e-3, 60.0), o, "reflex_wait_s", "in (0, 60] [s]");
   require(inRange(recover_retry_s, 1e-3, 60.0), o, "recover_retry_s", "in (0, 60] [s]");
   require(inRange(resume_time_s, 1e-3, 10.0), o, "resume_time_s", "in (0, 10] [s]");
+  require(inRange(avatar_velocity_share_fall_s, 1e-3, 10.0), o, "avatar_velocity_share_fall_s",
+          "in (0, 10] [s]");
+  require(inRange(avatar_velocity_share_rise_s, 1e-3, 10.0), o, "avatar_velocity_share_rise_s",
+          "in (0, 10] [s]");
   require(inRange(tuning_time_constant_s, 0.0, 10.0), o, "tuning_time_constant_s",
           "in [0, 10] [s]");
   require(!pose_frame_id.empty() && pose_frame_id.size() <= FixedName::kCapacity, o,
@@ -452,8 +456,17 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
   tm.tau_la_nm.setZero();
   if (params_.avatar_limit_avoidance_enabled) {
     const Vector7d* measured = new_feedback_joints_ ? &feedback_.q_rad : nullptr;
-    tm.prediction_status =
-        avatar_->update(pose_torso_hand, measured, body_jacobian_, prediction_out_);
+    const bool avatar_follows = has_feedback_ && tm.feedback_fresh &&
+                                (feedback_.state == AvatarArmState::kFollowing ||
+                                 feedback_.state == AvatarArmState::kFadingIn);
+    avatar_velocity_share_ =
+        avatar_follows ? std::min(1.0, avatar_velocity_share_ +
+                                           params_.period_s / params_.avatar_velocity_share_rise_s)
+                       : std::max(0.0, avatar_velocity_share_ -
+                                           params_.period_s / params_.avatar_velocity_share_fall_s);
+    tm.avatar_velocity_share = avatar_velocity_share_;
+    tm.prediction_status = avatar_->update(pose_torso_hand, measured, body_jacobian_,
+                                           prediction_out_, avatar_velocity_share_);
     if (tm.prediction_status == PredictionStatus::kIkNotConverged) {
       ++tm.ik_not_converged;
     }
@@ -466,6 +479,11 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
     tm.q_avatar_predicted_rad = prediction_out_.q_rad;
     tm.qd_avatar_predicted_rad_per_s = prediction_out_.qd_rad_per_s;
     tm.alpha_avatar = prediction_out_.alpha;
+    if (params_.avatar_alpha_scales_command &&
+        tm.prediction_status != PredictionStatus::kNonFinite) {
+      tm.alpha_avatar_command = prediction_out_.alpha.minCoeff();
+      tm.tau_cmd_nm *= tm.alpha_avatar_command;
+    }
     tm.ik_iterations = prediction_out_.ik.iterations;
   }
 

@@ -122,7 +122,8 @@ void PredictiveAvatarModel::reset(const Vector7d& q_rad) {
 PredictionStatus PredictiveAvatarModel::update(const Eigen::Isometry3d& pose_torso_hand,
                                                const Vector7d* measured_q_rad,
                                                const Jacobian6x7& operator_body_jacobian,
-                                               PredictiveAvatarModelOutput& out) {
+                                               PredictiveAvatarModelOutput& out,
+                                               double velocity_share) {
   // Seed: the newest measured avatar joints when they arrived, else the last prediction.
   out.seeded_from_measurement = measured_q_rad != nullptr && measured_q_rad->allFinite();
   if (out.seeded_from_measurement) {
@@ -161,7 +162,7 @@ PredictionStatus PredictiveAvatarModel::update(const Eigen::Isometry3d& pose_tor
   out.qd_rad_per_s = velocity_filter_.update(out.q_rad);
 
   // Eq. (5)-(7) on the predicted avatar joints.
-  limits_->compute(out.q_rad, out.qd_rad_per_s, limit_out_);
+  limits_->compute(out.q_rad, out.qd_rad_per_s, limit_out_, velocity_share);
   out.tau_model_nm = limit_out_.torque_nm;
   out.alpha = limit_out_.alpha;
 

@@ -22,7 +22,7 @@
 // <side>/closed_glove_rad set one hand's, e.g. a pinch for the right hand and a wider grip for
 // the left). The initial hand poses are the station's
 // home_hand (station/home_hand/<side>/xyz, rpy in the nodelet's namespace), else the hand 0.40 m
-// ahead, 0.20 m to its side and 0.30 m below the shoulders, palm down.
+// ahead, 0.20 m to its side and 0.27 m below the shoulders, palm down.
 //
 // Threading model:
 //  - the interactive marker server runs on the node's global callback queue (the manager's
@@ -130,7 +130,7 @@ class VrControllerNodelet : public nodelet::Nodelet {
                                                   side_p.open_glove_rad);
         readOptionalVector<control::kGloveJoints>(pnh, side + "/closed_glove_rad",
                                                   side_p.closed_glove_rad);
-        Eigen::Vector3d xyz(0.40, s == 0 ? 0.20 : -0.20, -0.30);  // [m]
+        Eigen::Vector3d xyz(0.40, s == 0 ? 0.20 : -0.20, -0.27);  // [m]
         Eigen::Vector3d rpy(M_PI, 0.0, 0.0);                      // [rad]
         readOptionalVector<3>(nh, "station/home_hand/" + side + "/xyz", xyz);
         readOptionalVector<3>(nh, "station/home_hand/" + side + "/rpy", rpy);

@@ -20,12 +20,13 @@
 //        [--feedback-gain G] [--torque-feedback-scale S] [--observer-off] [--observer-bin K]
 //        [--human-stiffness N_PER_M]
 //        [--human-damping NS_PER_M]
-//        [--operator-limit-gain-scale S] [--avatar-limit-gain-scale S] [--no-avatar-prediction]
+//        [--operator-limit-gain-scale S] [--avatar-limit-gain-scale S] [--avatar-velocity-threshold
+//        V]
+//        [--no-avatar-prediction] [--no-avatar-alpha-on-command]
 //        [--avatar-integrator semi_explicit_euler2|semi_explicit_euler]
 // The feed-forward shares (0..1) of the avatar impedance: 0 and 0 is Eq. (10) exactly.
 #include <sys/stat.h>
 #include <algorithm>
-#include <optional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -33,6 +34,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -67,14 +69,16 @@ struct Options {
   double diff_cutoff_hz = -1.0;    // f_diff filters of the force feedback (Eq. 3); < 0: the default
   bool lower_arm_feedback = true;  // false: the operator feels the wrist sensor only
   double feedback_gain = -1.0;     // tau_f gain; < 0: the default
-  double torque_feedback_scale = -1.0;  // on the displayed torque; < 0: the default
-  int observer_bin = -1;                // the observer's DFT bin; < 0: the default
-  bool observer = true;            // false: clamps at the top of their range (beta stays 1)
+  double torque_feedback_scale = -1.0;    // on the displayed torque; < 0: the default
+  int observer_bin = -1;                  // the observer's DFT bin; < 0: the default
+  bool observer = true;                   // false: clamps at the top of their range (beta stays 1)
   double human_stiffness_n_per_m = -1.0;  // the simulated human's hand; < 0: the default
   double human_damping_n_s_per_m = -1.0;
   double operator_limit_gain_scale = -1.0;  // on the operator's gamma_p, gamma_v; < 0: 1
   double avatar_limit_gain_scale = -1.0;    // on the predicted avatar's gamma_p, gamma_v
+  double avatar_velocity_threshold = -1.0;  // t_v of the predicted avatar [rad/s]
   bool avatar_prediction = true;            // false: tau_la off (Eq. 8)
+  bool avatar_alpha_on_command = true;      // false: the predicted avatar's alpha leaves tau_cmd
   std::optional<at::plant::StationSimulatorConfig::Integrator> avatar_integrator;  // unset: file
   int max_shift_ms = 200;
 };
@@ -91,7 +95,8 @@ struct Options {
          "       [--observer-bin K]\n"
          "       [--human-stiffness N_PER_M] [--human-damping NS_PER_M]\n"
          "       [--operator-limit-gain-scale S] [--avatar-limit-gain-scale S]\n"
-         "       [--no-avatar-prediction]\n"
+         "       [--avatar-velocity-threshold RAD_PER_S]\n"
+         "       [--no-avatar-prediction] [--no-avatar-alpha-on-command]\n"
          "       [--avatar-integrator semi_explicit_euler2|semi_explicit_euler]\n";
   std::exit(2);
 }
@@ -165,8 +170,12 @@ Options parse(int argc, char** argv) {
       o.operator_limit_gain_scale = parseNumber(a, value(), 0.0, 10.0);
     } else if (a == "--avatar-limit-gain-scale") {
       o.avatar_limit_gain_scale = parseNumber(a, value(), 0.0, 10.0);
+    } else if (a == "--avatar-velocity-threshold") {
+      o.avatar_velocity_threshold = parseNumber(a, value(), 0.01, 2.0);
     } else if (a == "--no-avatar-prediction") {
       o.avatar_prediction = false;
+    } else if (a == "--no-avatar-alpha-on-command") {
+      o.avatar_alpha_on_command = false;
     } else if (a == "--avatar-integrator") {
       try {
         o.avatar_integrator = at::plant::StationSimulatorConfig::parseIntegrator(value());
@@ -398,11 +407,15 @@ int run(const Options& o) {
       config.operator_arm.operator_limits.position_gain *= o.operator_limit_gain_scale;
       config.operator_arm.operator_limits.velocity_gain *= o.operator_limit_gain_scale;
     }
+    if (o.avatar_velocity_threshold > 0.0)
+      config.operator_arm.avatar_model.limits.velocity_threshold_rad_per_s =
+          o.avatar_velocity_threshold;
     if (o.avatar_limit_gain_scale >= 0.0) {
       config.operator_arm.avatar_model.limits.position_gain *= o.avatar_limit_gain_scale;
       config.operator_arm.avatar_model.limits.velocity_gain *= o.avatar_limit_gain_scale;
     }
     config.operator_arm.avatar_limit_avoidance_enabled = o.avatar_prediction;
+    config.operator_arm.avatar_alpha_scales_command = o.avatar_alpha_on_command;
     config.avatar_integrator = o.avatar_integrator;
     at::system::TeleopSystem system(config, &scenario);
     system.setScenario(&scenario, o.lead_in_s);

@@ -39,12 +39,12 @@ torso:
 default_mount: initial
 
 # The home hand pose of each side, in operator/torso: the operator's hand 0.40 m in front of the
-# shoulders, 0.20 m to its side and 0.30 m below, palm down, fingers forward (xyz [m], rpy
+# shoulders, 0.20 m to its side and 0.27 m below, palm down, fingers forward (xyz [m], rpy
 # [rad]). The home joints of each preset put the hand frame there (checked by the test): a tool
 # that rewrites a preset's mount must solve them again.
 home_hand:
-  left: {xyz: [0.40, 0.20, -0.30], rpy: [3.141592653589793, 0.0, 0.0]}
-  right: {xyz: [0.40, -0.20, -0.30], rpy: [-3.141592653589793, 0.0, 0.0]}
+  left: {xyz: [0.40, 0.20, -0.27], rpy: [3.141592653589793, 0.0, 0.0]}
+  right: {xyz: [0.40, -0.20, -0.27], rpy: [-3.141592653589793, 0.0, 0.0]}
 
 # Mount presets: per side the pose of link0 in operator/torso (xyz, rpy; the `<side>:` line
 # holds both, read and rewritten in place by the workspace-analysis tool) and the home joints
@@ -53,12 +53,12 @@ mounts:
   # Like the avatar's mount: the arm bases where the avatar's are relative to its torso
   # (see config/stations/avatar.yaml: 0.10 m either side, joint1 axis outward, tilted 15 deg
   # forward and 15 deg up). Kinematically the reference; physically the operator sits there.
-  # At home every joint is at least 0.32 of its half-range from its limits.
+  # At home every joint is at least 0.30 of its half-range from its limits.
   initial:
     left: {xyz: [0.0, 0.10, 0.0], rpy: [0.0, 1.3089969389957472, 1.3089969389957472],
-           home: [-0.7545, 0.3519, -0.3844, -2.5827, 1.9715, 1.8104, -1.5609]}
+           home: [-0.7796, 0.3135, -0.4368, -2.6226, 1.8945, 1.7895, -1.5613]}
     right: {xyz: [0.0, -0.10, 0.0], rpy: [0.0, 1.3089969389957472, -1.3089969389957472],
-            home: [0.7545, 0.3519, 0.3844, -2.5827, -1.9715, 1.8104, 1.5609]}
+            home: [0.7796, 0.3135, 0.4368, -2.6226, -1.8945, 1.7895, 1.5613]}
   # Written by the workspace-analysis tool (`bash scripts/workspace.sh --write-preset`): the
   # mount that reaches the most of the 2,959 recorded hand poses of config/workspace/ (2,918,
   # 98.6 %, against 2,727 for the initial mount; README's workspace table). The base sits
@@ -66,16 +66,16 @@ mounts:
   # outside.
   optimised:
     left: {xyz: [-0.1402, 0.3883, 0.2097], rpy: [-2.6155, -0.5385, -1.0617],
-           home: [0.4999, -1.3738, -0.6635, -2.8104, 1.8573, 1.2516, -1.2955]}
+           home: [0.5232, -1.3429, -0.7667, -2.8097, 1.7552, 1.2089, -1.3257]}
     right: {xyz: [-0.1402, -0.3883, 0.2097], rpy: [2.6155, -0.5385, 1.0617],
-            home: [-0.4999, -1.3738, 0.6635, -2.8104, -1.8573, 1.2516, 1.2955]}
+            home: [-0.5232, -1.3429, 0.7667, -2.8097, -1.7552, 1.2089, 1.3257]}
 
 # home: the home joints of the default mount preset (a copy of mounts.<default_mount>.<side>.home
 # for readers that take the home from the arm; make_urdf.py refuses a copy that differs).
 arms:
   left:
     end_effector: glove
-    home: [-0.7545, 0.3519, -0.3844, -2.5827, 1.9715, 1.8104, -1.5609]  # [rad], joint1..joint7
+    home: [-0.7796, 0.3135, -0.4368, -2.6226, 1.8945, 1.7895, -1.5613]  # [rad], joint1..joint7
   right:
     end_effector: glove
-    home: [0.7545, 0.3519, 0.3844, -2.5827, -1.9715, 1.8104, 1.5609]
+    home: [0.7796, 0.3135, 0.4368, -2.6226, -1.8945, 1.7895, 1.5613]

@@ -154,6 +154,43 @@ TEST(LimitAvoidance, PositionAndVelocityTermsAddAndTheSumIsClamped) {
   EXPECT_EQ(computeAt(la, q, qd).torque_nm[0], p.max_torque_nm);
 }
 
+// The velocity share weighs the velocity part (for a predicted arm that is not moving with the
+// prediction): 0 leaves the position part alone, 1 is Eq. (5)-(7), between scales the torque
+// and moves the velocity distance toward the threshold in Eq. (7).
+TEST(LimitAvoidance, VelocityShareWeighsOnlyTheVelocityPart) {
+  const LimitAvoidanceParams p;
+  const LimitAvoidance la(p, kLower, kUpper, kMaxVelocity);
+  Vector7d q = middle();
+  q[1] = kUpper[1] - 0.5 * p.position_threshold_rad;  // joint 2 halfway into its position zone
+  Vector7d qd = Vector7d::Zero();
+  qd[0] = kMaxVelocity[0] - 0.25 * p.velocity_threshold_rad_per_s;  // joint 1 deep in its zone
+  LimitAvoidanceOutput full, none, half;
+  ASSERT_TRUE(la.compute(q, qd, full, 1.0));
+  ASSERT_TRUE(la.compute(q, qd, none, 0.0));
+  ASSERT_TRUE(la.compute(q, qd, half, 0.5));
+  LimitAvoidanceOutput plain;
+  ASSERT_TRUE(la.compute(q, qd, plain));
+  EXPECT_EQ(plain.torque_nm, full.torque_nm);  // the default share is 1
+  EXPECT_LT(full.torque_nm[0], -0.1);          // the velocity part opposes joint 1's motion
+  EXPECT_EQ(full.alpha[0], 0.0);               // a quarter of t_v left: alpha 2 * 0.25 - 1 < 0
+  EXPECT_EQ(none.torque_nm[0], 0.0);
+  EXPECT_EQ(none.alpha[0], 1.0);
+  EXPECT_NEAR(half.torque_nm[0], 0.5 * full.torque_nm[0], 1e-12);
+  EXPECT_NEAR(half.alpha[0], 2.0 * (0.5 * 0.25 + 0.5) - 1.0, 1e-12);  // d_v/t_v weighed: 0.625
+  // The position part is untouched by the share.
+  for (const LimitAvoidanceOutput* o : {&full, &none, &half}) {
+    EXPECT_EQ(o->torque_nm[1], full.torque_nm[1]);
+    EXPECT_EQ(o->alpha[1], 0.0);
+  }
+  EXPECT_LT(full.torque_nm[1], 0.0);  // away from the upper limit
+  // Out-of-range and non-finite shares: clamped, non-finite counts as the full part.
+  LimitAvoidanceOutput over, nan_share;
+  ASSERT_TRUE(la.compute(q, qd, over, 3.0));
+  ASSERT_TRUE(la.compute(q, qd, nan_share, std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_EQ(over.torque_nm, full.torque_nm);
+  EXPECT_EQ(nan_share.torque_nm, full.torque_nm);
+}
+
 TEST(LimitAvoidance, NonFiniteInputGivesZeroTorqueAndZeroAlpha) {
   const LimitAvoidance la(LimitAvoidanceParams(), kLower, kUpper, kMaxVelocity);
   Vector7d q = middle();

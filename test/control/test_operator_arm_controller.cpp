@@ -172,6 +172,9 @@ TEST_F(OperatorArmControllerLoop, PushedJointStopsBeforeItsLimitWithAlphaZeroHal
 // its -x (pushing it back from where the fingers point) moves the free operator hand along its
 // own -x.
 TEST_F(OperatorArmControllerLoop, AvatarHandPushedBackPushesTheOperatorHandBack) {
+  // Force feedback alone: the avatar of this loop reports the same joints while the operator
+  // hand moves, so a prediction of its limits (Eq. (8)) would act on an arm that is not there.
+  params_.avatar_limit_avoidance_enabled = false;
   auto controller = makeController(params_);
   OperatorTestPlant plant(*operator_, kHome);
   const Eigen::Isometry3d start = plant.tipPose();

@@ -140,6 +140,98 @@ TEST_F(OperatorArmControllerFaults, CommandFadesBackInAfterAReflexStop) {
   EXPECT_THROW(makeController(p), std::invalid_argument);
 }
 
+// The velocity part of the avatar prediction counts only while the avatar follows (or fades in):
+// its share rises over avatar_velocity_share_rise_s while it does, falls over
+// avatar_velocity_share_fall_s when it reports a stop or holds, and when its feedback goes stale.
+TEST_F(OperatorArmControllerFaults, AvatarVelocityShareFollowsTheAvatarsState) {
+  OperatorArmControllerParams p = params_;
+  p.avatar_velocity_share_rise_s = 0.5;
+  p.avatar_velocity_share_fall_s = 0.05;
+  auto controller = makeController(p);
+  std::int64_t tick = 0;
+  auto step = [&](bool send, AvatarArmState state) {
+    if (send) {
+      AvatarFeedback f = feedback(static_cast<std::uint64_t>(tick + 1), 0.0);
+      f.state = state;
+      controller->submitFeedback(f);
+    }
+    const double share = controller->update(stateAt(tick, kHome)).telemetry.avatar_velocity_share;
+    ++tick;
+    return share;
+  };
+  for (int k = 0; k < 100; ++k)  // holding (the start): no velocity part
+    EXPECT_EQ(step(true, AvatarArmState::kHolding), 0.0);
+  double quarter = 0.0, whole = 0.0;
+  for (int k = 1; k <= 600; ++k) {
+    const double share =
+        step(true, k < 300 ? AvatarArmState::kFadingIn : AvatarArmState::kFollowing);
+    if (k == 125)
+      quarter = share;
+    if (k == 500)
+      whole = share;
+  }
+  EXPECT_NEAR(quarter, 0.25, 1e-9);
+  EXPECT_NEAR(whole, 1.0, 1e-9);
+  double stopped_half = 0.0, stopped = 0.0;
+  for (int k = 1; k <= 60; ++k) {
+    const double share = step(true, AvatarArmState::kStopped);
+    if (k == 25)
+      stopped_half = share;
+    stopped = share;
+  }
+  EXPECT_NEAR(stopped_half, 0.5, 1e-9);
+  EXPECT_EQ(stopped, 0.0);
+  for (int k = 0; k < 600; ++k)
+    step(true, AvatarArmState::kFollowing);
+  // Feedback stops: the share holds until the 100 ms timeout, then falls within 50 ms.
+  double at_timeout = 0.0, after = 1.0;
+  for (int k = 1; k <= 200; ++k) {
+    const double share = step(false, AvatarArmState::kFollowing);
+    if (k == 90)
+      at_timeout = share;
+    if (k == 160)
+      after = share;
+  }
+  EXPECT_EQ(at_timeout, 1.0);
+  EXPECT_EQ(after, 0.0);
+  p.avatar_velocity_share_fall_s = 0.0;
+  EXPECT_THROW(makeController(p), std::invalid_argument);
+}
+
+// The predicted avatar's alpha also fades tau_cmd: the same inputs with the fade on and off give
+// tau_cmd scaled by the smallest predicted alpha, which falls below 1 when the operator moves the
+// hand fast enough for the predicted avatar to near its velocity limits.
+TEST_F(OperatorArmControllerFaults, PredictedAvatarAlphaFadesTheCommand) {
+  OperatorArmControllerParams with = params_;
+  OperatorArmControllerParams without = params_;
+  without.avatar_alpha_scales_command = false;
+  auto a = makeController(with);
+  auto b = makeController(without);
+  double smallest = 1.0;
+  for (std::int64_t tick = 0; tick < 1500; ++tick) {
+    // The operator arm swings joint 1 at up to 2 rad/s (0.5 rad, 0.64 Hz) and pushes along x.
+    const double t = static_cast<double>(tick) * 1e-3;
+    Vector7d q = kHome;
+    q[0] = 0.5 * std::sin(4.0 * t);
+    OperatorRobotState s = stateAt(tick, q);
+    s.qd_rad_per_s[0] = 2.0 * std::cos(4.0 * t);
+    s.ft_wrench_in_hand.x() = 10.0;
+    for (auto* c : {a.get(), b.get()}) {
+      AvatarFeedback f = feedback(static_cast<std::uint64_t>(tick + 1), 0.0);
+      f.state = AvatarArmState::kFollowing;
+      c->submitFeedback(f);
+    }
+    const OperatorArmTelemetry ta = a->update(s).telemetry;
+    const OperatorArmTelemetry tb = b->update(s).telemetry;
+    ASSERT_EQ(tb.alpha_avatar_command, 1.0);
+    EXPECT_NEAR(ta.alpha_avatar_command, ta.alpha_avatar.minCoeff(), 1e-15);
+    EXPECT_LT((ta.tau_cmd_nm - ta.alpha_avatar_command * tb.tau_cmd_nm).norm(), 1e-9) << tick;
+    smallest = std::min(smallest, ta.alpha_avatar_command);
+  }
+  std::cout << "FIGURE: smallest predicted avatar alpha on tau_cmd " << smallest << std::endl;
+  EXPECT_LT(smallest, 0.5);
+}
+
 // Feedback stops for 1 s: after the 100 ms timeout the feedback fades out over 0.5 s, smoothly;
 // the operator's limit avoidance stays; when feedback returns it fades back in.
 TEST_F(OperatorArmControllerFaults, FeedbackTimeoutFadesOutAndBackInWhileLimitAvoidanceStays) {

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "avatar_telemanip/plant/scenario.h"
+#include "avatar_telemanip/plant/workspace_analysis.h"
 
 namespace avatar_telemanip {
 namespace plant {
@@ -35,17 +36,49 @@ TEST(Scenario, EveryShippedScenarioParsesAndScriptsBothHands) {
   EXPECT_NEAR(vase.object("vase")->pose_torso_object.translation().z(), -0.35, 1e-9);
 }
 
+// Every shipped scenario starts and ends with both hands at the operator's home pose
+// (config/stations/operator.yaml home_hand), open: the hour-long run cycles them back to back, and
+// a scenario that ended elsewhere made the next one's start a step of the person's intent (the
+// vase task ended with the hand raised and turned 90 deg: the avatar's wrist hit its velocity
+// limit 29 ms into the next scenario, every cycle).
+TEST(Scenario, EveryShippedScenarioStartsAndEndsAtTheOperatorsHome) {
+  const char* names[] = {"free_motion", "vase_place_harsh", "waving",
+                         "high_five",   "lower_arm_rest",   "peg_in_hole",
+                         "handshake",   "puzzle",           "explore_artifact"};
+  const std::string station = kSource + "/config/stations/operator.yaml";
+  for (const char* name : names) {
+    const Scenario s = Scenario::fromFile(kSource + "/config/scenarios/" + name + ".yaml");
+    for (Side side : {Side::kLeft, Side::kRight}) {
+      const Eigen::Isometry3d home =
+          readStationPose(station, {"home_hand", toString(side)}).poseTorsoBase();
+      const std::vector<HandKeyframe>& k = s.keyframes(side);
+      for (const HandKeyframe* f : {&k.front(), &k.back()}) {
+        SCOPED_TRACE(std::string(name) + " " + toString(side) +
+                     (f == &k.front() ? " first" : " last"));
+        EXPECT_LT((f->position_torso_hand - home.translation()).norm(), 1e-3);
+        EXPECT_LT(Eigen::AngleAxisd(f->orientation_torso_hand.toRotationMatrix().transpose() *
+                                    home.linear())
+                      .angle(),
+                  1e-3);
+        for (double c : f->finger_closure)
+          EXPECT_EQ(c, 0.0);
+      }
+    }
+  }
+}
+
 // Consecutive keyframes 180 deg apart (the shipped waving and high five had them: palm down at
 // home to palm back, raised) leave the turn's direction to rounding; they are refused with the
 // keyframe named, and 140 deg is taken.
 TEST(Scenario, AKeyframeTurnOfUndefinedDirectionIsRefused) {
   auto turn = [](const char* yaw_rad) {
-    return std::string("name: turn\n"
-                       "duration_s: 4.0\n"
-                       "hands:\n"
-                       "  right:\n"
-                       "    - {t: 0.0, position: [0.4, -0.2, -0.3], rpy: [0, 0, 0]}\n"
-                       "    - {t: 2.0, position: [0.4, -0.2, -0.3], rpy: [0, 0, ") +
+    return std::string(
+               "name: turn\n"
+               "duration_s: 4.0\n"
+               "hands:\n"
+               "  right:\n"
+               "    - {t: 0.0, position: [0.4, -0.2, -0.3], rpy: [0, 0, 0]}\n"
+               "    - {t: 2.0, position: [0.4, -0.2, -0.3], rpy: [0, 0, ") +
            yaw_rad + "]}\n";
   };
   try {

@@ -359,11 +359,11 @@ TEST(StationSimulator, FingersFollowTargetsAndSqueezingRaisesTheMotorCurrent) {
       for (const WorldObject& o : defaultWorldObjects())
         if (o.name == "partner_hand")
           c.objects.push_back(o);
-      // The partner's palm (a sphere of 0.05 m radius) 0.06 m out of the avatar's palm, in
+      // The partner's palm (a sphere of 0.05 m radius) 0.05 m out of the avatar's palm, in
       // the way of the closing index and middle fingers.
       c.objects.back().pose_torso_object = Eigen::Isometry3d::Identity();
       c.objects.back().pose_torso_object.translation() =
-          pose_torso_hand * Eigen::Vector3d(0.07, 0.0, 0.06);
+          pose_torso_hand * Eigen::Vector3d(0.07, 0.0, 0.05);
     }
     StationSimulator sim(c);
     const std::size_t n = sim.fingerChannels(Side::kRight).size();
@@ -405,7 +405,8 @@ TEST(StationSimulator, FingersFollowTargetsAndSqueezingRaisesTheMotorCurrent) {
 // named when not.
 TEST(StationSimulator, StationFileFingerCouplingsAndIntegratorAreReadOrRefusedByName) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("at_station_file_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("at_station_file_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir / "config");
   fs::copy(kSource + "/config", dir / "config", fs::copy_options::recursive);
@@ -478,7 +479,8 @@ TEST(StationSimulator, FingerCouplingsKeepEachCoupledJointOnItsLineAsTheHandClos
       sim.setFingerTargets(Side::kLeft, targets[static_cast<int>(Side::kLeft)]);
       const ArmState& sr = sim.armState(Side::kRight);
       const ArmState& sl = sim.armState(Side::kLeft);
-      stepWith(sim, 300.0 * (q_left - sl.q) - 10.0 * sl.qd, 300.0 * (q_right - sr.q) - 10.0 * sr.qd);
+      stepWith(sim, 300.0 * (q_left - sl.q) - 10.0 * sl.qd,
+               300.0 * (q_right - sr.q) - 10.0 * sr.qd);
       for (Side side : {Side::kLeft, Side::kRight})
         for (const auto& j : sim.coupledJoints(side))
           r.worst_line_error_rad =
@@ -492,8 +494,8 @@ TEST(StationSimulator, FingerCouplingsKeepEachCoupledJointOnItsLineAsTheHandClos
     r.left = sim.coupledJoints(Side::kLeft);
     const auto tips = sim.fingerTipsInWorld(Side::kRight);
     const auto& names = sim.fingerChannelNames(Side::kRight);
-    const Eigen::Isometry3d world_palm = sim.poseWorldBase(Side::kRight) *
-                                         sim.armState(Side::kRight).pose_base_hand;
+    const Eigen::Isometry3d world_palm =
+        sim.poseWorldBase(Side::kRight) * sim.armState(Side::kRight).pose_base_hand;
     r.thumb_index_m = 1e9;
     for (const auto& a : tips) {
       if (names[static_cast<std::size_t>(a.channel)].find("index") != std::string::npos)
@@ -508,12 +510,13 @@ TEST(StationSimulator, FingerCouplingsKeepEachCoupledJointOnItsLineAsTheHandClos
   };
   const Closed rigid = close(false);
   const Closed coupled = close(true);
-  std::printf("FIGURE: every channel closed to 0.7 rad: coupled joints right %zu, left %zu, "
-              "off their lines by at most %.2e rad; channels within %.4f rad of their targets "
-              "(rigid channels: %.4f); thumb tip to index tip %.1f mm (rigid channels: %.1f mm)\n",
-              coupled.right.size(), coupled.left.size(), coupled.worst_line_error_rad,
-              coupled.worst_channel_error_rad, rigid.worst_channel_error_rad,
-              1e3 * coupled.thumb_index_m, 1e3 * rigid.thumb_index_m);
+  std::printf(
+      "FIGURE: every channel closed to 0.7 rad: coupled joints right %zu, left %zu, "
+      "off their lines by at most %.2e rad; channels within %.4f rad of their targets "
+      "(rigid channels: %.4f); thumb tip to index tip %.1f mm (rigid channels: %.1f mm)\n",
+      coupled.right.size(), coupled.left.size(), coupled.worst_line_error_rad,
+      coupled.worst_channel_error_rad, rigid.worst_channel_error_rad, 1e3 * coupled.thumb_index_m,
+      1e3 * rigid.thumb_index_m);
   EXPECT_TRUE(rigid.right.empty());
   EXPECT_EQ(coupled.right.size(), 8u);  // SVH: 20 joints, 9 channels, 3 cross-finger couplings
   EXPECT_EQ(coupled.left.size(), 4u);   // SIH: 11 joints, 5 channels, the pinky on the ring

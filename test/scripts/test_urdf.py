@@ -270,10 +270,10 @@ class GeneratorOutput(UrdfTestCase):
             ("config/stations/avatar.yaml", "end_effector: svh", "end_effector: sih",
              "arms.right.end_effector"),
             ("urdf/end_effectors.yaml", "mass: 0.347", "mass: 0.0", "ft_sensor.mass"),
-            ("config/stations/avatar.yaml", "-2.3894, -1.6966", "-2.3894, -3.5",
+            ("config/stations/avatar.yaml", "-2.4661, -1.7279", "-2.4661, -3.5",
              "arms.left.home[4]"),
-            ("config/stations/operator.yaml", "home: [0.7545, 0.3519, 0.3844, -2.5827, -1.9715",
-             "home: [0.7545, 0.3519, 0.3844, -2.5827, -1.9", "arms.right.home[4]"),
+            ("config/stations/operator.yaml", "home: [0.7796, 0.3135, 0.4368, -2.6226, -1.8945",
+             "home: [0.7796, 0.3135, 0.4368, -2.6226, -1.8", "arms.right.home[4]"),
         ]
         for relpath, old, new, key in cases:
             path = os.path.join(tree, relpath)

@@ -17,9 +17,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <memory>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -126,17 +126,21 @@ TEST_F(PegInHoleWorld, ScenarioStartWithTheBarInItsStandBesideThePartIsNotInsert
 }
 
 TEST_F(PegInHoleWorld, BarReleasedUprightInTheHoleDropsToTheBottomInserted) {
-  // Released 2 mm above the table inside the hole: it drops onto the table within the ring.
+  // Released 2 mm above the table inside the hole: it drops onto the table within the ring. An
+  // upright bar on its end in a bore with play is not in a stable equilibrium: it tips over
+  // onto the bore's wall in the first 0.1-0.2 s (by 4-16 deg at 0.1 s, depending on the last
+  // digits of the world's state) and rests leaning on it, as the bar released 3 deg from upright
+  // below does (11 deg). Judged once it rests.
   sim_->setObjectPoseInWorld(peg_, upright(0.002, 0.0));
-  run(0.1);
+  run(1.0);
   const PegInsertion s = state();
   std::printf(
-      "FIGURE: released in the hole, after 0.1 s: tilt %.2f deg, lateral %.4f m, depth %.4f m\n",
+      "FIGURE: released in the hole, after 1 s: tilt %.2f deg, lateral %.4f m, depth %.4f m\n",
       s.tilt_rad * 180 / M_PI, s.lateral_m, s.depth_m);
   EXPECT_TRUE(s.inserted());
   // Down to the table: the bar's end (its end spheres reach the full half-length) on the top.
   EXPECT_NEAR(s.depth_m, kHoleDepthM, 0.003);
-  EXPECT_LT(s.tilt_rad, 5.0 * M_PI / 180.0);
+  EXPECT_LT(s.tilt_rad, 12.0 * M_PI / 180.0);  // at most leaning on the wall
 }
 
 /// Lays the bar on the table (axis along the world y, on a face, clear of the stand, the part
@@ -163,9 +167,9 @@ std::pair<double, double> sendRolling(plant::StationSimulator& sim, int peg) {
 
 TEST_F(PegInHoleWorld, BarSentRollingAcrossTheTableComesToRestOnAFace) {
   const auto [travel_m, drift_m] = sendRolling(*sim_, peg_);
-  const Eigen::Isometry3d start = Eigen::Translation3d(sim_->poseWorldTorso() *
-                                                       Eigen::Vector3d(0.40, -0.05, -0.34)) *
-                                  Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d start =
+      Eigen::Translation3d(sim_->poseWorldTorso() * Eigen::Vector3d(0.40, -0.05, -0.34)) *
+      Eigen::Isometry3d::Identity();
   const Eigen::Isometry3d end = sim_->objectPoseInWorld(peg_);
   // The reference in the same world: the bar as a cylinder (three spheres on its axis).
   const plant::Scenario scenario = test::scenario("peg_in_hole");
@@ -186,7 +190,7 @@ TEST_F(PegInHoleWorld, BarSentRollingAcrossTheTableComesToRestOnAFace) {
       travel_m, drift_m, cylinder_travel_m, cylinder_drift_m,
       end.translation().z() - start.translation().z(), end.linear().col(0).z());
   EXPECT_GT(cylinder_drift_m, 0.1);  // the reference keeps rolling
-  EXPECT_LT(travel_m, 0.15);          // it tumbles over a face or two (measured 0.049 m)
+  EXPECT_LT(travel_m, 0.15);         // it tumbles over a face or two (measured 0.049 m)
   EXPECT_LT(drift_m, 0.0005);
   EXPECT_NEAR(end.translation().z(), start.translation().z(), 0.002);  // lies on a face
   EXPECT_LT(std::abs(end.linear().col(0).z()), 0.02);
@@ -313,7 +317,6 @@ TEST_F(VrModeWholeSystem, AvatarHandFollowsHeldStrokesOnlyAndTheToggleClosesTheH
   EXPECT_EQ(s.avatarStation().armState(Side::kRight).mode, plant::ArmMode::kMoving);
 }
 
-
 // ------------------------------------------------------------------------------------------
 // Objects pressed together or dropped onto each other in the 1 ms fixed step (the avatar's
 // integrator): the bar dropped flat or tilted from 4 cm onto the part, at several offsets from
@@ -331,8 +334,9 @@ TEST_F(PegInHoleWorld, BarDroppedOntoThePartComesToRestWithoutTheStepDiverging) 
       sim_->setObjectPoseInWorld(part_, part);
       Eigen::Isometry3d bar = Eigen::Isometry3d::Identity();
       bar.linear() = Eigen::AngleAxisd(tilt_rad, Eigen::Vector3d::UnitY()).toRotationMatrix();
-      bar.translation() = part.translation() +
-                          Eigen::Vector3d(0.0, offset_m, kHoleDepthM + 0.040 + 0.075 * std::sin(tilt_rad) + 0.010);
+      bar.translation() =
+          part.translation() +
+          Eigen::Vector3d(0.0, offset_m, kHoleDepthM + 0.040 + 0.075 * std::sin(tilt_rad) + 0.010);
       sim_->setObjectPoseInWorld(peg_, bar);
       ASSERT_NO_THROW(run(1.5)) << "offset " << offset_m << " m, tilt " << tilt_rad << " rad";
       const Eigen::Isometry3d part_after = sim_->objectPoseInWorld(part_);
@@ -388,8 +392,9 @@ TEST_F(PegInHoleWorld, TheFixedStandRefusesToMoveAndCanBeAddedToTheDefaultWorld)
 // ring of six 14 mm spheres let the same bar fall over its lip to 31 deg, tipping the part).
 TEST_F(PegInHoleWorld, BarReleasedThreeDegreesFromUprightStaysInTheHoleLeaningOnItsWall) {
   Eigen::Isometry3d bar = upright(0.0005, 0.0);
-  bar.linear() = Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix() *
-                 bar.linear();
+  bar.linear() =
+      Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+      bar.linear();
   sim_->setObjectPoseInWorld(peg_, bar);
   run(3.0);
   const PegInsertion s = state();
@@ -415,12 +420,12 @@ class PegInHoleTask : public ::testing::TestWithParam<int> {
   static constexpr double kLeadInS = 4.0;  // tare, fade-in (as teleop_sim)
 
   struct Result {
-    bool grasped_bar = false;   // by the right hand, at some tick
-    bool grasped_part = false;  // by the left hand, at some tick
+    bool grasped_bar = false;     // by the right hand, at some tick
+    bool grasped_part = false;    // by the left hand, at some tick
     double inserted_at_s = -1.0;  // first tick inserted while the right hand holds the bar
-    PegInsertion held;          // the state at that tick
-    PegInsertion end;           // at the end of the task
-    int avatar_stops = 0;       // safety stops of both avatar arms
+    PegInsertion held;            // the state at that tick
+    PegInsertion end;             // at the end of the task
+    int avatar_stops = 0;         // safety stops of both avatar arms
   };
 
   static Result run(int mode) {
@@ -457,9 +462,9 @@ class PegInHoleTask : public ::testing::TestWithParam<int> {
     const int peg = objectIndex(a, "peg"), part = objectIndex(a, "hole_part");
     Result r;
     std::array<plant::ArmMode, kNumSides> last_mode{a.armState(Side::kLeft).mode,
-                                                   a.armState(Side::kRight).mode};
-    const auto ticks = static_cast<std::int64_t>(
-        std::lround((kLeadInS + scenario.durationS()) / kControlPeriodS));
+                                                    a.armState(Side::kRight).mode};
+    const auto ticks =
+        static_cast<std::int64_t>(std::lround((kLeadInS + scenario.durationS()) / kControlPeriodS));
     for (std::int64_t k = 0; k < ticks; ++k) {
       if (mode == 3) {
         const double t = std::max(0.0, s.timeS() - kLeadInS);
@@ -505,8 +510,8 @@ TEST_P(PegInHoleTask, BothObjectsAreGraspedAndTheBarEndsInTheHole) {
       "held at %.2f s (tilt %.1f deg, lateral %.4f m, depth %.4f m); at the end tilt %.1f deg, "
       "lateral %.4f m, depth %.4f m; avatar stops %d\n",
       mode, r.grasped_part, r.grasped_bar, r.inserted_at_s, r.held.tilt_rad * 180 / M_PI,
-      r.held.lateral_m, r.held.depth_m, r.end.tilt_rad * 180 / M_PI, r.end.lateral_m,
-      r.end.depth_m, r.avatar_stops);
+      r.held.lateral_m, r.held.depth_m, r.end.tilt_rad * 180 / M_PI, r.end.lateral_m, r.end.depth_m,
+      r.avatar_stops);
   EXPECT_TRUE(r.grasped_part);
   EXPECT_TRUE(r.grasped_bar);
   EXPECT_GT(r.inserted_at_s, 0.0);

@@ -11,6 +11,11 @@
 //    the grip keeps holding the partner's hand meanwhile (the fall is the loop calming down, not
 //    the hand letting go).
 //  - With the force feedback off the grip does not ring at that frequency: the ring is the loop's.
+// Tuned to ring (the "tuned so that it oscillates"): in this grip the avatar's shoulder
+// (joint 2) is 8.6 deg from its limit, where the predicted avatar's alpha
+// (avatar_alpha_scales_command) takes up to a quarter of the operator's assistance, and the loop
+// then rings at 410-480 at bin 9, below the observer's upper clamp. These runs leave the
+// assistance whole (it rings at 650-700), the loop the observer is there for.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -25,26 +30,27 @@ namespace {
 using test::baseConfig;
 using test::scenario;
 
-constexpr double kLeadInS = 4.0;        // as teleop_sim: tare, then the 3 s fade-in
-constexpr int kBin = 9;                 // 17.6 Hz
-constexpr double kContactN = 5.0;       // the grip closed on the partner's hand
-constexpr double kWithinS = 2.0;        // the "within 2 s of contact"
-constexpr double kEndWindowS = 0.1;     // the amplitude at the end: its largest value in the last
-                                        // 0.1 s before kWithinS
+constexpr double kLeadInS = 4.0;     // as teleop_sim: tare, then the 3 s fade-in
+constexpr int kBin = 9;              // 17.6 Hz
+constexpr double kContactN = 5.0;    // the grip closed on the partner's hand
+constexpr double kWithinS = 2.0;     // the "within 2 s of contact"
+constexpr double kEndWindowS = 0.1;  // the amplitude at the end: its largest value in the last
+                                     // 0.1 s before kWithinS
 
 enum class Mode { kObserverOff, kObserverOn, kNoForceFeedback };
 
 struct GripRun {
-  double first_contact_s = -1.0;  // system time of the first tick with contact > kContactN
-  double peak_amplitude = 0.0;    // within kWithinS of the first contact
-  double end_amplitude = 0.0;     // its largest value in the last kEndWindowS before kWithinS
-  double min_beta = 1.0;          // within kWithinS of the first contact
+  double first_contact_s = -1.0;   // system time of the first tick with contact > kContactN
+  double peak_amplitude = 0.0;     // within kWithinS of the first contact
+  double end_amplitude = 0.0;      // its largest value in the last kEndWindowS before kWithinS
+  double min_beta = 1.0;           // within kWithinS of the first contact
   double end_min_contact_n = 1e9;  // the hand's contact in the last 0.5 s before kWithinS
 };
 
 GripRun run(Mode mode) {
   TeleopSystemConfig c = baseConfig();
   c.operator_arm.observer.bin = kBin;
+  c.operator_arm.avatar_alpha_scales_command = false;
   if (mode == Mode::kObserverOff) {
     c.operator_arm.observer.amplitude_max = 1e6;
     c.operator_arm.observer.amplitude_min = 1e6 - 1.0;

@@ -51,10 +51,10 @@ struct LowerArmRest {
   double tau_diff_max_nm = 0.0;
   double tau_f_mean_nm = 0.0;  // |tau_f| as applied (beta, fade)
   double hand_contact_max_n = 0.0;
-  double lower_arm_contact_max_n = 0.0;  // over the whole scenario (any contact)
+  double lower_arm_contact_max_n = 0.0;         // over the whole scenario (any contact)
   double lower_arm_contact_rms_change_n = 0.0;  // rms change per 10 ms while resting (chatter)
-  double operator_wrench_mean_n = 0.0;  // |force| the human applies to the operator hand
-  std::uint64_t avatar_stops = 0;       // safety stops of the avatar arm over the run
+  double operator_wrench_mean_n = 0.0;          // |force| the human applies to the operator hand
+  std::uint64_t avatar_stops = 0;               // safety stops of the avatar arm over the run
 };
 
 constexpr double kRestLeadInS = 3.5;  // tare 0.2 s + avatar fade-in 3 s + margin
@@ -336,16 +336,15 @@ WavingRun wave(bool avatar_limit_avoidance, int delay_ticks) {
   return r;
 }
 
-// The issue asks that waving produce fewer avatar velocity reflexes with the prediction on than
-// off. Measured here (100 ms each way, and the same with 1 ms): on 1 velocity reflex (joint 3,
-// index 2, at the first swings), off 0 velocity reflexes, because without the prediction the
-// avatar's elbow (joint 4) runs into its position limit while the hand is raised (1.6 s) and
-// the robot stays braked through the whole waving (5 s), so it cannot trip a velocity reflex. So
-// "fewer velocity reflexes with it on" does not hold in this system and is not asserted: the counts
-// are printed. What is asserted is the other half of the figure: with the prediction on the
-// avatar's limits are felt before the avatar reaches them, the position reflex does not happen.
-TEST(TeleopOperator, WavingPredictedAvatarLimitsAreFeltBeforeTheAvatarReachesThem) {
-  const int delay_ticks = 100;  // 200 ms added between the stations
+// Waving (config/scenarios/waving.yaml) swings the raised hand faster than the avatar's joints
+// can follow at its reversals. With the prediction the operator feels the avatar's velocity
+// limits (tau_la, and alpha_avatar fading the weightless-motion assistance) before the avatar
+// reaches them, and the avatar trips fewer joint-velocity reflexes than without it. Measured:
+// 1 ms each way, on 1 (joint 1, at the first swings), off 2; 100 ms each way, on 1, off 2.
+class WavingPrediction : public ::testing::TestWithParam<int> {};
+
+TEST_P(WavingPrediction, FewerAvatarVelocityReflexesWithThePredictionThanWithout) {
+  const int delay_ticks = GetParam();  // one way
   const WavingRun on = wave(true, delay_ticks);
   const WavingRun off = wave(false, delay_ticks);
   for (const WavingRun* r : {&on, &off})
@@ -357,14 +356,17 @@ TEST(TeleopOperator, WavingPredictedAvatarLimitsAreFeltBeforeTheAvatarReachesThe
               << " s, joint index " << r->position_reflex_joint << "), " << r->other_reflexes
               << " other; braked " << r->braked_s << " s; min alpha_avatar " << r->min_alpha_avatar
               << ", max |tau_la| " << r->max_tau_la_nm << " Nm" << std::endl;
-  // Without the prediction the avatar reaches a joint limit and stops; with it the operator is
-  // held back (alpha_avatar -> 0, tau_la pushing) and the avatar does not reach it.
-  EXPECT_GE(off.position_reflexes, 1);
+  EXPECT_GE(off.velocity_reflexes, 1);  // the scenario does demand more than the avatar can do
+  EXPECT_LT(on.velocity_reflexes, off.velocity_reflexes);
   EXPECT_EQ(on.position_reflexes, 0);
+  EXPECT_EQ(on.other_reflexes, 0);
+  // The limits were felt: Eq. (7) on the predicted joints went to 0, tau_la pushed.
   EXPECT_LT(on.min_alpha_avatar, 0.5);
   EXPECT_GT(on.max_tau_la_nm, 1.0);
   EXPECT_EQ(off.max_tau_la_nm, 0.0);
 }
+
+INSTANTIATE_TEST_SUITE_P(OneWayDelayTicks, WavingPrediction, ::testing::Values(1, 100));
 
 }  // namespace
 }  // namespace system

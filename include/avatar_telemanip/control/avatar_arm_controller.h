@@ -71,7 +71,6 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "avatar_telemanip/plant/butterworth_filter.h"
 #include "avatar_telemanip/control/cartesian_impedance.h"
 #include "avatar_telemanip/control/feedback_validator.h"
 #include "avatar_telemanip/control/fixed_name.h"
@@ -83,6 +82,7 @@
 #include "avatar_telemanip/control/smooth_parameter.h"
 #include "avatar_telemanip/plant/arm_interface.h"
 #include "avatar_telemanip/plant/arm_model.h"
+#include "avatar_telemanip/plant/butterworth_filter.h"
 #include "avatar_telemanip/plant/types.h"
 
 namespace avatar_telemanip {

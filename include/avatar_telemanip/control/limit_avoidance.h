@@ -64,9 +64,15 @@ class LimitAvoidance {
                  const Vector7d& max_velocity_rad_per_s);
 
   /// Computes torques and alpha for joint positions q [rad] and velocities qd [rad/s].
-  /// Returns false if q or qd has a non-finite element: then torque 0 and alpha 0 (no
-  /// operator assistance), distances 0. Allocation-free.
-  bool compute(const Vector7d& q, const Vector7d& qd, LimitAvoidanceOutput& out) const;
+  /// velocity_share in [0, 1] weighs the velocity part: its torque is scaled by it, and in
+  /// Eq. (7) the velocity distance counts as d_v s + t_v (1 - s) (0: the position part alone;
+  /// for a predicted arm that is not moving with the prediction). Returns false if q or qd has a
+  /// non-finite element: then torque 0 and alpha 0 (no operator assistance), distances 0.
+  /// Allocation-free.
+  bool compute(const Vector7d& q,
+               const Vector7d& qd,
+               LimitAvoidanceOutput& out,
+               double velocity_share = 1.0) const;
 
   /// Applies new parameters (throws std::invalid_argument first, changing nothing).
   void setParams(const LimitAvoidanceParams& params);

@@ -62,21 +62,21 @@ namespace control {
 /// tuning_time_constant_s); the DFT bin and the observer's fall and rise times take effect at
 /// once (they shape no torque directly). Defaults: the paper's values.
 struct OperatorArmTuning {
-  double command_gain = 3.0;                                          // tau_cmd gain [-], [0, 10]
-  double feedback_gain = 1.0;                                         // tau_f gain [-], [0, 10]
+  double command_gain = 3.0;           // tau_cmd gain [-], [0, 10]
+  double feedback_gain = 1.0;          // tau_f gain [-], [0, 10]
   double torque_feedback_scale = 0.3;  // on the displayed torque (ForceFeedbackParams) [-], [0, 1]
   double operator_position_threshold_rad = 0.17453292519943295;       // t_p [rad], (0, 0.5]
   double operator_velocity_threshold_rad_per_s = 0.6981317007977318;  // t_v [rad/s], (0, 2]
   double operator_limit_gain_scale = 1.0;  // on the configured gamma_p, gamma_v [-], [0, 10]
-  double avatar_position_threshold_rad = 0.17453292519943295;       // [rad], (0, 0.5]
-  double avatar_velocity_threshold_rad_per_s = 0.6981317007977318;  // [rad/s], (0, 2]
-  double avatar_limit_gain_scale = 1.0;                             // [-], [0, 10]
-  double observer_amplitude_min = 163.0;                            // [DFT units], >= 0 and < max
-  double observer_amplitude_max = 500.0;                            // [DFT units], <= 1e6
-  double observer_fall_time_s = 0.8;                                // [s], (0, 60]
-  double observer_rise_time_s = 1.7;                                // [s], (0, 60]
-  int observer_bin = 3;                                             // [1, dft_size / 2 - 1]
-  double null_space_stiffness_nm_per_rad = 2.0;                     // [Nm/rad], [0, 50]
+  double avatar_position_threshold_rad = 0.17453292519943295;  // [rad], (0, 0.5]
+  double avatar_velocity_threshold_rad_per_s = 1.0;            // [rad/s], (0, 2]
+  double avatar_limit_gain_scale = 1.0;                        // [-], [0, 10]
+  double observer_amplitude_min = 163.0;                       // [DFT units], >= 0 and < max
+  double observer_amplitude_max = 500.0;                       // [DFT units], <= 1e6
+  double observer_fall_time_s = 0.8;                           // [s], (0, 60]
+  double observer_rise_time_s = 1.7;                           // [s], (0, 60]
+  int observer_bin = 3;                                        // [1, dft_size / 2 - 1]
+  double null_space_stiffness_nm_per_rad = 2.0;                // [Nm/rad], [0, 50]
 
   /// Throws std::invalid_argument naming the field and its allowed range (dft_size: the
   /// observer's, for the bin).
@@ -101,6 +101,21 @@ struct OperatorArmControllerParams {
   PredictiveAvatarModelParams avatar_model;
   FeedbackValidatorParams feedback_validator;
   bool avatar_limit_avoidance_enabled = true;
+  /// The predicted avatar's alpha (Eq. (7) on its predicted joints, the smallest over the
+  /// joints) also fades tau_cmd, as the operator's own alpha does: near an avatar limit the
+  /// operator arm stops assisting the motion toward it, and the person feels the arm's own
+  /// inertia on top of tau_la. Without it the assistance (command_gain times the person's push)
+  /// grew as the person pushed against tau_la, and outran it (the waving scenario).
+  bool avatar_alpha_scales_command = true;
+  /// The velocity part of the avatar prediction counts only while the avatar follows the
+  /// commands: when it reports another state (stopped, holding, fading in) or its feedback is
+  /// stale, the share of that part falls to 0 over avatar_velocity_share_fall_s, and rises back
+  /// over avatar_velocity_share_rise_s once it follows again [s], (0, 10]. A stopped arm does
+  /// not move, and the IK seeded from its joints moved the predicted elbow 2-3 times faster
+  /// than the hand needed: the velocity barrier then kicked the operator's wrist past its own
+  /// velocity limit.
+  double avatar_velocity_share_fall_s = 0.05;
+  double avatar_velocity_share_rise_s = 0.5;
 
   /// tau_no: convenient pose [rad], stiffness [Nm/rad] (tuned), [0, 50], damping [Nm s/rad],
   /// [0, 20].
@@ -171,6 +186,8 @@ struct OperatorArmTelemetry {
   // Per-joint scalars of Eq. (7): operator, and the predicted avatar's.
   Vector7d alpha = Vector7d::Ones();
   Vector7d alpha_avatar = Vector7d::Ones();
+  double alpha_avatar_command = 1.0;   // the share of tau_cmd the avatar prediction leaves
+  double avatar_velocity_share = 0.0;  // [0, 1], see avatar_velocity_share_fall_s
   // Terms of Eq. (1) as applied [Nm] (tau_cmd with alpha, tau_f with beta and fade).
   Vector7d tau_cmd_nm = Vector7d::Zero();
   Vector7d tau_f_nm = Vector7d::Zero();
@@ -289,8 +306,9 @@ class OperatorArmController {
   bool has_feedback_ = false;
   bool new_feedback_joints_ = false;
   bool feedback_was_fresh_ = false;
-  std::int64_t feedback_time_ns_ = 0;  // robot time at which the last accepted sample came
-  double fade_ramp_ = 0.0;             // [0, 1], linear; applied through a smoothstep
+  std::int64_t feedback_time_ns_ = 0;   // robot time at which the last accepted sample came
+  double fade_ramp_ = 0.0;              // [0, 1], linear; applied through a smoothstep
+  double avatar_velocity_share_ = 0.0;  // [0, 1], linear
 
   // Output.
   bool has_stamp_ = false;

@@ -30,8 +30,8 @@ namespace control {
 struct PoseCommand {
   Eigen::Vector3d position_torso_hand_m = Eigen::Vector3d::Zero();  // [m]
   Eigen::Quaterniond orientation_torso_hand = Eigen::Quaterniond::Identity();
-  FixedName frame_id;          // frame the pose is expressed in
-  std::int64_t stamp_ns = 0;   // [ns] the operator's sample time
+  FixedName frame_id;         // frame the pose is expressed in
+  std::int64_t stamp_ns = 0;  // [ns] the operator's sample time
   /// [ns] when the receiver took the command in (ROS: the subscription's receipt time), on the
   /// stamps' clock; 0: unknown. A stamp is "in the future" against the later of this and the
   /// check's time: the controller checks at its robot state's stamp, which on a loaded machine

@@ -40,8 +40,22 @@
 namespace avatar_telemanip {
 namespace control {
 
+/// Eq. (5)-(7)'s parameters for the predicted avatar: the operator's (t_p = 10 deg, the gains),
+/// except the velocity threshold t_v = 1.0 rad/s (57 deg/s, the operator's 40 deg/s). The avatar
+/// reaches the operator's motion through its impedance controller, a few ms late and overshooting
+/// a reversal of the motion: waving (config/scenarios/waving.yaml), its joint 1 went from -0.3
+/// to -2.15 rad/s in 35 ms while the prediction, at the operator's threshold, had 10 ms of the
+/// zone to slow the hand; with 57 deg/s one velocity stop remains where there were two
+/// (teleop_sim --scenarios waving, with and without --no-avatar-prediction; the same from 0.9
+/// to 1.1 rad/s).
+inline LimitAvoidanceParams avatarLimitDefaults() {
+  LimitAvoidanceParams p;
+  p.velocity_threshold_rad_per_s = 1.0;
+  return p;
+}
+
 struct PredictiveAvatarModelParams {
-  LimitAvoidanceParams limits;  // Eq. (5)-(7) on the avatar joints
+  LimitAvoidanceParams limits = avatarLimitDefaults();  // Eq. (5)-(7) on the avatar joints
   /// Cut-off of the filtered derivative giving the predicted joint velocities [Hz],
   /// (0, 0.5/period).
   double velocity_cutoff_hz = 20.0;
@@ -111,10 +125,14 @@ class PredictiveAvatarModel {
   /// One tick. pose_torso_hand: the operator hand pose in the operator torso frame (= the avatar
   /// hand's goal in the avatar torso frame). measured_q_rad: new avatar joints received since
   /// the last tick, or nullptr. operator_body_jacobian: J_O at the operator hand frame.
+  /// velocity_share in [0, 1]: the weight of Eq. (5)-(7)'s velocity part
+  /// (LimitAvoidance::compute); below 1 while the avatar does not follow the commands (stopped,
+  /// holding, fading in), when the predicted velocities are not the arm's.
   PredictionStatus update(const Eigen::Isometry3d& pose_torso_hand,
                           const Vector7d* measured_q_rad,
                           const Jacobian6x7& operator_body_jacobian,
-                          PredictiveAvatarModelOutput& out);
+                          PredictiveAvatarModelOutput& out,
+                          double velocity_share = 1.0);
 
   const Eigen::Isometry3d& poseTorsoBase() const { return pose_torso_base_; }
   const plant::ArmModel& model() const { return *model_; }

@@ -44,8 +44,8 @@ struct VrControllerParameters {
   double max_angular_velocity_rad_per_s = 2.0;  // [rad/s] command turn rate, (0, 20]
   /// [m/s^2] command acceleration, (0, 50]: it brakes to stop at a still target.
   double max_linear_acceleration_m_per_s2 = 2.0;
-  double quaternion_norm_tolerance = 1e-3;      // [1] |norm - 1| up to this is normalised, (0, 0.5]
-  double hand_transition_s = 0.5;               // [s] open <-> closed, (0, 10]
+  double quaternion_norm_tolerance = 1e-3;  // [1] |norm - 1| up to this is normalised, (0, 0.5]
+  double hand_transition_s = 0.5;           // [s] open <-> closed, (0, 10]
   // Workspace of the commanded hand position in the torso frame [m], min < max per axis.
   Eigen::Vector3d workspace_min_m{-0.2, -0.9, -0.6};
   Eigen::Vector3d workspace_max_m{1.0, 0.9, 0.6};
