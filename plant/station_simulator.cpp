@@ -307,25 +307,30 @@ std::vector<WorldObject> defaultWorldObjects() {
     for (double z : {0.008, 0.020})
       for (int i = 0; i < 8; ++i) {
         const double a = M_PI / 4 * i;
-        part.spheres.push_back({Eigen::Vector3d(0.020 * std::cos(a), 0.020 * std::sin(a), z), 0.008});
+        part.spheres.push_back(
+            {Eigen::Vector3d(0.020 * std::cos(a), 0.020 * std::sin(a), z), 0.008});
       }
     for (int i = 0; i < 8; ++i) {
       const double a = M_PI / 4 * (i + 0.5);
-      part.spheres.push_back({Eigen::Vector3d(0.034 * std::cos(a), 0.034 * std::sin(a), 0.014), 0.014});
+      part.spheres.push_back(
+          {Eigen::Vector3d(0.034 * std::cos(a), 0.034 * std::sin(a), 0.014), 0.014});
     }
     part.pose_torso_object = pose(0.45, 0.15, top, 0.0);
     objects.push_back(part);
   }
   {
-    // A stand for the bar (optional: peg-in-hole), fixed on the table: a 48 mm high tube, two
-    // rings of six spheres, whose 28 mm bore holds the bar upright with play (it leans at most
-    // about 5 deg) to be picked from above. A bore as tight as the part's (0.1 mm of play) made
-    // the rigid ring and the light bar ring against each other on the 1 ms step.
+    // A stand for the bar (optional: peg-in-hole), standing on the table: a 48 mm high tube
+    // with a weighted foot (0.8 kg), two rings of six spheres, whose 28 mm bore holds the bar
+    // upright with play (it leans at most about 5 deg) to be picked from above. A bore as tight
+    // as the part's (0.1 mm of play) made the ring and the light bar ring against each other on
+    // the 1 ms step. Free, not welded to the table: the hour-long run parks it out of reach in
+    // the other tasks (welded where peg_in_hole wants it, the puzzle's fingers met it carrying
+    // the first piece, a joint-6 torque stop every cycle).
     WorldObject stand;
     stand.name = "bar_stand";
-    stand.mass_kg = 0.3;
-    stand.com_in_object = Eigen::Vector3d(0, 0, 0.024);
-    stand.inertia_diagonal_kg_m2 = Eigen::Vector3d(2.5e-4, 2.5e-4, 3.3e-4);
+    stand.mass_kg = 0.8;
+    stand.com_in_object = Eigen::Vector3d(0, 0, 0.012);
+    stand.inertia_diagonal_kg_m2 = Eigen::Vector3d(4.2e-4, 4.2e-4, 6.8e-4);
     for (double z : {0.012, 0.036})
       for (int i = 0; i < 6; ++i) {
         const double a = M_PI / 3 * i;
@@ -334,7 +339,6 @@ std::vector<WorldObject> defaultWorldObjects() {
       }
     giveLightObjectMaterial(stand);
     stand.pose_torso_object = pose(0.42, -0.17, top, 0.0);
-    stand.fixed = true;
     stand.optional = true;
     objects.push_back(stand);
   }
@@ -434,8 +438,8 @@ void FingerServoParameters::validate() const {
           "coupling_stiffness_nm_per_rad", coupling_stiffness_nm_per_rad, "(0, 1000] Nm/rad");
   require(coupling_damping_nm_s_per_rad >= 0.0 && coupling_damping_nm_s_per_rad <= 10.0,
           "coupling_damping_nm_s_per_rad", coupling_damping_nm_s_per_rad, "[0, 10] Nms/rad");
-  require(coupling_inertia_kg_m2 >= 1e-6 && coupling_inertia_kg_m2 <= 1.0,
-          "coupling_inertia_kg_m2", coupling_inertia_kg_m2, "[1e-6, 1] kg m^2");
+  require(coupling_inertia_kg_m2 >= 1e-6 && coupling_inertia_kg_m2 <= 1.0, "coupling_inertia_kg_m2",
+          coupling_inertia_kg_m2, "[1e-6, 1] kg m^2");
 }
 
 StationSimulatorConfig StationSimulatorConfig::load(StationKind kind,
@@ -587,9 +591,10 @@ void StationSimulatorConfig::validate() const {
                                   "'.stiffness_pa = " + std::to_string(o.stiffness_pa) +
                                   " must lie in [1e3, 1e12] Pa (negative: the station's)");
     if (!(o.dissipation_s_per_m <= 10.0))  // negative: the station's; NaN refused
-      throw std::invalid_argument("StationSimulatorConfig.objects: '" + o.name +
-                                  "'.dissipation_s_per_m = " + std::to_string(o.dissipation_s_per_m) +
-                                  " must be at most 10 s/m (negative: the station's)");
+      throw std::invalid_argument(
+          "StationSimulatorConfig.objects: '" + o.name +
+          "'.dissipation_s_per_m = " + std::to_string(o.dissipation_s_per_m) +
+          " must be at most 10 s/m (negative: the station's)");
     if (!(o.static_friction <= 5.0) || !(o.dynamic_friction <= 5.0) ||
         (o.static_friction >= 0.0) != (o.dynamic_friction >= 0.0) ||
         (o.static_friction >= 0.0 && o.dynamic_friction > o.static_friction))
@@ -636,7 +641,7 @@ struct Grasp {
   int side = -1;
   Transform X_palm_object;
   int low_contact_ticks = 0;
-  double stiffness = 0.0, damping = 0.0;          // [N/m], [Ns/m]
+  double stiffness = 0.0, damping = 0.0;  // [N/m], [Ns/m]
   // Per principal axis of the object (its frame's axes): the stiffness of the largest inertia
   // at grasp_frequency_hz on every axis, and on each axis the damping of grasp_damping_ratio for
   // that axis' own inertia. The damping of the largest inertia on every axis made a slender
@@ -706,7 +711,7 @@ struct World {
   Eigen::Isometry3d X_world_torso = Eigen::Isometry3d::Identity();
   std::vector<MobilizedBodyIndex> objects;
   std::vector<Grasp> grasps;
-  std::vector<SurfaceRole> roles;  // by ContactSurfaceIndex
+  std::vector<SurfaceRole> roles;              // by ContactSurfaceIndex
   mutable std::int64_t force_evaluations = 0;  // StationForces::calcForce calls
   std::int64_t tick = 0;
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
@@ -953,7 +958,7 @@ void World::build() {
       std::string channel_joint;  // full URDF joint name of its channel
       double multiplier = 1.0, offset = 0.0;
     };
-    std::map<std::string, ChannelSpec> channel_by_joint;  // full URDF joint name -> spec
+    std::map<std::string, ChannelSpec> channel_by_joint;    // full URDF joint name -> spec
     std::map<std::string, CouplingSpec> coupling_by_joint;  // full URDF joint name -> coupling
     std::vector<std::string> channel_order;
     if (config.kind == StationKind::kAvatar && !config.end_effector[side].empty()) {
@@ -1131,10 +1136,9 @@ void World::build() {
       }
       // The drive's inertia reflected to the channel's joint; the linkage's to each coupled
       // joint.
-      mass.inertia_about_com +=
-          (build.coupled ? config.finger_servo.coupling_inertia_kg_m2
-                         : config.finger_servo.rotor_inertia_kg_m2) *
-          Eigen::Matrix3d::Identity();
+      mass.inertia_about_com += (build.coupled ? config.finger_servo.coupling_inertia_kg_m2
+                                               : config.finger_servo.rotor_inertia_kg_m2) *
+                                Eigen::Matrix3d::Identity();
       const MobilizedBodyIndex parent =
           build.parent_owner < 0 ? arm.distal : owner_body[build.parent_owner];
       Eigen::Isometry3d pose_parent_f = build.pose_parent_joint;
@@ -1860,10 +1864,9 @@ void StationSimulator::setObjectPoseInWorld(int index,
   const MobilizedBody& body =
       sim.matter.getMobilizedBody(sim.objects.at(static_cast<std::size_t>(index)));
   body.setQToFitTransform(s, toSimTK(pose));
-  body.setUToFitVelocity(s, SpatialVec(Vec3(velocity_world[3], velocity_world[4],
-                                            velocity_world[5]),
-                                       Vec3(velocity_world[0], velocity_world[1],
-                                            velocity_world[2])));
+  body.setUToFitVelocity(s,
+                         SpatialVec(Vec3(velocity_world[3], velocity_world[4], velocity_world[5]),
+                                    Vec3(velocity_world[0], velocity_world[1], velocity_world[2])));
   sim.integrator->reinitialize(Stage::Position, false);
   sim.system.realize(sim.integrator->getState(), Stage::Acceleration);
   sim.measureKinematics(sim.integrator->getState(), false);

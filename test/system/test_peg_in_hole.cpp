@@ -145,8 +145,9 @@ TEST_F(PegInHoleWorld, BarReleasedUprightInTheHoleDropsToTheBottomInserted) {
 
 /// Lays the bar on the table (axis along the world y, on a face, clear of the stand, the part
 /// and the hands) and sends it across: 0.3 m/s in x, spinning about its axis as a rolling 20 mm
-/// cylinder would (30 rad/s). Returns how far its centre went in the first second and in the
-/// second after it.
+/// cylinder would (30 rad/s). Returns how far its centre went in the first 2 s and in the
+/// second after them. (It tumbles onto a face within the first second and rocks on it for some
+/// tenths of a second more, by how much depends on the last digits of the world's state.)
 std::pair<double, double> sendRolling(plant::StationSimulator& sim, int peg) {
   Eigen::Isometry3d start = Eigen::Isometry3d::Identity();
   start.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -155,14 +156,14 @@ std::pair<double, double> sendRolling(plant::StationSimulator& sim, int peg) {
   v[0] = 0.3;
   v.tail<3>() = 30.0 * Eigen::Vector3d::UnitY();
   sim.setObjectPoseInWorld(peg, start, v);
-  for (int k = 0; k < 1000; ++k)
-    sim.step();
-  const Eigen::Isometry3d after_1s = sim.objectPoseInWorld(peg);
-  for (int k = 0; k < 1000; ++k)
+  for (int k = 0; k < 2000; ++k)
     sim.step();
   const Eigen::Isometry3d after_2s = sim.objectPoseInWorld(peg);
-  return {(after_1s.translation() - start.translation()).norm(),
-          (after_2s.translation() - after_1s.translation()).norm()};
+  for (int k = 0; k < 1000; ++k)
+    sim.step();
+  const Eigen::Isometry3d after_3s = sim.objectPoseInWorld(peg);
+  return {(after_2s.translation() - start.translation()).norm(),
+          (after_3s.translation() - after_2s.translation()).norm()};
 }
 
 TEST_F(PegInHoleWorld, BarSentRollingAcrossTheTableComesToRestOnAFace) {
@@ -185,7 +186,7 @@ TEST_F(PegInHoleWorld, BarSentRollingAcrossTheTableComesToRestOnAFace) {
   const auto [cylinder_travel_m, cylinder_drift_m] =
       sendRolling(cylinder_world, objectIndex(cylinder_world, "peg"));
   std::printf(
-      "FIGURE: bar sent rolling at 0.3 m/s: travel %.4f m in 1 s, then %.5f m in the next 1 s "
+      "FIGURE: bar sent rolling at 0.3 m/s: travel %.4f m in 2 s, then %.5f m in the next 1 s "
       "(as a cylinder: %.4f m, then %.4f m); centre %.4f m above where it lay, axis z %.4f\n",
       travel_m, drift_m, cylinder_travel_m, cylinder_drift_m,
       end.translation().z() - start.translation().z(), end.linear().col(0).z());
@@ -353,38 +354,54 @@ TEST_F(PegInHoleWorld, BarDroppedOntoThePartComesToRestWithoutTheStepDiverging) 
               drops);
 }
 
-// The stand is welded where the world was built: moving it is refused, naming it. A world of the
-// default objects takes it added by name (as the hour-long run adds the optional objects of the
-// scenarios it cycles); an unknown or duplicate name is refused.
-TEST_F(PegInHoleWorld, TheFixedStandRefusesToMoveAndCanBeAddedToTheDefaultWorld) {
+// A fixed object (the partner's hand) is welded where the world was built: moving it is refused,
+// naming it. A world of the default objects takes the optional ones added by name (as the
+// hour-long run adds those of the scenarios it cycles); an unknown or duplicate name is refused.
+// The bar's stand is free (the run parks it out of the arms' reach in the other tasks) and stays
+// where it stands while the scenario's bar rests in it.
+TEST_F(PegInHoleWorld, OptionalObjectsAreAddedByNameAndAFixedOneRefusesToMove) {
   const int stand = objectIndex(*sim_, "bar_stand");
   ASSERT_GE(stand, 0);
-  const Eigen::Isometry3d where = sim_->objectPoseInWorld(stand);
-  Eigen::Isometry3d moved = where;
-  moved.translation().x() += 0.1;
-  try {
-    sim_->setObjectPoseInWorld(stand, moved);
-    ADD_FAILURE() << "a fixed object was moved";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("'bar_stand' is fixed"), std::string::npos) << e.what();
-  }
-  EXPECT_LT((sim_->objectPoseInWorld(stand).translation() - where.translation()).norm(), 1e-12);
+  const Eigen::Isometry3d stand_start = sim_->objectPoseInWorld(stand);
+  run(1.0);
+  EXPECT_LT((sim_->objectPoseInWorld(stand).translation() - stand_start.translation()).norm(),
+            1e-3);
 
   plant::StationSimulatorConfig config = plant::StationSimulatorConfig::load(
       plant::StationKind::kAvatar, test::kSource, test::kUrdf + "/avatar.urdf");
   const std::size_t defaults = config.objects.size();
-  const plant::Scenario scenario = test::scenario("peg_in_hole");
-  const plant::ScenarioObject* placed = scenario.object("bar_stand");
+  const plant::Scenario peg_in_hole = test::scenario("peg_in_hole");
+  const plant::ScenarioObject* placed = peg_in_hole.object("bar_stand");
   ASSERT_NE(placed, nullptr);
   config.addObjects({*placed});
   ASSERT_EQ(config.objects.size(), defaults + 1);
-  EXPECT_TRUE(config.objects.back().fixed);
+  EXPECT_FALSE(config.objects.back().fixed);
   EXPECT_THROW(config.addObjects({*placed}), std::invalid_argument);  // already there
   plant::ScenarioObject unknown = *placed;
   unknown.name = "no_such_object";
   EXPECT_THROW(config.addObjects({unknown}), std::invalid_argument);
-  plant::StationSimulator with_stand(config);
-  EXPECT_GE(objectIndex(with_stand, "bar_stand"), 0);
+  const plant::Scenario handshake = test::scenario("handshake");
+  const plant::ScenarioObject* partner = handshake.object("partner_hand");
+  ASSERT_NE(partner, nullptr);
+  config.addObjects({*partner});
+  EXPECT_TRUE(config.objects.back().fixed);
+  plant::StationSimulator world(config);
+  EXPECT_GE(objectIndex(world, "bar_stand"), 0);
+  const int hand = objectIndex(world, "partner_hand");
+  ASSERT_GE(hand, 0);
+  const Eigen::Isometry3d where = world.objectPoseInWorld(hand);
+  Eigen::Isometry3d moved = where;
+  moved.translation().x() += 0.1;
+  try {
+    world.setObjectPoseInWorld(hand, moved);
+    ADD_FAILURE() << "a fixed object was moved";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'partner_hand' is fixed"), std::string::npos) << e.what();
+  }
+  EXPECT_LT((world.objectPoseInWorld(hand).translation() - where.translation()).norm(), 1e-12);
+  Eigen::Isometry3d stand_moved = world.objectPoseInWorld(objectIndex(world, "bar_stand"));
+  stand_moved.translation().x() += 0.1;
+  EXPECT_NO_THROW(world.setObjectPoseInWorld(objectIndex(world, "bar_stand"), stand_moved));
 }
 
 // A bar released a few degrees from upright in the hole stays in it, leaning on its wall: the
