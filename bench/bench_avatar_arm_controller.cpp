@@ -39,7 +39,7 @@ std::string urdfDir() {
 
 // The left arm's home configuration of config/stations/avatar.yaml (elbow out) [rad].
 const at::Vector7d kHome =
-    (at::Vector7d() << 0.5482, 1.0133, -0.8820, -2.4661, -1.7279, 2.0142, 0.7139).finished();
+    (at::Vector7d() << 0.6369, 0.9776, -0.8024, -2.5228, -1.5997, 1.9579, 0.6833).finished();
 constexpr int kTrajectoryTicks = 4000;
 
 struct Fixture {

@@ -260,7 +260,9 @@ std::vector<WorldObject> defaultWorldObjects() {
     }
     vase.spheres.push_back({Eigen::Vector3d(0, 0, 0.08), 0.05});
     vase.spheres.push_back({Eigen::Vector3d(0, 0, 0.17), 0.04});
-    vase.pose_torso_object = pose(0.50, -0.25, top, 0.0);
+    // Where the vase tasks place it, clear of the resting hands (at 0.50 m, 0.25 m right it stood
+    // under the right hand at its home: 1 kN of contact at start-up, the vase thrown 0.28 m).
+    vase.pose_torso_object = pose(0.58, -0.27, top, 0.0);
     objects.push_back(vase);
   }
   {

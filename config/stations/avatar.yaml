@@ -52,23 +52,24 @@ torso:
 # the worst of joints 2-7 to its nearest limit is 0.26 of the joint's half-range (horizontal
 # untilted bases: 0.25 with 0.97 m between the Panda shoulders; bases tilted down 30 deg: 0.20).
 #
-# home: the hand 0.45 m in front of the torso, 0.20 m to its side and 0.27 m below the
-# shoulders, the palm facing down and toward the midline at 45 deg, elbow out and down (the
-# link4 origin 0.62 m from the midline, 0.16 m below the shoulders; with the Panda's long
-# wrist the elbow cannot hang lower for this hand pose); every joint at least 0.40 of its
-# half-range from its limits. The wrist (link7) is then 3 cm above the table top; with the
-# hand 0.30 m below the shoulders it was 5 mm, and a few degrees of pitch put it on the table.
-# The joints are the inverse-kinematics solution farthest from the limits for the hand 0.30 m
-# below, moved up with it by a warm-started solve.
+# home: the hand where the operator's home puts it (0.40 m in front of the torso, 0.20 m to its
+# side, 0.27 m below the shoulders), the palm facing down and toward the midline at 45 deg,
+# elbow out and down (the link4 origin 0.63 m from the midline, 0.14 m below the shoulders; with
+# the Panda's long wrist the elbow cannot hang lower for this hand pose); every joint at least
+# 0.36 of its half-range from its limits. The wrist (link7) is 3 cm above the table top; with the
+# hand 0.30 m below the shoulders it was 5 mm, and a few degrees of pitch put it on the table. At
+# 0.45 m in front the fingers of the right hand reached into the vase where the vase tasks place
+# it (0.58 m, 0.27 m right). The joints are the inverse-kinematics solution farthest from the
+# limits for the hand 0.45 m in front and 0.30 m below, moved with it by warm-started solves.
 arms:
   left:
     end_effector: sih
     mount: {xyz: [0.0, 0.10, 0.0], rpy: [0.0, 1.3089969389957472, 1.3089969389957472]}
-    home: [0.5482, 1.0133, -0.8820, -2.4661, -1.7279, 2.0142, 0.7139]  # [rad], joint1..joint7
+    home: [0.6369, 0.9776, -0.8024, -2.5228, -1.5997, 1.9579, 0.6833]  # [rad], joint1..joint7
   right:
     end_effector: svh
     mount: {xyz: [0.0, -0.10, 0.0], rpy: [0.0, 1.3089969389957472, -1.3089969389957472]}
-    home: [-0.5482, 1.0133, 0.8820, -2.4661, 1.7279, 2.0142, -0.7139]
+    home: [-0.6369, 0.9776, 0.8024, -2.5228, 1.5997, 1.9579, -0.6833]
 
 table:
   # A table in front of the robot, in avatar/world [m]: the top's centre and its size. The top

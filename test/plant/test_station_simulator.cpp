@@ -70,6 +70,46 @@ TEST(StationSimulator, ZeroTorqueHoldsStillWithinATenthOfAMillimetreOver10s) {
   RecordProperty("hand_drift_mm", figure(drift * 1e3));
 }
 
+// The default world (the table and every default object where the station file leaves it), and
+// the world of every shipped scenario, with both arms at home: nothing touches the hands or the
+// arms and no object is pushed. The hands' home 3 cm higher and 0.45 m in front put the right
+// hand's fingers into the vase (258 N where the vase tasks place it; at its default place then,
+// 0.50 m and 0.25 m right, under the hand at 0.40 m: 1 kN, the vase thrown 0.28 m): the step
+// diverged (NaN) 37 ms after start-up in every avatar-arm rostest.
+TEST(StationSimulator, AtHomeNothingTouchesTheArmsInTheDefaultWorldOrAnyScenarios) {
+  const char* worlds[] = {"",          "free_motion",     "vase_place_harsh", "waving",
+                          "high_five", "lower_arm_rest",  "peg_in_hole",      "handshake",
+                          "puzzle",    "explore_artifact"};
+  for (const char* name : worlds) {
+    SCOPED_TRACE(*name ? name : "default world");
+    StationSimulatorConfig config =
+        StationSimulatorConfig::load(StationKind::kAvatar, kSource, kUrdf + "/avatar.urdf");
+    if (*name)
+      config.applyScenario(
+          Scenario::fromFile(kSource + "/config/scenarios/" + std::string(name) + ".yaml"));
+    StationSimulator sim(config);
+    ASSERT_GT(sim.objectCount(), 0);
+    std::vector<Eigen::Vector3d> start;
+    for (int i = 0; i < sim.objectCount(); ++i)
+      start.push_back(sim.objectPoseInWorld(i).translation());
+    double hand = 0.0, arm = 0.0;
+    for (int k = 0; k < 300; ++k) {
+      stepWith(sim, Vector7d::Zero(), Vector7d::Zero());
+      for (Side side : {Side::kLeft, Side::kRight}) {
+        hand = std::max(hand, sim.handContactForceInWorld(side).norm());
+        arm = std::max(arm, sim.armLinkContactForceInWorld(side).norm());
+      }
+    }
+    EXPECT_EQ(hand, 0.0);
+    EXPECT_EQ(arm, 0.0);
+    for (int i = 0; i < sim.objectCount(); ++i)
+      EXPECT_LT(
+          (sim.objectPoseInWorld(i).translation() - start[static_cast<std::size_t>(i)]).norm(),
+          0.002)
+          << sim.objectName(i);
+  }
+}
+
 TEST(StationSimulator, KnownTorqueProducesMinvTauWithinOneMillionth) {
   StationSimulatorConfig config = operatorConfig();
   for (auto& arm : config.arm)
@@ -263,12 +303,9 @@ TEST(StationSimulator, ArmEstimateSeesALowerArmContactThatTheWristSensorDoesNot)
           }
     ASSERT_GT(best, 0.12) << "no pose keeps the hand clear of the table";
     config.home_q[static_cast<int>(Side::kRight)] = q;
-    // The left arm in the mirror image of that pose, so the raised table top (a half-space)
-    // lies below it too rather than through its links.
-    Vector7d mirrored = q;
-    for (int i : {0, 2, 4, 6})
-      mirrored[i] = -q[i];
-    config.home_q[static_cast<int>(Side::kLeft)] = mirrored;
+    // The left arm stays at its home, which the raised table top (a half-space) lies below
+    // (asserted next). (In the mirror image of the right arm's pose, as before, its wrist,
+    // whose links are not mirror images of the right's, met the table with the current home.)
     config.table_top_centre.z() = lowestForearm(q) - 0.01;
   }
   StationSimulator sim(config);

@@ -270,7 +270,7 @@ class GeneratorOutput(UrdfTestCase):
             ("config/stations/avatar.yaml", "end_effector: svh", "end_effector: sih",
              "arms.right.end_effector"),
             ("urdf/end_effectors.yaml", "mass: 0.347", "mass: 0.0", "ft_sensor.mass"),
-            ("config/stations/avatar.yaml", "-2.4661, -1.7279", "-2.4661, -3.5",
+            ("config/stations/avatar.yaml", "-2.5228, -1.5997", "-2.5228, -3.5",
              "arms.left.home[4]"),
             ("config/stations/operator.yaml", "home: [0.7796, 0.3135, 0.4368, -2.6226, -1.8945",
              "home: [0.7796, 0.3135, 0.4368, -2.6226, -1.8", "arms.right.home[4]"),
