@@ -60,7 +60,8 @@ namespace control {
 /// The values a person tunes while watching (dynamic_reconfigure). update() moves the applied
 /// values toward these with a first-order filter (OperatorArmControllerParams::
 /// tuning_time_constant_s); the DFT bin and the observer's fall and rise times take effect at
-/// once (they shape no torque directly). Defaults: the paper's values.
+/// once (they shape no torque directly). Defaults: the paper's values, but the predicted avatar's
+/// t_v (1.0 rad/s, see avatarLimitDefaults in predictive_avatar_model.h).
 struct OperatorArmTuning {
   double command_gain = 3.0;           // tau_cmd gain [-], [0, 10]
   double feedback_gain = 1.0;          // tau_f gain [-], [0, 10]
