@@ -188,6 +188,11 @@ OperatorArmController::OperatorArmController(const plant::ArmModel& operator_mod
       observer_params_(params.observer),
       operator_limit_params_(params.operator_limits),
       avatar_params_(params.avatar_model),
+      avatar_velocity_share_(
+          ScalarRateLimiter::ratePerTick(1.0, params.avatar_velocity_share_rise_s, params.period_s),
+          ScalarRateLimiter::ratePerTick(1.0,
+                                         params.avatar_velocity_share_fall_s,
+                                         params.period_s)),
       q_(Eigen::VectorXd::Zero(kArmDof)),
       qd_(Eigen::VectorXd::Zero(kArmDof)),
       coriolis_(Eigen::VectorXd::Zero(kArmDof)),
@@ -459,14 +464,9 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
     const bool avatar_follows = has_feedback_ && tm.feedback_fresh &&
                                 (feedback_.state == AvatarArmState::kFollowing ||
                                  feedback_.state == AvatarArmState::kFadingIn);
-    avatar_velocity_share_ =
-        avatar_follows ? std::min(1.0, avatar_velocity_share_ +
-                                           params_.period_s / params_.avatar_velocity_share_rise_s)
-                       : std::max(0.0, avatar_velocity_share_ -
-                                           params_.period_s / params_.avatar_velocity_share_fall_s);
-    tm.avatar_velocity_share = avatar_velocity_share_;
+    tm.avatar_velocity_share = avatar_velocity_share_.update(avatar_follows ? 1.0 : 0.0);
     tm.prediction_status = avatar_->update(pose_torso_hand, measured, body_jacobian_,
-                                           prediction_out_, avatar_velocity_share_);
+                                           prediction_out_, tm.avatar_velocity_share);
     if (tm.prediction_status == PredictionStatus::kIkNotConverged) {
       ++tm.ik_not_converged;
     }

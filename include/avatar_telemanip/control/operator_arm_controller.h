@@ -49,6 +49,7 @@
 #include "avatar_telemanip/control/oscillation_observer.h"
 #include "avatar_telemanip/control/pose_command_validator.h"
 #include "avatar_telemanip/control/predictive_avatar_model.h"
+#include "avatar_telemanip/control/rate_limiter.h"
 #include "avatar_telemanip/control/realtime_buffer.h"
 #include "avatar_telemanip/control/smooth_parameter.h"
 #include "avatar_telemanip/plant/arm_model.h"
@@ -307,9 +308,9 @@ class OperatorArmController {
   bool has_feedback_ = false;
   bool new_feedback_joints_ = false;
   bool feedback_was_fresh_ = false;
-  std::int64_t feedback_time_ns_ = 0;   // robot time at which the last accepted sample came
-  double fade_ramp_ = 0.0;              // [0, 1], linear; applied through a smoothstep
-  double avatar_velocity_share_ = 0.0;  // [0, 1], linear
+  std::int64_t feedback_time_ns_ = 0;        // robot time at which the last accepted sample came
+  double fade_ramp_ = 0.0;                   // [0, 1], linear; applied through a smoothstep
+  ScalarRateLimiter avatar_velocity_share_;  // [0, 1], linear, toward 1 while the avatar follows
 
   // Output.
   bool has_stamp_ = false;
