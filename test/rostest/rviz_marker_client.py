@@ -1,11 +1,13 @@
 """What the VR-mode rostests share: playing rviz on the VrController nodelet's interactive marker
-server (the feedback messages rviz sends, with the fields it fills), and waiting for a condition
-on state the subscribers keep under a lock."""
+server (the feedback messages rviz sends, with the fields it fills), watching the stations (the
+server's markers, both avatar arms' states and stops, the avatar world's objects), and waiting
+for a condition on that state, which the subscribers keep under a lock."""
 import math
 
 import rospy
-from geometry_msgs.msg import Point, Pose
-from visualization_msgs.msg import InteractiveMarkerFeedback
+from avatar_telemanip.msg import AvatarFeedback
+from geometry_msgs.msg import Point, Pose, PoseArray
+from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
 
 SERVER = "/operator/vr_controller"
 CLIENT_ID = "/rviz/InteractiveMarkers"
@@ -58,3 +60,43 @@ def wait_for(lock, predicate, timeout_s):
                 return True
         rospy.sleep(0.1)
     return False
+
+
+class StationWatch(object):
+    """The marker server's markers by name, each avatar arm's last AvatarFeedback state and its
+    transitions into STATE_STOPPED, and the avatar world's objects (/avatar/objects), kept under
+    lock by their subscribers. on_stop(side, msg), if given, is called (under lock) at each stop."""
+
+    def __init__(self, lock, on_stop=None):
+        self.lock = lock
+        self.on_stop = on_stop
+        self.markers = {}
+        self.states = {"left": None, "right": None}
+        self.stops = {"left": 0, "right": 0}
+        self.objects = None
+        rospy.Subscriber(SERVER + "/update_full", InteractiveMarkerInit, self._on_init)
+        for side in ("left", "right"):
+            rospy.Subscriber("/avatar/%s/feedback" % side, AvatarFeedback, self._on_feedback,
+                             callback_args=side, queue_size=10)
+        rospy.Subscriber("/avatar/objects", PoseArray, self._on_objects, queue_size=2)
+
+    def reset_stops(self):
+        """Counts stops from now on (call under lock)."""
+        self.stops = {"left": 0, "right": 0}
+
+    def _on_init(self, msg):
+        with self.lock:
+            for m in msg.markers:
+                self.markers[m.name] = m
+
+    def _on_feedback(self, msg, side):
+        with self.lock:
+            if msg.state == AvatarFeedback.STATE_STOPPED and self.states[side] != msg.state:
+                self.stops[side] += 1
+                if self.on_stop is not None:
+                    self.on_stop(side, msg)
+            self.states[side] = msg.state
+
+    def _on_objects(self, msg):
+        with self.lock:
+            self.objects = msg

@@ -36,8 +36,7 @@ import rostest
 import tf2_ros
 import yaml
 from avatar_telemanip.msg import AvatarFeedback, HandState
-from geometry_msgs.msg import PoseArray
-from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
+from visualization_msgs.msg import InteractiveMarkerFeedback
 
 import rviz_marker_client as rviz
 
@@ -62,42 +61,19 @@ def scenario_keyframes(side):
 class VrPegInHole(unittest.TestCase):
     def setUp(self):
         self.lock = threading.Lock()
-        self.markers = {}
-        self.states = {"left": None, "right": None}  # the last AvatarFeedback state
-        self.stops = {"left": 0, "right": 0}  # transitions into STATE_STOPPED
+        self.watch = rviz.StationWatch(self.lock)
         self.hand_positions = None
-        self.objects = None
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.feedback_pub = rospy.Publisher(rviz.SERVER + "/feedback", InteractiveMarkerFeedback,
                                             queue_size=100)
-        rospy.Subscriber(rviz.SERVER + "/update_full", InteractiveMarkerInit, self.on_init)
-        for side in ("left", "right"):
-            rospy.Subscriber("/avatar/%s/feedback" % side, AvatarFeedback, self.on_feedback,
-                             callback_args=side, queue_size=10)
         rospy.Subscriber("/avatar/%s/hand_state" % SIDE, HandState, self.on_hand_state,
                          queue_size=10)
-        rospy.Subscriber("/avatar/objects", PoseArray, self.on_objects, queue_size=2)
 
     # --- subscribers ---------------------------------------------------------------------
-    def on_init(self, msg):
-        with self.lock:
-            for m in msg.markers:
-                self.markers[m.name] = m
-
-    def on_feedback(self, msg, side):
-        with self.lock:
-            if msg.state == AvatarFeedback.STATE_STOPPED and self.states[side] != msg.state:
-                self.stops[side] += 1
-            self.states[side] = msg.state
-
     def on_hand_state(self, msg):
         with self.lock:
             self.hand_positions = list(msg.position_rad)
-
-    def on_objects(self, msg):
-        with self.lock:
-            self.objects = msg
 
     # --- rviz ------------------------------------------------------------------------------
     def send(self, event, marker_pose, control="drag", menu_entry=0):
@@ -165,7 +141,7 @@ class VrPegInHole(unittest.TestCase):
 
     def print_objects(self, label):
         with self.lock:
-            objects = self.objects
+            objects = self.watch.objects
         names = rospy.get_param("/avatar/plant/object_names", [])
         if objects is None or "peg" not in names or "hole_part" not in names:
             print("FIGURE: %s: the avatar plant publishes no world objects" % label)
@@ -178,15 +154,15 @@ class VrPegInHole(unittest.TestCase):
     # --- the test --------------------------------------------------------------------------
     def test_marker_drags_move_the_avatar_hand_and_the_menu_and_button_close_and_open_it(self):
         name = SIDE + "_controller"
-        self.wait_for("the marker server", lambda: name in self.markers, 60.0)
+        self.wait_for("the marker server", lambda: name in self.watch.markers, 60.0)
         with self.lock:
-            self.marker = self.markers[name]
+            self.marker = self.watch.markers[name]
         # The avatar arms follow the VR commands once tared and faded in.
         following = AvatarFeedback.STATE_FOLLOWING
         self.wait_for("both avatar arms following",
-                      lambda: all(s == following for s in self.states.values()), 90.0)
+                      lambda: all(s == following for s in self.watch.states.values()), 90.0)
         with self.lock:
-            self.stops = {"left": 0, "right": 0}
+            self.watch.reset_stops()
         self.wait_for("the right hand's state", lambda: self.hand_positions is not None, 10.0)
         self.print_objects("start")
         keys = scenario_keyframes(SIDE)
@@ -228,7 +204,7 @@ class VrPegInHole(unittest.TestCase):
         self.wait_for_hand("opened by the button", lambda: self.mean_channels() - open_mean < 0.1)
         with self.lock:
             print("FIGURE: avatar arm stops during the test: left %d, right %d"
-                  % (self.stops["left"], self.stops["right"]))
+                  % (self.watch.stops["left"], self.watch.stops["right"]))
 
 
 if __name__ == "__main__":

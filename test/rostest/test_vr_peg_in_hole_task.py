@@ -26,8 +26,7 @@ import rospy
 import rostest
 import yaml
 from avatar_telemanip.msg import AvatarFeedback
-from geometry_msgs.msg import PoseArray
-from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
+from visualization_msgs.msg import InteractiveMarkerFeedback
 
 import rviz_marker_client as rviz
 
@@ -110,43 +109,23 @@ class Script:
 class VrPegInHoleTask(unittest.TestCase):
     def setUp(self):
         self.lock = threading.Lock()
-        self.markers = {}
-        self.states = {"left": None, "right": None}
-        self.stops = {"left": 0, "right": 0}
-        self.objects = None
         self.script_start = rospy.get_time()
+        self.watch = rviz.StationWatch(self.lock, on_stop=self.on_stop)
         self.feedback_pub = rospy.Publisher(rviz.SERVER + "/feedback", InteractiveMarkerFeedback,
                                             queue_size=100)
-        rospy.Subscriber(rviz.SERVER + "/update_full", InteractiveMarkerInit, self.on_init)
-        for side in ("left", "right"):
-            rospy.Subscriber("/avatar/%s/feedback" % side, AvatarFeedback, self.on_feedback,
-                             callback_args=side, queue_size=10)
-        rospy.Subscriber("/avatar/objects", PoseArray, self.on_objects, queue_size=2)
         source = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
         with open(os.path.join(source, "config", "scenarios", "peg_in_hole.yaml")) as f:
             hands = yaml.safe_load(f)["hands"]
         self.scripts = {side: Script(hands[side]) for side in ("left", "right")}
 
-    def on_init(self, msg):
-        with self.lock:
-            for m in msg.markers:
-                self.markers[m.name] = m
-
-    def on_feedback(self, msg, side):
-        with self.lock:
-            if msg.state == AvatarFeedback.STATE_STOPPED and self.states[side] != msg.state:
-                self.stops[side] += 1
-                print("FIGURE: %s avatar arm stopped (reason %d) at %.2f s of the script"
-                      % (side, msg.stop_reason, rospy.get_time() - self.script_start))
-            self.states[side] = msg.state
-
-    def on_objects(self, msg):
-        with self.lock:
-            self.objects = msg
+    def on_stop(self, side, msg):
+        print("FIGURE: %s avatar arm stopped (reason %d) at %.2f s of the script"
+              % (side, msg.stop_reason, rospy.get_time() - self.script_start))
 
     def send(self, side, event, position, rpy, control="drag", menu_entry=0):
-        self.feedback_pub.publish(rviz.feedback(self.markers[side + "_controller"], event,
-                                                rviz.pose(position, rpy), control, menu_entry))
+        marker = self.watch.markers[side + "_controller"]
+        self.feedback_pub.publish(rviz.feedback(marker, event, rviz.pose(position, rpy), control,
+                                                menu_entry))
 
     def wait_for(self, what, predicate, timeout_s):
         if not rviz.wait_for(self.lock, predicate, timeout_s):
@@ -154,7 +133,7 @@ class VrPegInHoleTask(unittest.TestCase):
 
     def world(self, label):
         with self.lock:
-            objects = self.objects
+            objects = self.watch.objects
         names = rospy.get_param("/avatar/plant/object_names", [])
         self.assertIsNotNone(objects, "the avatar plant publishes no world objects")
         peg = objects.poses[names.index("peg")]
@@ -168,14 +147,15 @@ class VrPegInHoleTask(unittest.TestCase):
 
     def test_both_markers_drive_the_task_and_the_bar_ends_in_the_hole(self):
         self.wait_for("both markers",
-                      lambda: all(s + "_controller" in self.markers for s in ("left", "right")),
+                      lambda: all(s + "_controller" in self.watch.markers
+                                  for s in ("left", "right")),
                       60.0)
         following = AvatarFeedback.STATE_FOLLOWING
         self.wait_for("both avatar arms following",
-                      lambda: all(s == following for s in self.states.values()), 90.0)
-        self.wait_for("the world objects", lambda: self.objects is not None, 10.0)
+                      lambda: all(s == following for s in self.watch.states.values()), 90.0)
+        self.wait_for("the world objects", lambda: self.watch.objects is not None, 10.0)
         with self.lock:
-            self.stops = {"left": 0, "right": 0}
+            self.watch.reset_stops()
         self.world("start")
 
         closed = {"left": False, "right": False}
@@ -216,7 +196,7 @@ class VrPegInHoleTask(unittest.TestCase):
         rospy.sleep(SETTLE_S)
         tilt, lateral, depth = self.world("end")
         with self.lock:
-            stops = dict(self.stops)
+            stops = dict(self.watch.stops)
         print("FIGURE: avatar arm stops during the task: left %d, right %d"
               % (stops["left"], stops["right"]))
         self.assertLessEqual(tilt, MAX_TILT_RAD, "the bar is not upright in the hole")
