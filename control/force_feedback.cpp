@@ -24,6 +24,11 @@ void boundNorm(Eigen::MatrixBase<Derived>& v, double max_norm) {
   }
 }
 
+// The display filter's cut-off; without one (0) the filter is built but bypassed.
+double displayCutoff(const ForceFeedbackParams& p) {
+  return p.sensor_cutoff_hz > 0.0 ? p.sensor_cutoff_hz : 0.25 / p.period_s;
+}
+
 }  // namespace
 
 void ForceFeedbackParams::validate() const {
@@ -34,6 +39,9 @@ void ForceFeedbackParams::validate() const {
           "torque_scale", "in [0, 1]");
   require(std::isfinite(diff_cutoff_hz) && diff_cutoff_hz > 0.0 && diff_cutoff_hz < 0.5 / period_s,
           "diff_cutoff_hz", "in (0, 0.5 / period_s) [Hz]");
+  require(std::isfinite(sensor_cutoff_hz) && sensor_cutoff_hz >= 0.0 &&
+              sensor_cutoff_hz < 0.5 / period_s,
+          "sensor_cutoff_hz", "0 (none) or in (0, 0.5 / period_s) [Hz]");
   require(std::isfinite(diff_deadband_n) && diff_deadband_n >= 0.0, "diff_deadband_n",
           "finite and >= 0 [N]");
   require(std::isfinite(max_force_n) && max_force_n > 0.0, "max_force_n", "finite and > 0 [N]");
@@ -42,11 +50,10 @@ void ForceFeedbackParams::validate() const {
 }
 
 ForceFeedback::ForceFeedback(const ForceFeedbackParams& params)
-    : params_(params),
+    : params_((params.validate(), params)),
       panda_force_filter_(params.diff_cutoff_hz, params.period_s),
-      sensor_force_filter_(params.diff_cutoff_hz, params.period_s) {
-  params_.validate();
-}
+      sensor_force_filter_(params.diff_cutoff_hz, params.period_s),
+      display_filter_(displayCutoff(params), params.period_s) {}
 
 void ForceFeedback::setParams(const ForceFeedbackParams& params) {
   params.validate();
@@ -55,6 +62,7 @@ void ForceFeedback::setParams(const ForceFeedbackParams& params) {
   }
   panda_force_filter_.setCutoff(params.diff_cutoff_hz);
   sensor_force_filter_.setCutoff(params.diff_cutoff_hz);
+  display_filter_.setCutoff(displayCutoff(params));
   params_ = params;
 }
 
@@ -62,6 +70,7 @@ void ForceFeedback::reset(const Vector6d& sensor_wrench_in_hand,
                           const Vector6d& panda_wrench_in_hand) {
   sensor_force_filter_.reset(Eigen::Vector3d(sensor_wrench_in_hand.head<3>()));
   panda_force_filter_.reset(Eigen::Vector3d(panda_wrench_in_hand.head<3>()));
+  display_filter_.reset(sensor_wrench_in_hand);
 }
 
 void ForceFeedback::update(const Vector6d& sensor_wrench_in_hand,
@@ -82,7 +91,9 @@ void ForceFeedback::update(const Vector6d& sensor_wrench_in_hand,
   out.observed_force_n = sensor_wrench_in_hand.head<3>() + out.f_diff_n;
 
   // Eq. (4): tau_f = tau_sensor + tau_diff, both through the operator's body Jacobian.
-  Vector6d sensor_wrench = params_.feedback_gain * sensor_wrench_in_hand;
+  const Vector6d& displayed = display_filter_.update(sensor_wrench_in_hand);
+  Vector6d sensor_wrench =
+      params_.feedback_gain * (params_.sensor_cutoff_hz > 0.0 ? displayed : sensor_wrench_in_hand);
   sensor_wrench.tail<3>() *= params_.torque_scale;
   Eigen::Vector3d diff_force = params_.feedback_gain * out.f_diff_n;
   // Bound the displayed force (sensor + diff together) and torque, keeping their directions.

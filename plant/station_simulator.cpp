@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -620,6 +621,7 @@ struct SurfaceRole {
   int finger = -1;  // channel index
   bool thumb = false;
   int object = -1;
+  int link = -1;  // arm link number (5, 6, 7; 8 for the sensor mount)
 };
 
 struct FingerChannel {
@@ -1236,6 +1238,7 @@ void World::build() {
         const bool is_sensor = name == sp + "ft_sensor";
         if (!is_sensor && link_number < cp.first_contact_link)
           continue;
+        link_role.link = is_sensor ? 8 : link_number;
         urdf::LinkConstSharedPtr link = model->getLink(name);
         spheres.clear();
         collisionSpheres(*link, fromSimTK(arm.chain.link_frames[li]), false, spheres);
@@ -1777,6 +1780,67 @@ Matrix7d StationSimulator::armMassMatrix(Side side) const {
   Matrix7d m;
   impl_->computeMassMatrix(impl_->integrator->getState(), static_cast<int>(side), m);
   return m;
+}
+std::vector<StationSimulator::ContactRecord> StationSimulator::activeContacts() const {
+  std::vector<ContactRecord> out;
+  const World& w = *impl_;
+  if (w.tracker.getNumSurfaces() == 0)
+    return out;
+  const State& s = w.integrator->getState();
+  w.system.realize(s, SimTK::Stage::Dynamics);
+  auto name = [&](const SurfaceRole& r) -> std::string {
+    const std::string side = r.side >= 0 ? std::string(toString(static_cast<Side>(r.side))) + "/" : "";
+    switch (r.part) {
+      case Part::kArmLink:
+        return side + (r.link == 8 ? std::string("ft_sensor") : "link" + std::to_string(r.link));
+      case Part::kPalm:
+        return side + "palm";
+      case Part::kFinger:
+        return side + (r.thumb ? std::string("thumb") : "finger" + std::to_string(r.finger));
+      case Part::kObject:
+        return r.object >= 0 ? objectName(r.object) : std::string("object");
+      case Part::kTable:
+        return "table";
+      case Part::kNone:
+        break;
+    }
+    return "other";
+  };
+  const SimTK::ContactSnapshot& snapshot = w.tracker.getActiveContacts(s);
+  const int n = w.contact.getNumContactForces(s);
+  for (int i = 0; i < n; ++i) {
+    const SimTK::ContactForce& cf = w.contact.getContactForce(s, i);
+    const SimTK::Contact& c = snapshot.getContactById(cf.getContactId());
+    ContactRecord r;
+    r.first = name(w.roles[c.getSurface1()]);
+    r.second = name(w.roles[c.getSurface2()]);
+    r.force_on_first_world = -toEigen(cf.getForceOnSurface2()[1]);
+    out.push_back(r);
+  }
+  return out;
+}
+std::string StationSimulator::contactSummary(double min_force_n) const {
+  std::vector<std::pair<std::string, Eigen::Vector3d>> pairs;  // first-second, summed force
+  for (const ContactRecord& r : activeContacts()) {
+    const std::string key = r.first + "-" + r.second;
+    auto it = std::find_if(pairs.begin(), pairs.end(),
+                           [&](const std::pair<std::string, Eigen::Vector3d>& p) {
+                             return p.first == key;
+                           });
+    if (it == pairs.end())
+      pairs.emplace_back(key, r.force_on_first_world);
+    else
+      it->second += r.force_on_first_world;
+  }
+  std::string out;
+  for (const auto& p : pairs) {
+    if (p.second.norm() < min_force_n)
+      continue;
+    char force[32];
+    std::snprintf(force, sizeof(force), " %.1f N", p.second.norm());
+    out += (out.empty() ? "" : ", ") + p.first + force;
+  }
+  return out.empty() ? std::string("none") : out;
 }
 int StationSimulator::contactSurfaceCount() const {
   return impl_->tracker.getNumSurfaces();

@@ -522,7 +522,7 @@ int main(int argc, char** argv) {
                     << (avatar_side
                             ? std::to_string(
                                   system.avatarStation().armLinkContactForceInWorld(side).norm()) +
-                                  " N"
+                                  " N; contacts: " + system.avatarStation().contactSummary()
                             : std::string())
                     << std::endl;
         was = reflex;

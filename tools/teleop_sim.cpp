@@ -16,6 +16,7 @@
 //        [--scenarios a,b,...] [--delay-ms D] [--lead-in-s S] [--no-force-feedback]
 //        [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]
 //        [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]
+//        [--feedback-cutoff-hz F]
 //        [--no-lower-arm-feedback] [--command-gain G] [--feedback-max-torque-nm T]
 //        [--feedback-gain G] [--torque-feedback-scale S] [--observer-off] [--observer-bin K]
 //        [--human-stiffness N_PER_M]
@@ -66,6 +67,7 @@ struct Options {
   double command_gain = -1.0;
   double stiffness_n_per_m = -1.0;  // avatar translational stiffness; < 0: the default
   double rotational_stiffness_nm_per_rad = -1.0;  // avatar rotational stiffness; < 0: the default
+  double feedback_cutoff_hz = -1.0;  // displayed sensor wrench; 0: none; < 0: the default
   double diff_cutoff_hz = -1.0;    // f_diff filters of the force feedback (Eq. 3); < 0: the default
   bool lower_arm_feedback = true;  // false: the operator feels the wrist sensor only
   double feedback_gain = -1.0;     // tau_f gain; < 0: the default
@@ -90,6 +92,7 @@ struct Options {
          "       [--scenarios a,b,...] [--delay-ms D] [--lead-in-s S] [--no-force-feedback]\n"
          "       [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]\n"
          "       [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]\n"
+         "       [--feedback-cutoff-hz F]\n"
          "       [--no-lower-arm-feedback] [--command-gain G] [--feedback-max-torque-nm T]\n"
          "       [--feedback-gain G] [--torque-feedback-scale S] [--observer-off]\n"
          "       [--observer-bin K]\n"
@@ -142,12 +145,15 @@ Options parse(int argc, char** argv) {
       o.stiffness_n_per_m = parseNumber(a, value(), 100.0, 4000.0);
     } else if (a == "--rotational-stiffness") {
       o.rotational_stiffness_nm_per_rad = parseNumber(a, value(), 5.0, 300.0);
+    } else if (a == "--feedback-cutoff-hz") {
+      o.feedback_cutoff_hz = parseNumber(a, value(), 0.0, 100.0);
     } else if (a == "--diff-cutoff-hz") {
       o.diff_cutoff_hz = parseNumber(a, value(), 0.1, 100.0);
     } else if (a == "--no-lower-arm-feedback") {
       o.lower_arm_feedback = false;
     } else if (a == "--command-gain") {
       o.command_gain = parseNumber(a, value(), 0.0, 10.0);
+
     } else if (a == "--feedback-max-torque-nm") {
       o.feedback_max_torque_nm = parseNumber(a, value(), 1e-6, 100.0);
     } else if (a == "--acceleration-feedforward") {
@@ -224,6 +230,10 @@ struct Sample {
   double estimate_force_n = 0.0;  // the avatar arm's own external-force estimate
   // Operator torque terms of Eq. (1) as applied [Nm] (norms over the joints).
   double tau_cmd_nm = 0.0, tau_f_nm = 0.0, tau_lo_nm = 0.0, tau_la_nm = 0.0;
+  // Angle between the commanded and the measured avatar hand orientation [rad].
+  double rotation_error_rad = 0.0;
+  at::Vector7d operator_qd = at::Vector7d::Zero();  // operator arm joint velocities [rad/s]
+  at::Vector7d avatar_qd = at::Vector7d::Zero();    // avatar arm joint velocities [rad/s]
 };
 
 struct ArmResult {
@@ -292,6 +302,11 @@ void writeCsv(const std::string& path,
     out << ",q" << j << "_predicted";
   for (int j = 1; j <= 7; ++j)
     out << ",q" << j << "_measured";
+  out << ",rotation_error_rad";
+  for (int j = 1; j <= 7; ++j)
+    out << ",operator_qd" << j;
+  for (int j = 1; j <= 7; ++j)
+    out << ",avatar_qd" << j;
   out << "\n";
   out.precision(7);
   auto rows = [&](const char* side, const std::vector<Sample>& v) {
@@ -311,6 +326,11 @@ void writeCsv(const std::string& path,
         out << ',' << x.q_predicted[j];
       for (int j = 0; j < 7; ++j)
         out << ',' << x.q_measured[j];
+      out << ',' << x.rotation_error_rad;
+      for (int j = 0; j < 7; ++j)
+        out << ',' << x.operator_qd[j];
+      for (int j = 0; j < 7; ++j)
+        out << ',' << x.avatar_qd[j];
       out << '\n';
     }
   };
@@ -374,6 +394,8 @@ int run(const Options& o) {
       config.avatar_arm.tuning.translational_stiffness_n_per_m = o.stiffness_n_per_m;
     if (o.rotational_stiffness_nm_per_rad > 0.0)
       config.avatar_arm.tuning.rotational_stiffness_nm_per_rad = o.rotational_stiffness_nm_per_rad;
+    if (o.feedback_cutoff_hz >= 0.0)
+      config.operator_arm.force_feedback.sensor_cutoff_hz = o.feedback_cutoff_hz;
     if (o.diff_cutoff_hz > 0.0)
       config.operator_arm.force_feedback.diff_cutoff_hz = o.diff_cutoff_hz;
     config.operator_arm.force_feedback.diff_enabled = o.lower_arm_feedback;
@@ -429,10 +451,21 @@ int run(const Options& o) {
               << " s + " << o.lead_in_s << " s lead-in)" << std::endl;
     std::array<bool, 2> reflex_reported{};
     std::array<std::uint64_t, 2> operator_reflexes{};
+    // How high each object of the avatar world rises above where it starts (a lifted object).
+    const at::plant::StationSimulator& avatar_world = system.avatarStation();
+    std::vector<double> object_start_z, object_max_rise;
+    for (int i = 0; i < avatar_world.objectCount(); ++i) {
+      object_start_z.push_back(avatar_world.objectPoseInWorld(i).translation().z());
+      object_max_rise.push_back(0.0);
+    }
     const auto wall_start = std::chrono::steady_clock::now();
     for (std::int64_t k = 0; k < ticks; ++k) {
       system.step();
       const double t = system.timeS();
+      for (int i = 0; i < avatar_world.objectCount(); ++i)
+        object_max_rise[i] =
+            std::max(object_max_rise[i],
+                     avatar_world.objectPoseInWorld(i).translation().z() - object_start_z[i]);
       for (int s = 0; s < 2; ++s) {
         const Side side = static_cast<Side>(s);
         const at::system::SideRecord& rec = system.record(side);
@@ -445,6 +478,11 @@ int run(const Options& o) {
         else if (!samples[s].empty())
           x.command = samples[s].back().command;
         x.actual = rec.avatar_hand_in_torso_m;
+        if (rec.pose_sent)
+          x.rotation_error_rad = rec.pose_sent_command.orientation_torso_hand.angularDistance(
+              rec.avatar_hand_orientation_in_torso);
+        x.operator_qd = system.operatorStation().armState(side).qd;
+        x.avatar_qd = system.avatarStation().armState(side).qd;
         x.avatar_state = static_cast<int>(av.state());
         x.evaluated = t >= o.lead_in_s && t <= o.lead_in_s + scenario.durationS() &&
                       av.state() == at::control::AvatarArmState::kFollowing;
@@ -471,7 +509,8 @@ int run(const Options& o) {
                     << " s: " << at::plant::toString(arm.reflex_reason) << " (joint/axis "
                     << arm.reflex_joint << "), hand contact " << x.contact_hand_n
                     << " N, lower-arm contact " << x.contact_arm_n << " N, estimate "
-                    << x.estimate_force_n << " N" << std::endl;
+                    << x.estimate_force_n << " N; contacts: "
+                    << system.avatarStation().contactSummary() << std::endl;
           reflex_reported[s] = true;
         }
         if (arm.mode != at::plant::ArmMode::kReflex)
@@ -493,6 +532,10 @@ int run(const Options& o) {
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     const double rtf = end_s / wall_s;
+    for (int i = 0; i < avatar_world.objectCount(); ++i)
+      if (object_max_rise[i] > 0.01)
+        std::cout << "   " << avatar_world.objectName(i) << " lifted " << object_max_rise[i]
+                  << " m at most" << std::endl;
     writeCsv(o.output_dir + "/" + name + ".csv", samples[0], samples[1]);
     for (int s = 0; s < 2; ++s) {
       const Side side = static_cast<Side>(s);

@@ -1,6 +1,9 @@
-// ForceFeedback: Eq. (3), (4), the sign convention, the deadband and the bounds.
+// ForceFeedback: Eq. (3), (4), the sign convention, the deadband, the bounds and the display
+// filter.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -144,6 +147,41 @@ TEST(ForceFeedback, DisplayedForceAndTorqueAreBounded) {
   EXPECT_NEAR(out.wrench_in_hand.tail<3>().norm(), 2.0, 1e-12);
 }
 
+TEST(ForceFeedback, DisplayedSensorWrenchIsLowPassedAtItsCutOffAndTheObserverSeesItRaw) {
+  ForceFeedbackParams p = paramsWithoutDiff();
+  EXPECT_EQ(p.sensor_cutoff_hz, 10.0);  // the station's default
+  ForceFeedback feedback(p);
+  feedback.reset(Vector6d::Zero(), Vector6d::Zero());
+  Vector6d step = Vector6d::Zero();
+  step << 10.0, 0.0, 0.0, 0.0, 1.0, 0.0;
+  ForceFeedbackOutput out;
+  // A step: 63.2 % of it after the time constant 1 / (2 pi 10 Hz) = 15.9 ms; the observer's force
+  // is the step at once.
+  const int tau_ticks = static_cast<int>(std::lround(1.0 / (2.0 * M_PI * 10.0) / p.period_s));
+  for (int k = 0; k < tau_ticks; ++k)
+    feedback.update(step, Vector6d::Zero(), someJacobian(), out);
+  EXPECT_NEAR(out.wrench_in_hand[0] / step[0], 0.632, 0.02);
+  EXPECT_NEAR(out.wrench_in_hand[4] / step[4], 0.632, 0.02);
+  EXPECT_LT((out.observed_force_n - step.head<3>()).norm(), 1e-12);
+  // A 17.6 Hz swing (the hand loop's ring, bin 9) is displayed at 1 / sqrt(1 + (17.6 / 10)^2).
+  ForceFeedback swing(p);
+  double peak = 0.0;
+  for (int k = 0; k < 2000; ++k) {
+    Vector6d w = Vector6d::Zero();
+    w[2] = std::sin(2.0 * M_PI * 17.6 * k * p.period_s);
+    swing.update(w, Vector6d::Zero(), someJacobian(), out);
+    if (k > 1000)
+      peak = std::max(peak, std::abs(out.wrench_in_hand[2]));
+  }
+  EXPECT_NEAR(peak, 1.0 / std::sqrt(1.0 + (17.6 / 10.0) * (17.6 / 10.0)), 0.02);
+  // Without the filter (0) the step is displayed at once.
+  p.sensor_cutoff_hz = 0.0;
+  ForceFeedback unfiltered(p);
+  unfiltered.reset(Vector6d::Zero(), Vector6d::Zero());
+  unfiltered.update(step, Vector6d::Zero(), someJacobian(), out);
+  EXPECT_LT((out.wrench_in_hand - step).norm(), 1e-12);
+}
+
 TEST(ForceFeedback, ParametersOutOfRangeAreRefusedByName) {
   ForceFeedbackParams p;
   p.feedback_gain = -1.0;
@@ -156,6 +194,16 @@ TEST(ForceFeedback, ParametersOutOfRangeAreRefusedByName) {
   p = ForceFeedbackParams();
   p.diff_cutoff_hz = 600.0;
   EXPECT_THROW(ForceFeedback{p}, std::invalid_argument);
+  for (double bad : {-1.0, 500.0, std::numeric_limits<double>::infinity()}) {
+    p = ForceFeedbackParams();
+    p.sensor_cutoff_hz = bad;
+    try {
+      ForceFeedback feedback(p);
+      FAIL() << "sensor_cutoff_hz " << bad << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("sensor_cutoff_hz"), std::string::npos);
+    }
+  }
   for (double bad : {-0.1, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
     p = ForceFeedbackParams();
     p.torque_scale = bad;

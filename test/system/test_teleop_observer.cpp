@@ -1,25 +1,34 @@
 // The oscillation observer closing the teleoperation loop (Fig. 10), in the synchronized whole
-// system with the simulated human: config/scenarios/handshake.yaml, whose grip of the partner's
-// hand rings through the force feedback at about 17.6 Hz in this simulation (the paper's
-// hardware rang at about 5.7 Hz, bin 3): the observer watches bin 9 (17.6 Hz at N = 512, 1 kHz),
-// the bin being the parameter the paper's system was tuned with.
-//  - Observer off (its clamps at the top of their range, as a person switches it off): the bin
-//    amplitude rises above the upper clamp after the grip closes and is still above it 2 s after
-//    the first contact, while the grip chatters.
-//  - Observer on: beta falls to at most 0.2 and the amplitude falls at least 10x from its peak
-//    within 2 s of the first contact, to a fifth of the observer-off run's at the same moment;
-//    the grip keeps holding the partner's hand meanwhile (the fall is the loop calming down, not
-//    the hand letting go).
-//  - With the force feedback off the grip does not ring at that frequency: the ring is the loop's.
-// Tuned to ring (the "tuned so that it oscillates"): in this grip the avatar's shoulder
-// (joint 2) is 8.6 deg from its limit, where the predicted avatar's alpha
-// (avatar_alpha_scales_command) takes up to a quarter of the operator's assistance, and the loop
-// then rings at 410-480 at bin 9, below the observer's upper clamp. These runs leave the
-// assistance whole (it rings at 650-700), the loop the observer is there for.
+// system with the simulated human. What the avatar hand holds swings with it, and its inertia,
+// fed back, closes a loop through the operator's light, weightless-moving wrist that rings at
+// about 17.6 Hz in this simulation (the paper's hardware rang at about 5.7 Hz, bin 3): the
+// observer watches bin 9 (17.6 Hz at N = 512, 1 kHz), the bin being the parameter the paper's
+// system was tuned with. The station's default low-pass of the displayed sensor wrench (10 Hz,
+// ForceFeedbackParams::sensor_cutoff_hz) keeps that loop from ringing; these runs are tuned to
+// ring (the "tuned so that it oscillates") with a wider one, or none.
+//  - The vase (config/scenarios/vase_place_harsh.yaml, the display filter at 20 Hz): lifting the
+//    1 kg vase rings. Observer off (its clamps at the top of their range, as a person switches it
+//    off): the amplitude rises above the upper clamp and is still above it 2 s after the grasp
+//    (in tools/teleop_sim, with the predicted avatar's alpha on tau_cmd, the swinging wrists then
+//    throw the avatar's wrist into its joint-velocity reflex). Observer on: beta falls to at most
+//    0.2, the amplitude falls at least 10x from its peak within 2 s of the grasp, to a fifth of
+//    the observer-off run's, no avatar stop meanwhile, and the hand still holds the vase. With
+//    the force feedback off it does not ring at that frequency: the ring is the loop's.
+//  - The handshake (config/scenarios/handshake.yaml, the display unfiltered): the grip of the
+//    partner's hand rings. Observer off: above the upper clamp and still above 300 two seconds
+//    after the first contact, while the grip chatters. Observer on: beta at most 0.2, the
+//    amplitude down at least 10x from its peak within 2 s of the first contact, to a fifth of the
+//    observer-off run's, the grip holding meanwhile (the fall is the loop calming down, not the
+//    hand letting go). In this grip the avatar's shoulder (joint 2) is 8.6 deg from its limit,
+//    where the predicted avatar's alpha (avatar_alpha_scales_command) takes up to a quarter of
+//    the operator's assistance and the ring stays at 410-480, below the upper clamp: these runs
+//    leave the assistance whole (it rings at 650-700), the loop the observer is there for.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <iostream>
+#include <string>
 
 #include "teleop_test_support.h"
 
@@ -32,36 +41,42 @@ using test::scenario;
 
 constexpr double kLeadInS = 4.0;     // as teleop_sim: tare, then the 3 s fade-in
 constexpr int kBin = 9;              // 17.6 Hz
-constexpr double kContactN = 5.0;    // the grip closed on the partner's hand
+constexpr double kContactN = 5.0;    // the grip closed on the partner's hand, or on the vase
 constexpr double kWithinS = 2.0;     // the "within 2 s of contact"
 constexpr double kEndWindowS = 0.1;  // the amplitude at the end: its largest value in the last
                                      // 0.1 s before kWithinS
 
 enum class Mode { kObserverOff, kObserverOn, kNoForceFeedback };
 
-struct GripRun {
-  double first_contact_s = -1.0;   // system time of the first tick with contact > kContactN
+// What starts the window: the hand's first contact above kContactN, or the grasp of an object.
+enum class Start { kContact, kGrasp };
+
+struct LoopRun {
+  double first_contact_s = -1.0;   // system time of the start (contact or grasp)
   double peak_amplitude = 0.0;     // within kWithinS of the first contact
   double end_amplitude = 0.0;      // its largest value in the last kEndWindowS before kWithinS
   double min_beta = 1.0;           // within kWithinS of the first contact
   double end_min_contact_n = 1e9;  // the hand's contact in the last 0.5 s before kWithinS
+  std::uint64_t velocity_stops = 0;  // avatar joint-velocity reflexes within kWithinS
+  std::uint64_t stops = 0;           // all avatar safety stops within kWithinS
 };
 
-GripRun run(Mode mode) {
+LoopRun run(const std::string& name, Mode mode, double display_cutoff_hz, Start start) {
   TeleopSystemConfig c = baseConfig();
   c.operator_arm.observer.bin = kBin;
   c.operator_arm.avatar_alpha_scales_command = false;
+  c.operator_arm.force_feedback.sensor_cutoff_hz = display_cutoff_hz;
   if (mode == Mode::kObserverOff) {
     c.operator_arm.observer.amplitude_max = 1e6;
     c.operator_arm.observer.amplitude_min = 1e6 - 1.0;
   }
-  const plant::Scenario motion = scenario("handshake");
+  const plant::Scenario motion = scenario(name);
   TeleopSystem s(c, &motion);
   s.setScenario(&motion, kLeadInS);
   if (mode == Mode::kNoForceFeedback) {
     s.operatorArm(Side::kRight).setForceFeedbackEnabled(false);
   }
-  GripRun r;
+  LoopRun r;
   const auto ticks = static_cast<std::int64_t>((kLeadInS + motion.durationS()) / kControlPeriodS);
   for (std::int64_t k = 0; k < ticks; ++k) {
     s.step();
@@ -69,7 +84,13 @@ GripRun run(Mode mode) {
     const double contact_n = s.avatarStation().handContactForceInWorld(Side::kRight).norm();
     const control::OperatorArmTelemetry& tm = s.operatorArm(Side::kRight).output().telemetry;
     if (r.first_contact_s < 0.0) {
-      if (contact_n > kContactN)
+      bool started = contact_n > kContactN;
+      if (start == Start::kGrasp) {
+        started = false;
+        for (int i = 0; i < s.avatarStation().objectCount(); ++i)
+          started = started || s.avatarStation().objectGraspedBy(i) == static_cast<int>(Side::kRight);
+      }
+      if (started)
         r.first_contact_s = t;
       continue;
     }
@@ -83,26 +104,56 @@ GripRun run(Mode mode) {
     if (since_s > kWithinS - 0.5)
       r.end_min_contact_n = std::min(r.end_min_contact_n, contact_n);
   }
+  const control::SafetyStopCounters& stops = s.avatarArm(Side::kRight).feedback().safety_stops;
+  r.velocity_stops = stops.count(control::SafetyStopKind::kVelocity);
+  r.stops = stops.total();
   return r;
 }
 
-void print(const char* name, const GripRun& r) {
-  std::cout << "FIGURE: handshake grip, observer at bin " << kBin << ", " << name
-            << ": first contact at " << r.first_contact_s - kLeadInS
+void print(const char* task, const char* name, const LoopRun& r) {
+  std::cout << "FIGURE: " << task << ", observer at bin " << kBin << ", " << name
+            << ": first contact (vase: the grasp) at " << r.first_contact_s - kLeadInS
             << " s of the scenario; within " << kWithinS << " s: peak amplitude "
             << r.peak_amplitude << ", at the end " << r.end_amplitude << " (fall "
             << r.peak_amplitude / std::max(r.end_amplitude, 1e-9) << "x), min beta " << r.min_beta
-            << ", the hand's contact in the last 0.5 s at least " << r.end_min_contact_n << " N"
+            << ", the hand's contact in the last 0.5 s at least " << r.end_min_contact_n
+            << " N, avatar stops " << r.stops << " (" << r.velocity_stops << " velocity)"
             << std::endl;
 }
 
+TEST(TeleopObserver, TheObserverStopsTheVaseLiftsLoopOscillationWithinTwoSecondsOfTheGrasp) {
+  constexpr double kDisplayCutoffHz = 20.0;
+  const LoopRun off = run("vase_place_harsh", Mode::kObserverOff, kDisplayCutoffHz, Start::kGrasp);
+  const LoopRun on = run("vase_place_harsh", Mode::kObserverOn, kDisplayCutoffHz, Start::kGrasp);
+  const LoopRun open = run("vase_place_harsh", Mode::kNoForceFeedback, kDisplayCutoffHz, Start::kGrasp);
+  print("vase lift", "observer off", off);
+  print("vase lift", "observer on", on);
+  print("vase lift", "force feedback off", open);
+  ASSERT_GT(off.first_contact_s, kLeadInS);
+  ASSERT_GT(on.first_contact_s, kLeadInS);
+  // Off: the lift rings above the observer's upper clamp (500) and keeps ringing.
+  EXPECT_GT(off.peak_amplitude, 500.0);
+  EXPECT_GT(off.end_amplitude, 500.0);
+  EXPECT_EQ(off.min_beta, 1.0);
+  // On: beta down to 0.2 or less, the amplitude down 10x from its peak within 2 s of the grasp
+  // and to a fifth of the observer-off run's, no stop, and the vase still held.
+  EXPECT_LE(on.min_beta, 0.2);
+  EXPECT_GT(on.peak_amplitude, 500.0);
+  EXPECT_LE(on.end_amplitude, on.peak_amplitude / 10.0);
+  EXPECT_LE(on.end_amplitude, off.end_amplitude / 5.0);
+  EXPECT_EQ(on.stops, 0u);
+  EXPECT_GT(on.end_min_contact_n, kContactN);
+  // Without the force feedback the lift does not ring at that frequency.
+  EXPECT_LT(open.peak_amplitude, 163.0);
+}
+
 TEST(TeleopObserver, TheObserverStopsTheGripsLoopOscillationWithinTwoSecondsOfContact) {
-  const GripRun off = run(Mode::kObserverOff);
-  const GripRun on = run(Mode::kObserverOn);
-  const GripRun open = run(Mode::kNoForceFeedback);
-  print("observer off", off);
-  print("observer on", on);
-  print("force feedback off", open);
+  const LoopRun off = run("handshake", Mode::kObserverOff, 0.0, Start::kContact);
+  const LoopRun on = run("handshake", Mode::kObserverOn, 0.0, Start::kContact);
+  const LoopRun open = run("handshake", Mode::kNoForceFeedback, 0.0, Start::kContact);
+  print("handshake grip", "observer off", off);
+  print("handshake grip", "observer on", on);
+  print("handshake grip", "force feedback off", open);
   ASSERT_GT(off.first_contact_s, kLeadInS);
   ASSERT_GT(on.first_contact_s, kLeadInS);
   // Off: the loop rings above the observer's upper clamp (500) and keeps ringing.

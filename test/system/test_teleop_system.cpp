@@ -139,7 +139,8 @@ TEST(TeleopSystem, ReachingTracksBetterThanThePaperAndThePredictionMatchesTheAva
 // Reaching without contact: the avatar's F/T sensor reads the hand's inertial force (its mass
 // times its acceleration, through the sensor's 15 Hz filter). With the inertia compensation the
 // fed-back wrench is what the hand touches, nothing here; without it the operator is shown the
-// hand's inertia, and with the station's whole feed-forward the loop then oscillates.
+// hand's inertia. The operator displays it unfiltered here (sensor_cutoff_hz 0): the station's
+// 10 Hz display filter also bounds that loop, and this is the compensation's own effect.
 struct ReachingFeedback {
   double rms_force_n = 0.0;  // fed-back sensor force, both arms, while following
   double max_force_n = 0.0;
@@ -150,6 +151,7 @@ ReachingFeedback reachingFeedback(bool compensation) {
   const plant::Scenario motion = reaching();
   TeleopSystemConfig c = baseConfig();
   c.avatar_arm.sensor_inertia_compensation = compensation;
+  c.operator_arm.force_feedback.sensor_cutoff_hz = 0.0;  // displayed unfiltered
   TeleopSystem s(c, &motion);
   s.setScenario(&motion, kLeadInS);
   const int ticks = static_cast<int>((kLeadInS + motion.durationS()) / kControlPeriodS);

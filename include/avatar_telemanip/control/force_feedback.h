@@ -40,6 +40,14 @@ struct ForceFeedbackParams {
   /// lower_arm_rest scenario in the whole system, `teleop_sim --diff-cutoff-hz`; with 30 ms
   /// each way 22 N). The wrist sensor's own feedback does not pass these filters.
   double diff_cutoff_hz = 2.0;
+  /// Cut-off of a first-order low-pass on the displayed sensor wrench [Hz], 0 (none) or
+  /// (0, 0.5/period). It bounds the bandwidth of the hand loop: what the avatar hand holds swings
+  /// with it, and fed back unfiltered its inertia closed a loop through the operator's light,
+  /// weightless-moving wrist that rang at 17.6 Hz. Lifting the 1 kg vase (vase_place_harsh) the
+  /// operator's joint 6 swung at +-2 rad/s and the avatar's wrist met its velocity limit 0.4-0.7
+  /// s into the lift; with 10 Hz the vase is lifted and carried without a stop (also with 6 Hz;
+  /// `teleop_sim --feedback-cutoff-hz`). The observer watches the unfiltered force.
+  double sensor_cutoff_hz = 10.0;
   /// f_diff magnitudes below this are not displayed (the arm's estimate carries model errors of a
   /// few newtons); above it the magnitude is reduced by it, so the term is continuous [N], >= 0.
   double diff_deadband_n = 1.0;
@@ -72,7 +80,7 @@ class ForceFeedback {
   void setParams(const ForceFeedbackParams& params);
   const ForceFeedbackParams& params() const { return params_; }
 
-  /// Starts both filters at the given wrenches (no transient from zero).
+  /// Starts the filters at the given wrenches (no transient from zero).
   void reset(const Vector6d& sensor_wrench_in_hand, const Vector6d& panda_wrench_in_hand);
 
   /// One tick. body_jacobian: operator body Jacobian at the hand frame (rows linear, angular).
@@ -86,6 +94,7 @@ class ForceFeedback {
   ForceFeedbackParams params_;
   LowPassFilter<3> panda_force_filter_;
   LowPassFilter<3> sensor_force_filter_;
+  LowPassFilter<6> display_filter_;  // sensor wrench as displayed (sensor_cutoff_hz)
   bool initialised_ = false;
 };
 

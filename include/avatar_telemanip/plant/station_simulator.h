@@ -285,6 +285,17 @@ class StationSimulator {
   Vector7d jointAccelerations(Side side) const;
   /// Simbody's mass matrix of the arm's 7 joints at the current state.
   Matrix7d armMassMatrix(Side side) const;
+  /// The contacts of the current state, each between two named surfaces ("left/link6",
+  /// "right/palm", "right/finger2", "right/thumb", an object's name, "table") with the force
+  /// on the first [N, world axes] (diagnostics; allocates).
+  struct ContactRecord {
+    std::string first, second;
+    Eigen::Vector3d force_on_first_world = Eigen::Vector3d::Zero();
+  };
+  std::vector<ContactRecord> activeContacts() const;
+  /// The active contacts by pair of surfaces with their summed force, those of at least
+  /// min_force_n: "left/link6-table 104.6 N, right/palm-vase 3.2 N" ("none"; allocates).
+  std::string contactSummary(double min_force_n = 1.0) const;
   /// Number of contact surfaces (spheres and the table's half-space).
   int contactSurfaceCount() const;
   /// The integrator's work since construction: steps taken, steps attempted (a rejected step is
