@@ -522,7 +522,7 @@ int main(int argc, char** argv) {
                     << (avatar_side
                             ? std::to_string(
                                   system.avatarStation().armLinkContactForceInWorld(side).norm()) +
-                                  " N; contacts: " + system.avatarStation().contactSummary()
+                                  " N; contacts of 10 N or more: " + system.avatarStation().contactSummary(10.0)
                             : std::string())
                     << std::endl;
         was = reflex;

@@ -509,8 +509,8 @@ int run(const Options& o) {
                     << " s: " << at::plant::toString(arm.reflex_reason) << " (joint/axis "
                     << arm.reflex_joint << "), hand contact " << x.contact_hand_n
                     << " N, lower-arm contact " << x.contact_arm_n << " N, estimate "
-                    << x.estimate_force_n << " N; contacts: "
-                    << system.avatarStation().contactSummary() << std::endl;
+                    << x.estimate_force_n << " N; contacts of 10 N or more: "
+                    << system.avatarStation().contactSummary(10.0) << std::endl;
           reflex_reported[s] = true;
         }
         if (arm.mode != at::plant::ArmMode::kReflex)
