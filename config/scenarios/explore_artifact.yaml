@@ -1,5 +1,8 @@
 # Exploring an artifact: both hands touch the vase from two sides, feel along it
-# upward with the fingers half closed, and let go (no grasp).
+# upward, the right with its fingers a third closed, the left, 4 cm higher, with its fingers
+# closed round the vase's neck, and let go (no grasp). The vase stands 0.65 m in front, 0.18 m
+# right: at 0.58 m and 0.27 m right the left hand reaching across put its wrist (link 6) on the
+# table; with both hands at one height the two wrists (link 7) met on the way in.
 # Poses of the operator's intended hand frame in operator/torso [m, rad]; the avatar
 # follows the same poses in avatar/torso. Generated keyframes, edited by hand.
 name: explore_artifact
