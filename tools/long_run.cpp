@@ -309,8 +309,7 @@ class ObserverShadow {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  const Options o = parse(argc, argv);
+int run(const Options& o) {
   constexpr double kObserverTolerance = 1e-9;  // relative, see ObserverShadow::compare
   constexpr double kMemoryGrowthLimit = 0.01;  // of the baseline
 
@@ -648,4 +647,15 @@ int main(int argc, char** argv) {
     std::cout << (i ? ", " : "") << failed[i];
   std::cout << ")" << std::endl;
   return 1;
+}
+
+int main(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  try {
+    return run(o);
+  } catch (const std::exception& e) {
+    // A station that cannot be built, or a simulator step that fails (Simbody throws).
+    std::cout << "long_run: FAIL (" << e.what() << ")" << std::endl;
+    return 1;
+  }
 }

@@ -8,7 +8,7 @@
 # Poses of the operator's intended hand frame in operator/torso [m, rad]; the avatar
 # follows the same poses in avatar/torso. Generated keyframes, edited by hand.
 name: vase_place_harsh
-description: "Placing the vase harshly on the table (Fig. 6, 10): the right hand grasps"
+description: "Placing the vase on the table (Fig. 6, 10): the right hand grasps it, lifts, carries and sets it down"
 duration_s: 16.5000
 interpolation: smooth
 hands:
