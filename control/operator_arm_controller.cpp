@@ -65,6 +65,9 @@ void OperatorArmTuning::validate(int dft_size) const {
   require(inRange(command_gain, 0.0, 10.0), o, "command_gain", "in [0, 10]");
   require(inRange(feedback_gain, 0.0, 10.0), o, "feedback_gain", "in [0, 10]");
   require(inRange(torque_feedback_scale, 0.0, 1.0), o, "torque_feedback_scale", "in [0, 1]");
+  require(inRange(feedback_cutoff_hz, 0.0, 0.5 / kControlPeriodS) &&
+              feedback_cutoff_hz < 0.5 / kControlPeriodS,
+          o, "feedback_cutoff_hz", "0 (none) or in (0, 500) [Hz]");
   require(inRange(operator_position_threshold_rad, 1e-6, 0.5), o, "operator_position_threshold_rad",
           "in (0, 0.5] [rad]");
   require(inRange(operator_velocity_threshold_rad_per_s, 1e-6, 2.0), o,
@@ -94,6 +97,7 @@ OperatorArmTuning OperatorArmControllerParams::initialTuning() const {
   t.command_gain = command_gain;
   t.feedback_gain = force_feedback.feedback_gain;
   t.torque_feedback_scale = force_feedback.torque_scale;
+  t.feedback_cutoff_hz = force_feedback.sensor_cutoff_hz;
   t.operator_position_threshold_rad = operator_limits.position_threshold_rad;
   t.operator_velocity_threshold_rad_per_s = operator_limits.velocity_threshold_rad_per_s;
   t.operator_limit_gain_scale = 1.0;
@@ -244,6 +248,7 @@ void OperatorArmController::applyTuning(const OperatorArmTuning& t) {
   // none of these throws; a throw would leave the previous parameters in place.
   force_feedback_params_.feedback_gain = t.feedback_gain;
   force_feedback_params_.torque_scale = t.torque_feedback_scale;
+  force_feedback_params_.sensor_cutoff_hz = t.feedback_cutoff_hz;
   operator_limit_params_.position_threshold_rad = t.operator_position_threshold_rad;
   operator_limit_params_.velocity_threshold_rad_per_s = t.operator_velocity_threshold_rad_per_s;
   operator_limit_params_.position_gain =
@@ -281,7 +286,8 @@ void OperatorArmController::stepTuning() {
   const bool discrete_changed =
       tuning_target_.observer_bin != tuning_applied_.observer_bin ||
       tuning_target_.observer_fall_time_s != tuning_applied_.observer_fall_time_s ||
-      tuning_target_.observer_rise_time_s != tuning_applied_.observer_rise_time_s;
+      tuning_target_.observer_rise_time_s != tuning_applied_.observer_rise_time_s ||
+      tuning_target_.feedback_cutoff_hz != tuning_applied_.feedback_cutoff_hz;
   if (tuning_smoother_.settled() && !discrete_changed) {
     return;
   }

@@ -339,6 +339,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     t.command_gain = config.command_gain;
     t.feedback_gain = config.feedback_gain;
     t.torque_feedback_scale = config.torque_feedback_scale;
+    t.feedback_cutoff_hz = config.feedback_cutoff;
     t.operator_position_threshold_rad = config.position_threshold;
     t.operator_velocity_threshold_rad_per_s = config.velocity_threshold;
     t.operator_limit_gain_scale = config.limit_gain_scale;

@@ -685,6 +685,7 @@ OperatorArmTuning drawOperatorTuning(Generator& gen, int corrupt_field, int dft_
   t.observer_rise_time_s = gen.uniform(0.01, 60.0);
   t.observer_bin = 1 + gen.pick(dft_size / 2 - 1);
   t.null_space_stiffness_nm_per_rad = gen.uniform(0.0, 50.0);
+  t.feedback_cutoff_hz = gen.chance(0.2) ? 0.0 : gen.uniform(0.1, 100.0);
   if (corrupt_field < 0)
     return t;
   const double bad =
@@ -728,6 +729,9 @@ OperatorArmTuning drawOperatorTuning(Generator& gen, int corrupt_field, int dft_
       break;
     case 12:
       t.observer_bin = gen.chance(0.5) ? 0 : dft_size;
+      break;
+    case 13:
+      t.feedback_cutoff_hz = bad;
       break;
     default:
       t.null_space_stiffness_nm_per_rad = bad;
@@ -820,7 +824,7 @@ TEST(FuzzControllers, OperatorArmTorqueStaysFiniteWithinEffortAndRateLimitsUnder
     if (gen.chance(2e-3)) {
       const bool corrupt = gen.chance(0.6);
       const OperatorArmTuning tuning =
-          drawOperatorTuning(gen, corrupt ? gen.pick(14) : -1, params.observer.dft_size);
+          drawOperatorTuning(gen, corrupt ? gen.pick(15) : -1, params.observer.dft_size);
       ++tunings;
       ++inputs;
       bool thrown = false;

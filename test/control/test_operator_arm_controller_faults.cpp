@@ -528,6 +528,13 @@ TEST_F(OperatorArmControllerFaults, TuningIsAppliedSmoothlyAndBadTuningIsRefused
   EXPECT_NEAR(previous, 2.0 * before, 0.01 * before);
   EXPECT_LT(largest_step, 0.01 * before);
   EXPECT_NEAR(controller->output().telemetry.tuning.feedback_gain, 2.0, 0.01);
+  // The display filter's cut-off is taken at once.
+  OperatorArmTuning unfiltered = tuning;
+  unfiltered.feedback_cutoff_hz = 0.0;
+  controller->submitTuning(unfiltered);
+  controller->submitFeedback(feedback(k + 1, 10.0));
+  controller->update(stateAt(k++, kHome));
+  EXPECT_EQ(controller->output().telemetry.tuning.feedback_cutoff_hz, 0.0);
 
   OperatorArmTuning bad = tuning;
   bad.observer_amplitude_min = 600.0;  // above the max
@@ -536,6 +543,16 @@ TEST_F(OperatorArmControllerFaults, TuningIsAppliedSmoothlyAndBadTuningIsRefused
     FAIL() << "min above max accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("observer_amplitude_min"), std::string::npos);
+  }
+  for (double cutoff : {-1.0, 500.0, kNan}) {
+    bad = tuning;
+    bad.feedback_cutoff_hz = cutoff;
+    try {
+      controller->submitTuning(bad);
+      FAIL() << "feedback_cutoff_hz " << cutoff << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("feedback_cutoff_hz"), std::string::npos);
+    }
   }
   bad = tuning;
   bad.command_gain = kNan;

@@ -33,6 +33,7 @@ TEST(CfgDefaults, OperatorArmStartsWithTheControllerDefaults) {
   EXPECT_TRUE(c.force_feedback);
   EXPECT_EQ(c.feedback_gain, t.feedback_gain);
   EXPECT_EQ(c.torque_feedback_scale, t.torque_feedback_scale);
+  EXPECT_EQ(c.feedback_cutoff, t.feedback_cutoff_hz);
   EXPECT_EQ(c.command_gain, t.command_gain);
   EXPECT_EQ(c.position_threshold, t.operator_position_threshold_rad);
   EXPECT_EQ(c.velocity_threshold, t.operator_velocity_threshold_rad_per_s);

@@ -60,13 +60,17 @@ namespace control {
 
 /// The values a person tunes while watching (dynamic_reconfigure). update() moves the applied
 /// values toward these with a first-order filter (OperatorArmControllerParams::
-/// tuning_time_constant_s); the DFT bin and the observer's fall and rise times take effect at
-/// once (they shape no torque directly). Defaults: the paper's values, but the predicted avatar's
+/// tuning_time_constant_s); the DFT bin, the observer's fall and rise times and the display
+/// filter's cut-off take effect at once (a cut-off passing through every value between two
+/// settings would sweep the filter's lag with it). Defaults: the paper's values, but the predicted avatar's
 /// t_v (1.0 rad/s, see avatarLimitDefaults in predictive_avatar_model.h).
 struct OperatorArmTuning {
   double command_gain = 3.0;           // tau_cmd gain [-], [0, 10]
   double feedback_gain = 1.0;          // tau_f gain [-], [0, 10]
   double torque_feedback_scale = 0.3;  // on the displayed torque (ForceFeedbackParams) [-], [0, 1]
+  /// Low-pass of the displayed sensor wrench (ForceFeedbackParams::sensor_cutoff_hz) [Hz], 0
+  /// (none) or (0, 0.5 / control period); applied at once, as the observer's bin.
+  double feedback_cutoff_hz = 10.0;
   double operator_position_threshold_rad = 0.17453292519943295;       // t_p [rad], (0, 0.5]
   double operator_velocity_threshold_rad_per_s = 0.6981317007977318;  // t_v [rad/s], (0, 2]
   double operator_limit_gain_scale = 1.0;  // on the configured gamma_p, gamma_v [-], [0, 10]
