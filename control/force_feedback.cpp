@@ -24,7 +24,8 @@ void boundNorm(Eigen::MatrixBase<Derived>& v, double max_norm) {
   }
 }
 
-// The display filter's cut-off; without one (0) the filter is built but bypassed.
+// The display filter's cut-off. Without one (0) the filter is bypassed but keeps following the
+// wrench, so a cut-off tuned in later starts from the current wrench, without a jump.
 double displayCutoff(const ForceFeedbackParams& p) {
   return p.sensor_cutoff_hz > 0.0 ? p.sensor_cutoff_hz : 0.25 / p.period_s;
 }

@@ -52,6 +52,7 @@ enum class Mode { kObserverOff, kObserverOn, kNoForceFeedback };
 enum class Start { kContact, kGrasp };
 
 struct LoopRun {
+  Start start = Start::kContact;
   double first_contact_s = -1.0;   // system time of the start (contact or grasp)
   double peak_amplitude = 0.0;     // within kWithinS of the first contact
   double end_amplitude = 0.0;      // its largest value in the last kEndWindowS before kWithinS
@@ -77,6 +78,7 @@ LoopRun run(const std::string& name, Mode mode, double display_cutoff_hz, Start 
     s.operatorArm(Side::kRight).setForceFeedbackEnabled(false);
   }
   LoopRun r;
+  r.start = start;
   const auto ticks = static_cast<std::int64_t>((kLeadInS + motion.durationS()) / kControlPeriodS);
   for (std::int64_t k = 0; k < ticks; ++k) {
     s.step();
@@ -112,7 +114,8 @@ LoopRun run(const std::string& name, Mode mode, double display_cutoff_hz, Start 
 
 void print(const char* task, const char* name, const LoopRun& r) {
   std::cout << "FIGURE: " << task << ", observer at bin " << kBin << ", " << name
-            << ": first contact (vase: the grasp) at " << r.first_contact_s - kLeadInS
+            << ": " << (r.start == Start::kGrasp ? "the grasp" : "first contact") << " at "
+            << r.first_contact_s - kLeadInS
             << " s of the scenario; within " << kWithinS << " s: peak amplitude "
             << r.peak_amplitude << ", at the end " << r.end_amplitude << " (fall "
             << r.peak_amplitude / std::max(r.end_amplitude, 1e-9) << "x), min beta " << r.min_beta
@@ -121,55 +124,53 @@ void print(const char* task, const char* name, const LoopRun& r) {
             << std::endl;
 }
 
+// The three runs of one task: observer off, on, and the force feedback off.
+struct Comparison {
+  LoopRun off, on, open;
+};
+
+Comparison compare(const char* task, const std::string& scenario_name, double display_cutoff_hz,
+                   Start start) {
+  Comparison c;
+  c.off = run(scenario_name, Mode::kObserverOff, display_cutoff_hz, start);
+  c.on = run(scenario_name, Mode::kObserverOn, display_cutoff_hz, start);
+  c.open = run(scenario_name, Mode::kNoForceFeedback, display_cutoff_hz, start);
+  print(task, "observer off", c.off);
+  print(task, "observer on", c.on);
+  print(task, "force feedback off", c.open);
+  return c;
+}
+
+// What both tasks show: off, the loop rings above the observer's upper clamp (500) and is still
+// above off_end_min at the end; on, beta down to 0.2 or less, the amplitude down 10x from its
+// peak within 2 s of the start and to a fifth of the observer-off run's at the same moment, the
+// hand still in contact (the fall is the loop calming down, not the hand letting go); without the
+// force feedback no ring at that frequency.
+void expectTheObserverStopsTheRing(const Comparison& c, double off_end_min) {
+  ASSERT_GT(c.off.first_contact_s, kLeadInS);
+  ASSERT_GT(c.on.first_contact_s, kLeadInS);
+  EXPECT_GT(c.off.peak_amplitude, 500.0);
+  EXPECT_GT(c.off.end_amplitude, off_end_min);
+  EXPECT_EQ(c.off.min_beta, 1.0);
+  EXPECT_LE(c.on.min_beta, 0.2);
+  EXPECT_GT(c.on.peak_amplitude, 500.0);
+  EXPECT_LE(c.on.end_amplitude, c.on.peak_amplitude / 10.0);
+  EXPECT_LE(c.on.end_amplitude, c.off.end_amplitude / 5.0);
+  EXPECT_GT(c.on.end_min_contact_n, kContactN);
+  EXPECT_LT(c.open.peak_amplitude, 163.0);
+}
+
 TEST(TeleopObserver, TheObserverStopsTheVaseLiftsLoopOscillationWithinTwoSecondsOfTheGrasp) {
   constexpr double kDisplayCutoffHz = 20.0;
-  const LoopRun off = run("vase_place_harsh", Mode::kObserverOff, kDisplayCutoffHz, Start::kGrasp);
-  const LoopRun on = run("vase_place_harsh", Mode::kObserverOn, kDisplayCutoffHz, Start::kGrasp);
-  const LoopRun open = run("vase_place_harsh", Mode::kNoForceFeedback, kDisplayCutoffHz, Start::kGrasp);
-  print("vase lift", "observer off", off);
-  print("vase lift", "observer on", on);
-  print("vase lift", "force feedback off", open);
-  ASSERT_GT(off.first_contact_s, kLeadInS);
-  ASSERT_GT(on.first_contact_s, kLeadInS);
-  // Off: the lift rings above the observer's upper clamp (500) and keeps ringing.
-  EXPECT_GT(off.peak_amplitude, 500.0);
-  EXPECT_GT(off.end_amplitude, 500.0);
-  EXPECT_EQ(off.min_beta, 1.0);
-  // On: beta down to 0.2 or less, the amplitude down 10x from its peak within 2 s of the grasp
-  // and to a fifth of the observer-off run's, no stop, and the vase still held.
-  EXPECT_LE(on.min_beta, 0.2);
-  EXPECT_GT(on.peak_amplitude, 500.0);
-  EXPECT_LE(on.end_amplitude, on.peak_amplitude / 10.0);
-  EXPECT_LE(on.end_amplitude, off.end_amplitude / 5.0);
-  EXPECT_EQ(on.stops, 0u);
-  EXPECT_GT(on.end_min_contact_n, kContactN);
-  // Without the force feedback the lift does not ring at that frequency.
-  EXPECT_LT(open.peak_amplitude, 163.0);
+  const Comparison c = compare("vase lift", "vase_place_harsh", kDisplayCutoffHz, Start::kGrasp);
+  expectTheObserverStopsTheRing(c, 500.0);
+  // The observer-on run carries the vase without a stop.
+  EXPECT_EQ(c.on.stops, 0u);
 }
 
 TEST(TeleopObserver, TheObserverStopsTheGripsLoopOscillationWithinTwoSecondsOfContact) {
-  const LoopRun off = run("handshake", Mode::kObserverOff, 0.0, Start::kContact);
-  const LoopRun on = run("handshake", Mode::kObserverOn, 0.0, Start::kContact);
-  const LoopRun open = run("handshake", Mode::kNoForceFeedback, 0.0, Start::kContact);
-  print("handshake grip", "observer off", off);
-  print("handshake grip", "observer on", on);
-  print("handshake grip", "force feedback off", open);
-  ASSERT_GT(off.first_contact_s, kLeadInS);
-  ASSERT_GT(on.first_contact_s, kLeadInS);
-  // Off: the loop rings above the observer's upper clamp (500) and keeps ringing.
-  EXPECT_GT(off.peak_amplitude, 500.0);
-  EXPECT_GT(off.end_amplitude, 300.0);
-  EXPECT_EQ(off.min_beta, 1.0);
-  // On: beta down to 0.2 or less, the amplitude down 10x from its peak within 2 s of contact,
-  // and a fifth of the observer-off run's at the same moment.
-  EXPECT_LE(on.min_beta, 0.2);
-  EXPECT_GT(on.peak_amplitude, 500.0);
-  EXPECT_LE(on.end_amplitude, on.peak_amplitude / 10.0);
-  EXPECT_LE(on.end_amplitude, off.end_amplitude / 5.0);
-  // The grip holds meanwhile (no chatter down to an open hand).
-  EXPECT_GT(on.end_min_contact_n, kContactN);
-  // Without the force feedback the grip does not ring at that frequency.
-  EXPECT_LT(open.peak_amplitude, 163.0);
+  const Comparison c = compare("handshake grip", "handshake", 0.0, Start::kContact);
+  expectTheObserverStopsTheRing(c, 300.0);
 }
 
 }  // namespace
