@@ -31,7 +31,7 @@ endif()
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES avatar_telemanip_plant avatar_telemanip_control
+  LIBRARIES avatar_telemanip_plant avatar_telemanip_control avatar_telemanip_station
   CATKIN_DEPENDS roscpp roslib nodelet pluginlib std_msgs std_srvs geometry_msgs sensor_msgs
                  visualization_msgs dynamic_reconfigure diagnostic_updater tf2_ros
                  message_runtime
@@ -48,13 +48,27 @@ target_link_libraries(avatar_telemanip_plant PUBLIC ${Simbody_LIBRARIES} ${urdfd
   Threads::Threads PRIVATE yaml-cpp)
 # Debian builds Simbody without NDEBUG, and some of its inline classes (StateImpl's cache entries)
 # change layout with NDEBUG: every translation unit that sees Simbody headers must be compiled
-# without it, or realizeTopology() crashes. Eigen's own assertions stay off.
-target_compile_options(avatar_telemanip_plant PUBLIC -UNDEBUG -DEIGEN_NO_DEBUG)
+# without it, or realizeTopology() crashes. Only plant/urdf_chain.h includes Simbody, and no
+# public header of plant/, control/ or station/ includes it, so the flag is private to the
+# targets whose sources include it (a downstream Release build is unaffected). Eigen's own
+# assertions stay off.
+set(AT_SIMBODY_FLAGS -UNDEBUG)
+target_compile_options(avatar_telemanip_plant PRIVATE ${AT_SIMBODY_FLAGS})
+target_compile_options(avatar_telemanip_plant PUBLIC -DEIGEN_NO_DEBUG)
 
 file(GLOB CONTROL_SOURCES CONFIGURE_DEPENDS control/*.cpp)
 add_library(avatar_telemanip_control ${CONTROL_SOURCES})
 target_include_directories(avatar_telemanip_control PUBLIC include)
 target_link_libraries(avatar_telemanip_control PUBLIC avatar_telemanip_plant)
+
+# station/: ROS-free composition of one station's parts (per arm the controller with its F/T tare,
+# sensor correction, feedback numbering and recovery; the hands' parameters; parameter sources),
+# used alike by the nodelets and by the synchronized whole-system simulation.
+file(GLOB STATION_SOURCES CONFIGURE_DEPENDS station/*.cpp)
+add_library(avatar_telemanip_station ${STATION_SOURCES})
+target_include_directories(avatar_telemanip_station PUBLIC include)
+target_link_libraries(avatar_telemanip_station PUBLIC avatar_telemanip_control PRIVATE yaml-cpp)
+target_compile_options(avatar_telemanip_station PRIVATE ${AT_SIMBODY_FLAGS})
 
 # system/: ROS-free composition of both stations (simulators, controllers, the link between
 # them) for synchronized runs, evaluations and benchmarks.
@@ -62,7 +76,7 @@ file(GLOB SYSTEM_SOURCES CONFIGURE_DEPENDS system/*.cpp)
 if(SYSTEM_SOURCES)
   add_library(avatar_telemanip_system ${SYSTEM_SOURCES})
   target_include_directories(avatar_telemanip_system PUBLIC include)
-  target_link_libraries(avatar_telemanip_system PUBLIC avatar_telemanip_control PRIVATE yaml-cpp)
+  target_link_libraries(avatar_telemanip_system PUBLIC avatar_telemanip_station PRIVATE yaml-cpp)
   set(AT_TOP_LIBRARY avatar_telemanip_system)
 else()
   set(AT_TOP_LIBRARY avatar_telemanip_control)
@@ -112,6 +126,7 @@ if(BENCH_SOURCES)
       ${kdl_parser_LIBRARIES} ${orocos_kdl_LIBRARIES})
     target_compile_definitions(${name} PRIVATE
       AVATAR_TELEMANIP_URDF_DIR="${AVATAR_TELEMANIP_URDF_OUT}")
+    target_compile_options(${name} PRIVATE ${AT_SIMBODY_FLAGS})
   endforeach()
 endif()
 
@@ -119,7 +134,7 @@ endif()
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   file(GLOB CORE_TESTS CONFIGURE_DEPENDS test/plant/test_*.cpp test/control/test_*.cpp
-    test/system/test_*.cpp)
+    test/station/test_*.cpp test/system/test_*.cpp)
   foreach(src ${CORE_TESTS})
     get_filename_component(name ${src} NAME_WE)
     catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
@@ -130,6 +145,7 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(${name} PRIVATE
       AVATAR_TELEMANIP_URDF_DIR="${AVATAR_TELEMANIP_URDF_OUT}"
       AVATAR_TELEMANIP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+    target_compile_options(${name} PRIVATE ${AT_SIMBODY_FLAGS})
     add_dependencies(${name} avatar_telemanip_urdfs)
   endforeach()
   # gtests of the ROS side (generated dynamic_reconfigure headers, roscpp)
@@ -157,7 +173,7 @@ endif()
 install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 install(DIRECTORY launch config urdf scripts DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
   USE_SOURCE_PERMISSIONS)
-install(TARGETS avatar_telemanip_plant avatar_telemanip_control
+install(TARGETS avatar_telemanip_plant avatar_telemanip_control avatar_telemanip_station
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 if(TARGET avatar_telemanip_system)

@@ -1,12 +1,13 @@
-// avatar_telemanip/AvatarArm: the avatar arm controller (control::AvatarArmController, Eq. (9))
-// for one arm, answering each robot state as the Panda's interface calls its controller.
+// avatar_telemanip/AvatarArm: one avatar arm (station::AvatarArmStation: the Cartesian impedance
+// controller of Eq. (9)-(10) with its F/T tare and feedback numbering), answering each robot
+// state as the Panda's interface calls its controller. The station is what TeleopSystem runs;
+// this nodelet converts messages around it.
 //
 // Parameters: side (private, left | right); the station's robot_description and
 // station/arms/<side>/home (config/stations/avatar.yaml, the null-space posture) in the
-// nodelet's namespace; private, optional: ft_tare_samples (200), and the controller's
-// parameters reflex_wait_s, recover_retry_s, max_torque_step_nm, effort_limit_fraction,
-// velocity_feedforward, acceleration_feedforward, tuning_time_constant_s, future_stamp_tolerance_s;
-// the dynamic_reconfigure values of cfg/AvatarArm.cfg.
+// nodelet's namespace; private, optional: ft_calibration_file, and the keys
+// station::loadAvatarArmStationParameters reads (ft_tare_samples, reflex_wait_s, ...); the
+// dynamic_reconfigure values of cfg/AvatarArm.cfg.
 //
 // Topics (station namespace): <side>/arm_state (in), <side>/ft_raw (in), <side>/hand_pose_command
 // (in, from the operator; tcp_nodelay), <side>/arm_command (out, one per state),
@@ -48,16 +49,16 @@
 #include "avatar_telemanip/AvatarArmConfig.h"
 #include "avatar_telemanip/AvatarFeedback.h"
 #include "avatar_telemanip/HandPoseCommand.h"
-#include "avatar_telemanip/control/avatar_arm_controller.h"
 #include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
-#include "avatar_telemanip/nodelets/ft_tare.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
-#include "avatar_telemanip/nodelets/station_description.h"
-#include "avatar_telemanip/nodelets/tick_cost_histogram.h"
+#include "avatar_telemanip/nodelets/ros_parameter_source.h"
+#include "avatar_telemanip/station/avatar_arm_station.h"
+#include "avatar_telemanip/station/rate_meter.h"
+#include "avatar_telemanip/station/tick_cost_histogram.h"
 
 namespace avatar_telemanip {
 namespace nodelets {
@@ -88,43 +89,22 @@ class AvatarArmNodelet : public nodelet::Nodelet {
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
-    bool ordered_inputs = false;  // the synchronized simulation (nodelets/input_queue.h)
-    readOptional(nh, "ordered_inputs", ordered_inputs);
-    ros::NodeHandle input_nh = inputs_.handle(nh, ordered_inputs);
+    ros::NodeHandle input_nh = inputs_.handle(nh);  // ordered in the synchronized simulation
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    control::AvatarArmParameters p;
     try {
       side_ = readSide(pnh);
       const std::string prefix = "avatar/" + side_ + "/";
       const std::string urdf_xml = readRequired<std::string>(nh, "robot_description");
-      plant::ArmModel model(urdf_xml, prefix + "link0", prefix + "hand");
-      p.pose_torso_base = poseTorsoBase(urdf_xml, model, "avatar/torso", prefix + "hand");
-      p.pose_hand_sensor = poseTipLink(model, prefix + "ft_sensor");
-      readOptionalVector<7>(nh, "station/arms/" + side_ + "/home", p.nullspace_posture_rad);
-      readOptional(pnh, "reflex_wait_s", p.reflex_wait_s);
-      readOptional(pnh, "recover_retry_s", p.recover_retry_s);
-      readOptional(pnh, "max_torque_step_nm", p.max_torque_step_nm);
-      readOptional(pnh, "effort_limit_fraction", p.effort_limit_fraction);
-      readOptional(pnh, "velocity_feedforward", p.velocity_feedforward);
-      readOptional(pnh, "acceleration_feedforward", p.acceleration_feedforward);
-      readOptional(pnh, "tuning_time_constant_s", p.tuning_time_constant_s);
-      readOptional(pnh, "future_stamp_tolerance_s", p.command.future_stamp_tolerance_s);
-      readOptional(pnh, "max_command_age_s", p.command.max_command_age_s);
-      int tare_samples = 200;
-      readOptional(pnh, "ft_tare_samples", tare_samples);
-      checkRange(pnh, "ft_tare_samples", tare_samples, 1, 100000);
-      const MountedLoad load = mountedLoad(urdf_xml, prefix + "ft_sensor");
-      tare_ = std::make_unique<FtTare>(tare_samples, load.mass_kg, load.com_in_sensor_m);
-      sensor_index_ = model.linkIndex(prefix + "ft_sensor");
-      gravity_model_ = model.clone();
-      controller_ = std::make_unique<control::AvatarArmController>(model, p);
+      Vector7d home = Vector7d::Zero();
+      readOptionalVector<7>(nh, "station/arms/" + side_ + "/home", home);
+      station::AvatarArmStationParameters p;
+      station::loadAvatarArmStationParameters(RosParameterSource(pnh), p);
       std::string calibration_file;
       readOptional(pnh, "ft_calibration_file", calibration_file);
-      if (!calibration_file.empty()) {
-        controller_->setForceTorqueCalibration(
-            loadCalibration(pnh, calibration_file, prefix + "ft_sensor"));
-        started_.store(true);  // calibrated: no start-up tare
-      }
+      if (!calibration_file.empty())
+        p.calibration = loadCalibration(pnh, calibration_file, prefix + "ft_sensor");
+      station_ = std::make_unique<station::AvatarArmStation>(
+          urdf_xml, side_ == "left" ? plant::Side::kLeft : plant::Side::kRight, home, p);
     } catch (const std::exception& e) {
       NODELET_FATAL("AvatarArm: %s", e.what());
       throw;
@@ -137,8 +117,6 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     AvatarFeedback feedback_prototype;
     feedback_prototype.header.frame_id = "hand";
     feedback_pool_.init(32, feedback_prototype);
-    q_scratch_ = Eigen::VectorXd::Zero(kArmDof);
-    qd_scratch_ = Eigen::VectorXd::Zero(kArmDof);
 
     // --- wiring ----------------------------------------------------------------------------
     command_pub_ = nh.advertise<ArmCommand>(side_ + "/arm_command", 10);
@@ -164,18 +142,13 @@ class AvatarArmNodelet : public nodelet::Nodelet {
 
     recover_caller_.start(nh, side_ + "/recover", "AvatarArm " + side_);
     NODELET_INFO("AvatarArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
-                 side_.c_str(), tare_->result().mass_kg);
+                 side_.c_str(), station_->tare().result().mass_kg);
   }
 
   // --- the robot's thread (arm_state) ----------------------------------------------------
   void onState(const ArmState::ConstPtr& msg) {
-    const std::int64_t stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
-    if (!started_.load(std::memory_order_relaxed)) {
-      tareStep(*msg);
-      return;
-    }
     control::AvatarArmRobotState& state = state_scratch_;
-    state.stamp_ns = stamp_ns;
+    state.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
     for (int j = 0; j < kArmDof; ++j) {
       state.q_rad[j] = msg->q[j];
       state.qd_rad_per_s[j] = msg->dq[j];
@@ -184,11 +157,16 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     state.external_wrench_in_hand = fromMsg(msg->wrench_ext_hand);
     state.mode = fromMsgMode(msg->mode);
     state.reflex = fromMsgReflex(msg->reflex);
+    const bool was_started = station_->started();
     const auto update_start = std::chrono::steady_clock::now();
-    const control::AvatarArmOutput& out = controller_->update(state);
+    const station::AvatarArmStationOutput& out = station_->update(state);
+    if (!out.command_valid)
+      return;  // taring: the robot stays braked until the first command
     update_cost_.record(std::chrono::duration_cast<std::chrono::nanoseconds>(
                             std::chrono::steady_clock::now() - update_start)
                             .count());
+    if (!was_started)
+      tare_done_at_ = ros::WallTime::now();
 
     boost::shared_ptr<ArmCommand> command = command_pool_.acquire();
     command->header.stamp = msg->header.stamp;
@@ -199,59 +177,30 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     if (out.request_recover)
       recover_caller_.request();
 
-    const control::AvatarArmFeedback& f = controller_->feedback();
+    const control::AvatarFeedback& fb = out.feedback;
+    const control::AvatarArmFeedback& f = station_->controller().feedback();
     boost::shared_ptr<AvatarFeedback> feedback = feedback_pool_.acquire();
-    feedback->header.seq = static_cast<std::uint32_t>(++feedback_sequence_);
-    feedback->header.stamp.fromNSec(static_cast<std::uint64_t>(f.stamp_ns));
-    toMsg(f.sensor_wrench_in_hand, feedback->wrench_sensor_hand);
-    toMsg(f.external_wrench_in_hand, feedback->wrench_estimate_hand);
+    feedback->header.seq = static_cast<std::uint32_t>(fb.sequence);
+    feedback->header.stamp.fromNSec(static_cast<std::uint64_t>(fb.stamp_ns));
+    toMsg(fb.sensor_wrench_in_hand, feedback->wrench_sensor_hand);
+    toMsg(fb.panda_wrench_in_hand, feedback->wrench_estimate_hand);
     for (int j = 0; j < kArmDof; ++j)
-      feedback->q[j] = f.q_rad[j];
-    feedback->state = static_cast<std::uint8_t>(f.state);
+      feedback->q[j] = fb.q_rad[j];
+    feedback->state = static_cast<std::uint8_t>(fb.state);
     feedback->stop_reason = toMsgReflex(f.last_stop_reason);
     if (f.has_applied_command) {
-      feedback->last_command_stamp.fromNSec(static_cast<std::uint64_t>(f.last_command_stamp_ns));
+      feedback->last_command_stamp.fromNSec(static_cast<std::uint64_t>(fb.last_command_stamp_ns));
       feedback->last_command_seq = f.last_command_sequence;
     }
     feedback_pub_.publish(boost::shared_ptr<const AvatarFeedback>(feedback));
   }
 
-  /// Before the controller starts: average the raw F/T readings with the gravity direction of
-  /// the measured pose.
-  void tareStep(const ArmState& msg) {
-    ForceTorqueRaw raw;
-    if (!tare_buffer_.read(raw))
-      return;
-    for (int j = 0; j < kArmDof; ++j)
-      q_scratch_[j] = msg.q[j];
-    if (gravity_model_->setState(q_scratch_, qd_scratch_, false) != plant::StateStatus::kOk)
-      return;
-    const Eigen::Matrix3d r_base_sensor = gravity_model_->linkPose(sensor_index_).linear();
-    const Eigen::Vector3d gravity_in_sensor =
-        r_base_sensor.transpose() * gravity_model_->gravityInBase();
-    if (tare_->add(raw.wrench_in_sensor, gravity_in_sensor)) {
-      controller_->setForceTorqueCalibration(tare_->result());
-      started_.store(true);
-      tare_done_at_ = ros::WallTime::now();
-    }
-  }
-
   // --- subscriber threads ----------------------------------------------------------------
-  struct ForceTorqueRaw {
-    Vector6d wrench_in_sensor = Vector6d::Zero();
-  };
-
   void onForceTorque(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
-    if (!started_.load()) {
-      ForceTorqueRaw raw;
-      raw.wrench_in_sensor = fromMsg(msg->wrench);
-      tare_buffer_.write(raw);
-      return;
-    }
     control::ForceTorqueSample sample;
     sample.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
     sample.wrench_in_sensor = fromMsg(msg->wrench);
-    controller_->submitForceTorque(sample);
+    station_->submitForceTorque(sample);
   }
 
   void onPoseCommand(const ros::MessageEvent<const HandPoseCommand>& event) {
@@ -269,7 +218,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     const std::string& publisher = event.getPublisherName();
     c.publisher_id.assign(publisher.data(), publisher.size());
     c.publisher_count = static_cast<int>(pose_sub_.getNumPublishers());
-    controller_->submitCommand(c);
+    station_->submitCommand(c);
   }
 
   void onReconfigure(AvatarArmConfig& config, std::uint32_t) {
@@ -283,7 +232,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     t.jump_threshold_m = config.jump_threshold_translation;
     t.jump_threshold_rad = config.jump_threshold_rotation;
     try {
-      controller_->setTuning(t);
+      station_->setTuning(t);
       last_config_ = config;
     } catch (const std::invalid_argument& e) {
       // The server clamps to the cfg's limits but lets a NaN through: refused here. The server
@@ -296,19 +245,13 @@ class AvatarArmNodelet : public nodelet::Nodelet {
 
   // --- diagnostics -----------------------------------------------------------------------
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
-    if (!started_.load()) {
+    if (!station_->started()) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "taring the F/T sensor");
       return;
     }
-    controller_->readDiagnostics(diagnostics_snapshot_);
+    station_->controller().readDiagnostics(diagnostics_snapshot_);
     const control::AvatarArmDiagnostics& d = diagnostics_snapshot_;
-    const ros::WallTime now = ros::WallTime::now();
-    const double rate_hz =
-        last_diag_time_.isZero()
-            ? 0.0
-            : static_cast<double>(d.ticks - last_diag_ticks_) / (now - last_diag_time_).toSec();
-    last_diag_ticks_ = d.ticks;
-    last_diag_time_ = now;
+    const double rate_hz = loop_rate_.update(d.ticks, ros::WallTime::now().toSec());
     status.add("state", control::toString(d.state));
     status.add("loop rate [Hz]", rate_hz);
     status.add("ticks", d.ticks);
@@ -334,10 +277,10 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     status.add("command timeouts", d.command_timeouts);
     status.add("recover requests", d.recover_requests);
     status.add("F/T samples rejected", d.sensor_samples_rejected);
-    status.add("F/T force bias [N]", tare_->result().force_bias_n.norm());
+    status.add("F/T force bias [N]", station_->tare().result().force_bias_n.norm());
     status.add("translational stiffness [N/m]", d.tuning_applied.translational_stiffness_n_per_m);
     status.add("message pool misses", command_pool_.misses() + feedback_pool_.misses());
-    addWindow(status, "update cost", update_cost_.takeWindow());
+    station::addWindow(status, "update cost", update_cost_.takeWindow());
     if (d.state == control::AvatarArmState::kStopped) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "stopped by a safety reflex");
     } else if (d.publisher_conflict) {
@@ -350,14 +293,9 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   }
 
   std::string side_;
-  std::unique_ptr<control::AvatarArmController> controller_;
-  std::unique_ptr<plant::ArmModel> gravity_model_;  // the tare's sensor orientation
-  int sensor_index_ = -1;
-  std::unique_ptr<FtTare> tare_;
-  control::RealtimeBuffer<ForceTorqueRaw> tare_buffer_;
-  std::atomic<bool> started_{false};
+  std::unique_ptr<station::AvatarArmStation> station_;
   ros::WallTime tare_done_at_;
-  TickCostHistogram update_cost_;  // controller_->update() [ns], written by the robot's thread
+  station::TickCostHistogram update_cost_;  // station_->update() [ns], the robot's thread
 
   InputQueue inputs_;  // ft_sub_, pose_sub_
   ros::Subscriber state_sub_, ft_sub_, pose_sub_;
@@ -367,7 +305,6 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   std::uint64_t feedback_sequence_ = 0;
   control::AvatarArmRobotState state_scratch_;
   control::PoseCommand command_scratch_;
-  Eigen::VectorXd q_scratch_, qd_scratch_;
 
   boost::recursive_mutex reconfigure_mutex_;
   AvatarArmConfig last_config_ = AvatarArmConfig::__getDefault__();  // the tuning in force
@@ -375,8 +312,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
   control::AvatarArmDiagnostics diagnostics_snapshot_;
-  std::uint64_t last_diag_ticks_ = 0;
-  ros::WallTime last_diag_time_;
+  station::RateMeter loop_rate_;  // [Hz] robot states between diagnostics reports
 
   RecoverCaller recover_caller_;  // last member: its thread stops first
 };

@@ -41,23 +41,11 @@
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
+#include "avatar_telemanip/nodelets/ros_parameter_source.h"
+#include "avatar_telemanip/station/hand_parameters.h"
 
 namespace avatar_telemanip {
 namespace nodelets {
-
-namespace {
-
-void readFingerArray(const ros::NodeHandle& nh,
-                     const std::string& name,
-                     std::array<double, control::kGloveFingers>& value) {
-  Eigen::Matrix<double, control::kGloveFingers, 1> v =
-      Eigen::Map<const Eigen::Matrix<double, control::kGloveFingers, 1>>(value.data());
-  readOptionalVector<control::kGloveFingers>(nh, name, v);
-  for (int f = 0; f < control::kGloveFingers; ++f)
-    value[f] = v[f];
-}
-
-}  // namespace
 
 class AvatarHandNodelet : public nodelet::Nodelet {
  public:
@@ -66,9 +54,7 @@ class AvatarHandNodelet : public nodelet::Nodelet {
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
-    bool ordered_inputs = false;  // the synchronized simulation (nodelets/input_queue.h)
-    readOptional(nh, "ordered_inputs", ordered_inputs);
-    ros::NodeHandle input_nh = inputs_.handle(nh, ordered_inputs);
+    ros::NodeHandle input_nh = inputs_.handle(nh);  // ordered in the synchronized simulation
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     try {
       side_ = readSide(pnh);
@@ -78,16 +64,11 @@ class AvatarHandNodelet : public nodelet::Nodelet {
         throw ParameterError("parameter '" + qualified(nh, hand_param) + "' = '" + hand_ +
                              "' must be svh or sih");
       }
-      control::AvatarHandParameters p;
-      readOptional(pnh, "comm_timeout_s", p.comm_timeout_s);
-      readOptional(pnh, "max_sample_age_s", p.max_sample_age_s);
-      readOptional(pnh, "future_stamp_tolerance_s", p.future_stamp_tolerance_s);
-      readFingerArray(pnh, "brake_on_current_a", p.brake_on_current_a);
-      readFingerArray(pnh, "brake_off_current_a", p.brake_off_current_a);
-      control::HandMapping mapping =
-          hand_ == "svh" ? control::HandMapping::defaultSvh() : control::HandMapping::defaultSih();
-      calibrate(pnh, mapping);
-      controller_ = std::make_unique<control::AvatarHandController>(std::move(mapping), p);
+      station::AvatarHandStationParameters p;
+      station::loadAvatarHandParameters(RosParameterSource(pnh), p);
+      calibrated_ = p.calibration.has_value();
+      controller_ = std::make_unique<control::AvatarHandController>(
+          station::avatarHandMapping(hand_, p), p.controller);
     } catch (const std::exception& e) {
       NODELET_FATAL("AvatarHand: %s", e.what());
       throw;
@@ -122,29 +103,6 @@ class AvatarHandNodelet : public nodelet::Nodelet {
         ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->force_update(); });
     NODELET_INFO("AvatarHand %s: %s, %d channels, %s", side_.c_str(), hand_.c_str(), channels,
                  calibrated_ ? "calibrated to the operator" : "nominal glove ranges");
-  }
-
-  /// The operator's calibration poses, when given (all three).
-  void calibrate(const ros::NodeHandle& pnh, control::HandMapping& mapping) {
-    const char* names[] = {"calibration/open_hand", "calibration/fist",
-                           "calibration/thumb_opposed"};
-    int present = 0;
-    for (const char* name : names)
-      present += pnh.hasParam(name) ? 1 : 0;
-    if (present == 0)
-      return;
-    if (present != 3) {
-      throw ParameterError("parameters '" + qualified(pnh, "calibration") +
-                           "/{open_hand, fist, thumb_opposed}': give all three poses or none");
-    }
-    std::array<control::HandCalibration, 3> poses;
-    for (int i = 0; i < 3; ++i) {
-      control::GloveVector v = control::GloveVector::Zero();
-      readOptionalVector<control::kGloveJoints>(pnh, names[i], v);
-      poses[i].glove_rad = v;
-    }
-    mapping.calibrate(poses[0], poses[1], poses[2]);
-    calibrated_ = true;
   }
 
   // --- the hand's thread (hand_state) ----------------------------------------------------

@@ -3,9 +3,9 @@
 // the station launches' link_delay_ms, link_drop). The synchronized mode does not use it: there
 // the plants carry the link themselves, in ticks (StationPlant, sync:=true).
 //
-// Parameters (private): direction (to_avatar | to_operator); optional: delay_ms (0, [0, 1000]),
+// Parameters (private): direction (to_avatar | to_operator); optional: delay_ms (0, [0, 10000]),
 // drop (0, the fraction [0, 1] of messages dropped, decided per message from its stamp's tick,
-// its stream and side as in the synchronized mode: nodelets/link_drop.h), drop_seed (1),
+// its stream and side by station::LinkModel, as in the synchronized mode), drop_seed (1),
 // from_ns and to_ns (to_avatar: /operator/link -> /avatar; to_operator: /avatar ->
 // /operator/link).
 //
@@ -35,8 +35,9 @@
 #include "avatar_telemanip/FingerBrakes.h"
 #include "avatar_telemanip/GloveState.h"
 #include "avatar_telemanip/HandPoseCommand.h"
-#include "avatar_telemanip/nodelets/link_drop.h"
 #include "avatar_telemanip/nodelets/params.h"
+#include "avatar_telemanip/nodelets/ros_parameter_source.h"
+#include "avatar_telemanip/station/link_model.h"
 
 namespace avatar_telemanip {
 namespace nodelets {
@@ -62,11 +63,10 @@ class DelayedStream : public DelayedStreamBase {
                 const std::string& from,
                 const std::string& to,
                 Clock::duration delay,
-                double drop,
-                std::uint64_t seed,
-                int stream,
+                const station::LinkModel& link,
+                station::LinkStream stream,
                 int side)
-      : delay_(delay), drop_(drop), seed_(seed), stream_(stream), side_(side) {
+      : delay_(delay), link_(link), stream_(stream), side_(side) {
     ring_.resize(kRingSize);
     pub_ = nh.advertise<M>(to, 10);
     sub_ = nh.subscribe<M>(from, 10, &DelayedStream::onMessage, this,
@@ -92,8 +92,9 @@ class DelayedStream : public DelayedStreamBase {
   };
 
   void onMessage(const boost::shared_ptr<const M>& msg) {
-    if (drop_ > 0.0 && linkDropDraw(seed_, linkTickOfStampNs(msg->header.stamp.toNSec()), stream_,
-                                    side_) < drop_) {
+    const std::int64_t tick = station::LinkModel::tickOfStampNs(
+        static_cast<std::int64_t>(msg->header.stamp.toNSec()));
+    if (!link_.delivers(tick, stream_, side_)) {
       dropped.fetch_add(1, std::memory_order_relaxed);
       return;
     }
@@ -109,9 +110,9 @@ class DelayedStream : public DelayedStreamBase {
   }
 
   Clock::duration delay_;
-  double drop_;
-  std::uint64_t seed_;
-  int stream_, side_;
+  const station::LinkModel& link_;  // the nodelet's
+  station::LinkStream stream_;
+  int side_;
   std::vector<Entry> ring_;
   std::atomic<std::size_t> head_{0}, tail_{0};
   ros::Publisher pub_;
@@ -132,8 +133,8 @@ class LinkRelayNodelet : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    double delay_ms = 0.0, drop = 0.0;
-    int seed = 1;
+    station::LinkModelParameters link;
+    link.delay_s = 0.0;
     std::string from_ns, to_ns;
     try {
       direction_ = readRequired<std::string>(pnh, "direction");
@@ -141,11 +142,8 @@ class LinkRelayNodelet : public nodelet::Nodelet {
         throw ParameterError("parameter '" + qualified(pnh, "direction") + "' = '" + direction_ +
                              "' must be to_avatar or to_operator");
       }
-      readOptional(pnh, "delay_ms", delay_ms);
-      checkRange(pnh, "delay_ms", delay_ms, 0.0, 1000.0);
-      readOptional(pnh, "drop", drop);
-      checkRange(pnh, "drop", drop, 0.0, 1.0);
-      readOptional(pnh, "drop_seed", seed);
+      station::loadLinkModelParameters(RosParameterSource(pnh), "", link);
+      link_ = std::make_unique<station::LinkModel>(link);
       const bool to_avatar = direction_ == "to_avatar";
       from_ns = to_avatar ? "/operator/link" : "/avatar";
       to_ns = to_avatar ? "/avatar" : "/operator/link";
@@ -155,24 +153,24 @@ class LinkRelayNodelet : public nodelet::Nodelet {
       NODELET_FATAL("LinkRelay: %s", e.what());
       throw;
     }
-    delay_ms_ = delay_ms;
+    delay_ms_ = link.delay_s * 1000.0;
     const auto delay = std::chrono::duration_cast<Clock::duration>(
-        std::chrono::duration<double, std::milli>(delay_ms));
-    const auto s = static_cast<std::uint64_t>(seed);
+        std::chrono::duration<double>(link.delay_s));
+    const station::LinkModel& l = *link_;
     for (int side = 0; side < 2; ++side) {
       const std::string name = side == 0 ? "left" : "right";
       const std::string from = from_ns + "/" + name + "/";
       const std::string to = to_ns + "/" + name + "/";
       if (direction_ == "to_avatar") {
         streams_.push_back(std::make_unique<DelayedStream<HandPoseCommand>>(
-            nh, from + "hand_pose_command", to + "hand_pose_command", delay, drop, s, 0, side));
+            nh, from + "hand_pose_command", to + "hand_pose_command", delay, l, station::LinkStream::kArm, side));
         streams_.push_back(std::make_unique<DelayedStream<GloveState>>(
-            nh, from + "glove_state", to + "glove_state", delay, drop, s, 1, side));
+            nh, from + "glove_state", to + "glove_state", delay, l, station::LinkStream::kHand, side));
       } else {
         streams_.push_back(std::make_unique<DelayedStream<AvatarFeedback>>(
-            nh, from + "feedback", to + "feedback", delay, drop, s, 0, side));
+            nh, from + "feedback", to + "feedback", delay, l, station::LinkStream::kArm, side));
         streams_.push_back(std::make_unique<DelayedStream<FingerBrakes>>(
-            nh, from + "finger_brakes", to + "finger_brakes", delay, drop, s, 1, side));
+            nh, from + "finger_brakes", to + "finger_brakes", delay, l, station::LinkStream::kHand, side));
       }
     }
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
@@ -184,7 +182,7 @@ class LinkRelayNodelet : public nodelet::Nodelet {
     running_.store(true);
     thread_ = std::thread(&LinkRelayNodelet::loop, this);
     NODELET_INFO("LinkRelay %s: %s -> %s, delay %.1f ms, drop %.3f", direction_.c_str(),
-                 from_ns.c_str(), to_ns.c_str(), delay_ms, drop);
+                 from_ns.c_str(), to_ns.c_str(), delay_ms_, link.drop);
   }
 
   void loop() {
@@ -218,6 +216,7 @@ class LinkRelayNodelet : public nodelet::Nodelet {
 
   std::string direction_;
   double delay_ms_ = 0.0;  // [ms]
+  std::unique_ptr<station::LinkModel> link_;  // which messages arrive (streams_ refer to it)
   std::vector<std::unique_ptr<DelayedStreamBase>> streams_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::WallTimer diagnostics_timer_;

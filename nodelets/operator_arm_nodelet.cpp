@@ -1,14 +1,15 @@
-// avatar_telemanip/OperatorArm: the operator arm torque controller (control::OperatorArmController,
-// Eq. (1)) for one arm, answering each robot state, and the source of the avatar's pose commands.
+// avatar_telemanip/OperatorArm: one operator arm (station::OperatorArmStation: the torque
+// controller of Eq. (1) with its F/T tare, wrench correction and feedback numbering), answering
+// each robot state, and the source of the avatar's pose commands. The station is what
+// TeleopSystem runs; this nodelet converts messages around it.
 //
 // Parameters: side (private, left | right); in the nodelet's (station) namespace:
 // robot_description (the operator station), avatar_description (the avatar station's URDF, for the
 // predictive avatar model), station/arms/<side>/home (null-space pose), avatar_station/arms/<side>/
 // home (the avatar's home, the prediction's seed); private, optional: avatar_ns ("/avatar"),
-// ft_tare_samples (200), telemetry_rate (100 Hz), feedback_timeout_s, torque_rate_limit_nm_per_s,
-// fault_decay_time_s, tuning_time_constant_s, reflex_wait_s, recover_retry_s; the
-// dynamic_reconfigure values of
-// cfg/OperatorArm.cfg.
+// telemetry_rate (100 Hz), ft_calibration_file, and the keys
+// station::loadOperatorArmStationParameters reads (ft_tare_samples, feedback_timeout_s, ...); the
+// dynamic_reconfigure values of cfg/OperatorArm.cfg.
 //
 // Topics: <side>/arm_state, <side>/ft_raw (in, station namespace), <avatar_ns>/<side>/feedback (in,
 // tcp_nodelay), <side>/recover (service client: a reflex stop is recovered after reflex_wait_s),
@@ -17,15 +18,8 @@
 // seq +1 per pose), <side>/telemetry (std_msgs/Float64MultiArray, rate-gated; the layout's label
 // names the fields).
 //
-// Feedback sequence numbers: the avatar arm numbers its feedback from 1 each time it starts. A
-// new connection on the feedback topic (the avatar station restarted) continues the numbering
-// after the last sample taken, so the controller's check "newer than the last accepted" holds
-// within a connection without refusing a restarted avatar for as long as the previous one ran.
-//
-// The F/T wrench: tared at start-up (the arm stands braked until the first command; the glove
-// adapter's weight is known from the URDF, the rest of the mean reading is the bias, including
-// whatever the resting hand applies), then every tick corrected for bias and load at the measured
-// pose and carried into the hand frame.
+// Feedback connections: each new connection on the feedback topic (the avatar station
+// restarted) is counted and handed to the station with the sample (its numbering rule).
 //
 // Threading model: arm_state on the nodelet's single-threaded queue runs update() and publishes
 // from message pools (no allocation, no lock, no strings); ft_raw and feedback arrive on the
@@ -54,16 +48,16 @@
 #include "avatar_telemanip/AvatarFeedback.h"
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/OperatorArmConfig.h"
-#include "avatar_telemanip/control/ft_calibration.h"
-#include "avatar_telemanip/control/operator_arm_controller.h"
 #include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
-#include "avatar_telemanip/nodelets/ft_tare.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/recover_caller.h"
-#include "avatar_telemanip/nodelets/station_description.h"
-#include "avatar_telemanip/nodelets/tick_cost_histogram.h"
+#include "avatar_telemanip/nodelets/robot_contract.h"
+#include "avatar_telemanip/nodelets/ros_parameter_source.h"
+#include "avatar_telemanip/station/operator_arm_station.h"
+#include "avatar_telemanip/station/rate_meter.h"
+#include "avatar_telemanip/station/tick_cost_histogram.h"
 
 namespace avatar_telemanip {
 namespace nodelets {
@@ -89,16 +83,9 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   ~OperatorArmNodelet() override { inputs_.shutdown({&ft_sub_, &feedback_sub_}); }
 
  private:
-  struct ForceTorqueRaw {
-    Vector6d wrench_in_sensor = Vector6d::Zero();
-    std::int64_t stamp_ns = 0;  // [ns] the sample's header stamp
-  };
-
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
-    bool ordered_inputs = false;  // the synchronized simulation (nodelets/input_queue.h)
-    readOptional(nh, "ordered_inputs", ordered_inputs);
-    ros::NodeHandle input_nh = inputs_.handle(nh, ordered_inputs);
+    ros::NodeHandle input_nh = inputs_.handle(nh);  // ordered in the synchronized simulation
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     std::string avatar_ns = "/avatar";
     try {
@@ -106,46 +93,23 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       readOptional(pnh, "avatar_ns", avatar_ns);
       readOptional(pnh, "telemetry_rate", telemetry_rate_hz_);
       checkRange(pnh, "telemetry_rate", telemetry_rate_hz_, 1.0, 1000.0);
-      const std::string op = "operator/" + side_ + "/";
-      const std::string av = "avatar/" + side_ + "/";
       const std::string operator_xml = readRequired<std::string>(nh, "robot_description");
       const std::string avatar_xml = readRequired<std::string>(nh, "avatar_description");
-      plant::ArmModel operator_model(operator_xml, op + "link0", op + "hand");
-      plant::ArmModel avatar_model(avatar_xml, av + "link0", av + "hand");
-      const Eigen::Isometry3d pose_torso_operator_base =
-          poseTorsoBase(operator_xml, operator_model, "operator/torso", op + "hand");
-      const Eigen::Isometry3d pose_torso_avatar_base =
-          poseTorsoBase(avatar_xml, avatar_model, "avatar/torso", av + "hand");
-      pose_hand_sensor_ = poseTipLink(operator_model, op + "ft_sensor");
+      Vector7d operator_home = Vector7d::Zero();
       Vector7d avatar_home = Vector7d::Zero();
+      readOptionalVector<7>(nh, "station/arms/" + side_ + "/home", operator_home);
       readOptionalVector<7>(nh, "avatar_station/arms/" + side_ + "/home", avatar_home);
-
-      control::OperatorArmControllerParams p;
-      readOptionalVector<7>(nh, "station/arms/" + side_ + "/home", p.null_space_q_rad);
-      readOptional(pnh, "feedback_timeout_s", p.feedback_timeout_s);
-      readOptional(pnh, "torque_rate_limit_nm_per_s", p.torque_rate_limit_nm_per_s);
-      readOptional(pnh, "fault_decay_time_s", p.fault_decay_time_s);
-      readOptional(pnh, "tuning_time_constant_s", p.tuning_time_constant_s);
-      readOptional(pnh, "reflex_wait_s", p.reflex_wait_s);
-      readOptional(pnh, "recover_retry_s", p.recover_retry_s);
-
-      int tare_samples = 200;
-      readOptional(pnh, "ft_tare_samples", tare_samples);
-      checkRange(pnh, "ft_tare_samples", tare_samples, 1, 100000);
-      const MountedLoad load = mountedLoad(operator_xml, op + "ft_sensor");
-      tare_ = std::make_unique<FtTare>(tare_samples, load.mass_kg, load.com_in_sensor_m);
-      sensor_index_ = operator_model.linkIndex(op + "ft_sensor");
-      sensor_model_ = operator_model.clone();
-      controller_ = std::make_unique<control::OperatorArmController>(
-          operator_model, pose_torso_operator_base, avatar_model, pose_torso_avatar_base,
-          avatar_home, p);
+      station::OperatorArmStationParameters p;
+      station::loadOperatorArmStationParameters(RosParameterSource(pnh), p);
       std::string calibration_file;
       readOptional(pnh, "ft_calibration_file", calibration_file);
       if (!calibration_file.empty()) {
-        calibration_ =
-            control::FtCalibration(loadCalibration(pnh, calibration_file, op + "ft_sensor"));
-        started_ = true;  // calibrated: no start-up tare
+        p.calibration =
+            loadCalibration(pnh, calibration_file, "operator/" + side_ + "/ft_sensor");
       }
+      station_ = std::make_unique<station::OperatorArmStation>(
+          operator_xml, avatar_xml, side_ == "left" ? plant::Side::kLeft : plant::Side::kRight,
+          operator_home, avatar_home, p);
     } catch (const std::exception& e) {
       NODELET_FATAL("OperatorArm: %s", e.what());
       throw;
@@ -156,7 +120,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     command_prototype.tau.assign(kArmDof, 0.0);
     command_pool_.init(32, command_prototype);
     HandPoseCommand pose_prototype;
-    pose_prototype.header.frame_id = controller_->params().pose_frame_id;
+    pose_prototype.header.frame_id = station_->controller().params().pose_frame_id;
     pose_pool_.init(32, pose_prototype);
     std_msgs::Float64MultiArray telemetry_prototype;
     telemetry_prototype.layout.dim.resize(1);
@@ -165,8 +129,6 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     telemetry_prototype.layout.dim[0].stride = kTelemetrySize;
     telemetry_prototype.data.assign(kTelemetrySize, 0.0);
     telemetry_pool_.init(8, telemetry_prototype);
-    q_scratch_ = Eigen::VectorXd::Zero(kArmDof);
-    qd_scratch_ = Eigen::VectorXd::Zero(kArmDof);
     telemetry_every_ = std::max(1, static_cast<int>(1000.0 / telemetry_rate_hz_ + 0.5));
 
     // --- wiring ----------------------------------------------------------------------------
@@ -194,55 +156,28 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     diagnostics_timer_ = nh.createTimer(
         ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->force_update(); });
     NODELET_INFO("OperatorArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
-                 side_.c_str(), tare_->result().mass_kg);
-  }
-
-  /// Gravity [m/s^2] in the sensor frame at the measured joints; false when the model refuses
-  /// them.
-  bool gravityInSensor(const ArmState& msg, Eigen::Vector3d& gravity_in_sensor) {
-    for (int j = 0; j < kArmDof; ++j)
-      q_scratch_[j] = msg.q[j];
-    if (sensor_model_->setState(q_scratch_, qd_scratch_, false) != plant::StateStatus::kOk) {
-      return false;
-    }
-    gravity_in_sensor.noalias() = sensor_model_->linkPose(sensor_index_).linear().transpose() *
-                                  sensor_model_->gravityInBase();
-    return true;
+                 side_.c_str(), station_->tare().result().mass_kg);
   }
 
   // --- the robot's thread (arm_state) ----------------------------------------------------
   void onState(const ArmState::ConstPtr& msg) {
-    Eigen::Vector3d gravity_in_sensor;
-    const bool have_gravity = gravityInSensor(*msg, gravity_in_sensor);
-    const bool have_raw = ft_buffer_.pull();
-    if (!started_) {
-      if (have_raw && have_gravity &&
-          tare_->add(ft_buffer_.latest().wrench_in_sensor, gravity_in_sensor)) {
-        calibration_ = control::FtCalibration(tare_->result());
-        started_ = true;
-      }
-      return;
-    }
     control::OperatorRobotState& state = state_scratch_;
     state.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
     for (int j = 0; j < kArmDof; ++j) {
       state.q_rad[j] = msg->q[j];
       state.qd_rad_per_s[j] = msg->dq[j];
     }
-    state.mode = static_cast<control::RobotMode>(msg->mode);
-    Vector6d wrench_in_sensor;
-    if (have_gravity && calibration_.correct(ft_buffer_.latest().wrench_in_sensor,
-                                             gravity_in_sensor, wrench_in_sensor)) {
-      // Carry the wrench from the sensor origin to the hand frame origin, hand axes.
-      state.ft_wrench_in_hand = control::wrenchAtFrame(pose_hand_sensor_, wrench_in_sensor);
-    }
-    if (ft_buffer_.latest().stamp_ns > 0)
-      ft_age_.record(state.stamp_ns - ft_buffer_.latest().stamp_ns);
+    state.mode = control::toRobotMode(fromMsgMode(msg->mode));
     const auto update_start = std::chrono::steady_clock::now();
-    const control::OperatorArmOutput& out = controller_->update(state);
+    const station::OperatorArmStationOutput& station_out = station_->update(state);
+    if (!station_out.command_valid)
+      return;  // taring: the robot stays braked until the first command
     update_cost_.record(std::chrono::duration_cast<std::chrono::nanoseconds>(
                             std::chrono::steady_clock::now() - update_start)
                             .count());
+    if (station_out.ft_stamp_ns > 0)
+      ft_age_.record(state.stamp_ns - station_out.ft_stamp_ns);
+    const control::OperatorArmOutput& out = station_->controllerOutput();
     if (out.request_recover)
       recover_caller_.request();
 
@@ -304,10 +239,10 @@ class OperatorArmNodelet : public nodelet::Nodelet {
 
   // --- subscriber threads ----------------------------------------------------------------
   void onForceTorque(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
-    ForceTorqueRaw raw;
+    station::RawWrench raw;
     raw.wrench_in_sensor = fromMsg(msg->wrench);
     raw.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
-    ft_buffer_.write(raw);
+    station_->submitForceTorque(raw);
   }
 
   void onFeedback(const ros::MessageEvent<const AvatarFeedback>& event) {
@@ -316,13 +251,12 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     if (connection != feedback_connection_) {
       // Held, so that a later connection cannot reuse the address.
       feedback_connection_ = connection;
-      feedback_sequence_offset_ = feedback_sequence_last_;
+      ++feedback_connection_count_;
     }
     control::AvatarFeedback& f = feedback_scratch_;
     f.frame_id.assign(msg->header.frame_id.data(), msg->header.frame_id.size());
     f.joint_count = kArmDof;
-    f.sequence = feedback_sequence_offset_ + msg->header.seq;
-    feedback_sequence_last_ = std::max(feedback_sequence_last_, f.sequence);
+    f.sequence = msg->header.seq;
     f.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
     f.last_command_stamp_ns = static_cast<std::int64_t>(msg->last_command_stamp.toNSec());
     f.sensor_wrench_in_hand = fromMsg(msg->wrench_sensor_hand);
@@ -331,11 +265,11 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       f.q_rad[j] = msg->q[j];
     const int stopped = static_cast<int>(AvatarFeedback::STATE_STOPPED);
     f.state = static_cast<control::AvatarArmState>(std::min(static_cast<int>(msg->state), stopped));
-    controller_->submitFeedback(f);
+    station_->submitFeedback(f, feedback_connection_count_);
   }
 
   void onReconfigure(OperatorArmConfig& config, std::uint32_t) {
-    control::OperatorArmTuning t = controller_->params().initialTuning();
+    control::OperatorArmTuning t = station_->controller().params().initialTuning();
     t.command_gain = config.command_gain;
     t.feedback_gain = config.feedback_gain;
     t.torque_feedback_scale = config.torque_feedback_scale;
@@ -352,9 +286,9 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     t.observer_rise_time_s = config.observer_rise_time;
     t.observer_bin = config.observer_bin;
     t.null_space_stiffness_nm_per_rad = config.nullspace_stiffness;
-    controller_->setForceFeedbackEnabled(config.force_feedback);
+    station_->setForceFeedbackEnabled(config.force_feedback);
     try {
-      controller_->submitTuning(t);
+      station_->submitTuning(t);
     } catch (const std::invalid_argument& e) {
       NODELET_ERROR("OperatorArm %s: tuning refused: %s", side_.c_str(), e.what());
     }
@@ -362,18 +296,12 @@ class OperatorArmNodelet : public nodelet::Nodelet {
 
   // --- diagnostics -----------------------------------------------------------------------
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
-    if (!started_) {
+    if (!station_->started()) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "taring the F/T sensor");
       return;
     }
     const std::uint64_t ticks = ticks_.load();
-    const ros::WallTime now = ros::WallTime::now();
-    const double rate_hz =
-        last_diag_time_.isZero()
-            ? 0.0
-            : static_cast<double>(ticks - last_diag_ticks_) / (now - last_diag_time_).toSec();
-    last_diag_ticks_ = ticks;
-    last_diag_time_ = now;
+    const double rate_hz = loop_rate_.update(ticks, ros::WallTime::now().toSec());
     const auto controller_status = static_cast<control::OperatorControllerStatus>(status_.load());
     status.add("status", control::toString(controller_status));
     status.add("loop rate [Hz]", rate_hz);
@@ -389,11 +317,11 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     status.add("bad robot states", bad_states_.load());
     status.add("non-finite terms", non_finite_.load());
     status.add("avatar IK not converged", ik_not_converged_.load());
-    status.add("F/T force bias [N]", tare_->result().force_bias_n.norm());
+    status.add("F/T force bias [N]", station_->tare().result().force_bias_n.norm());
     status.add("message pool misses",
                command_pool_.misses() + pose_pool_.misses() + telemetry_pool_.misses());
-    addWindow(status, "update cost", update_cost_.takeWindow());
-    addWindow(status, "F/T sample age", ft_age_.takeWindow());
+    station::addWindow(status, "update cost", update_cost_.takeWindow());
+    station::addWindow(status, "F/T sample age", ft_age_.takeWindow());
     if (controller_status == control::OperatorControllerStatus::kBadState ||
         controller_status == control::OperatorControllerStatus::kNonFiniteTerm) {
       status.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
@@ -411,16 +339,9 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   double telemetry_rate_hz_ = 100.0;  // [Hz]
   int telemetry_every_ = 10;          // [ticks]
   int telemetry_counter_ = 0;
-  std::unique_ptr<control::OperatorArmController> controller_;
-  std::unique_ptr<plant::ArmModel> sensor_model_;  // the sensor's orientation for gravity
-  int sensor_index_ = -1;
-  Eigen::Isometry3d pose_hand_sensor_ = Eigen::Isometry3d::Identity();
-  std::unique_ptr<FtTare> tare_;
-  control::FtCalibration calibration_;
-  std::atomic<bool> started_{false};  // the tare is done
-  control::RealtimeBuffer<ForceTorqueRaw> ft_buffer_;
-  TickCostHistogram update_cost_;  // controller_->update() [ns], written by the robot's thread
-  TickCostHistogram ft_age_;       // [ns] the state's stamp minus that of the F/T sample it used
+  std::unique_ptr<station::OperatorArmStation> station_;
+  station::TickCostHistogram update_cost_;  // station_->update() [ns], the robot's thread
+  station::TickCostHistogram ft_age_;  // [ns] the state's stamp minus that of its F/T sample
 
   InputQueue inputs_;  // ft_sub_, feedback_sub_
   ros::Subscriber state_sub_, ft_sub_, feedback_sub_;
@@ -431,16 +352,13 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   control::OperatorRobotState state_scratch_;
   control::AvatarFeedback feedback_scratch_;
   boost::shared_ptr<ros::M_string> feedback_connection_;  // of the last feedback sample
-  std::uint64_t feedback_sequence_offset_ = 0;  // added to the connection's sequence numbers
-  std::uint64_t feedback_sequence_last_ = 0;    // the largest sequence handed on
-  Eigen::VectorXd q_scratch_, qd_scratch_;
+  std::uint64_t feedback_connection_count_ = 0;  // connections seen (the station's numbering)
 
   boost::recursive_mutex reconfigure_mutex_;
   std::unique_ptr<dynamic_reconfigure::Server<OperatorArmConfig>> reconfigure_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
-  std::uint64_t last_diag_ticks_ = 0;
-  ros::WallTime last_diag_time_;
+  station::RateMeter loop_rate_;  // [Hz] robot states between diagnostics reports
   std::atomic<std::uint64_t> ticks_{0};
   std::atomic<double> beta_{1.0};
   std::atomic<int> status_{0};

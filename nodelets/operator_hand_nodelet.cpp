@@ -33,6 +33,8 @@
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
+#include "avatar_telemanip/nodelets/ros_parameter_source.h"
+#include "avatar_telemanip/station/hand_parameters.h"
 
 namespace avatar_telemanip {
 namespace nodelets {
@@ -44,17 +46,14 @@ class OperatorHandNodelet : public nodelet::Nodelet {
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
-    bool ordered_inputs = false;  // the synchronized simulation (nodelets/input_queue.h)
-    readOptional(nh, "ordered_inputs", ordered_inputs);
-    ros::NodeHandle input_nh = inputs_.handle(nh, ordered_inputs);
+    ros::NodeHandle input_nh = inputs_.handle(nh);  // ordered in the synchronized simulation
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     std::string avatar_ns = "/avatar";
     try {
       side_ = readSide(pnh);
       readOptional(pnh, "avatar_ns", avatar_ns);
       control::OperatorHandParameters p;
-      readOptional(pnh, "brake_timeout_s", p.timeout_s);
-      readOptional(pnh, "brake_max_age_s", p.max_age_s);
+      station::loadOperatorHandParameters(RosParameterSource(pnh), p);
       controller_ = std::make_unique<control::OperatorHandController>(p);
     } catch (const std::exception& e) {
       NODELET_FATAL("OperatorHand: %s", e.what());

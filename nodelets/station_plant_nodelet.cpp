@@ -95,11 +95,13 @@
 #include "avatar_telemanip/HandState.h"
 #include "avatar_telemanip/LinkFrame.h"
 #include "avatar_telemanip/control/realtime_buffer.h"
-#include "avatar_telemanip/nodelets/link_drop.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
+#include "avatar_telemanip/nodelets/ros_parameter_source.h"
+#include "avatar_telemanip/station/link_model.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
-#include "avatar_telemanip/nodelets/tick_cost_histogram.h"
+#include "avatar_telemanip/station/rate_meter.h"
+#include "avatar_telemanip/station/tick_cost_histogram.h"
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/plant/station_simulator.h"
 
@@ -138,7 +140,7 @@ class QueuedCall : public ros::CallbackInterface {
 };
 
 std::int64_t tickOfStamp(const ros::Time& stamp) {
-  return static_cast<std::int64_t>(linkTickOfStampNs(stamp.toNSec()));
+  return station::LinkModel::tickOfStampNs(static_cast<std::int64_t>(stamp.toNSec()));
 }
 
 /// StationSimulatorConfig::load reads the URDF from a file: hand it the parameter's text through
@@ -528,17 +530,12 @@ class StationPlantNodelet : public nodelet::Nodelet {
     readOptional(pnh, "sync_start_timeout", sync_start_timeout_s_);
     checkRange(pnh, "sync_start_timeout", sync_start_timeout_s_, 0.0, 3600.0);
     readOptional(pnh, "publish_clock", publish_clock_);
-    double delay_ms = 1.0;
-    readOptional(pnh, "link_delay_ms", delay_ms);
-    checkRange(pnh, "link_delay_ms", delay_ms, 0.0, 10000.0);
+    station::LinkModelParameters link;
+    station::loadLinkModelParameters(RosParameterSource(pnh), "link_", link);
+    link_ = std::make_unique<station::LinkModel>(link);
     // A message answers a state and reaches the other station with its next state at the
     // earliest: 0 ms is one tick.
-    link_delay_ticks_ = std::max<std::int64_t>(1, std::llround(delay_ms));
-    readOptional(pnh, "link_drop", link_drop_);
-    checkRange(pnh, "link_drop", link_drop_, 0.0, 1.0);
-    int seed = 1;
-    readOptional(pnh, "link_drop_seed", seed);
-    link_drop_seed_ = static_cast<std::uint64_t>(seed);
+    link_delay_ticks_ = std::max<std::int64_t>(1, link.delayTicks());
     const bool avatar = station_ == "avatar";
     link_ns_ = avatar ? "" : "link";
     readOptional(pnh, "link_ns", link_ns_);
@@ -852,8 +849,8 @@ class StationPlantNodelet : public nodelet::Nodelet {
     delivered_up_to_ = std::max(delivered_up_to_, due);
   }
 
-  bool dropped(std::uint64_t tick, int stream, int side) {
-    if (link_drop_ <= 0.0 || linkDropDraw(link_drop_seed_, tick, stream, side) >= link_drop_)
+  bool dropped(std::uint64_t tick, station::LinkStream stream, int side) {
+    if (link_->delivers(static_cast<std::int64_t>(tick), stream, side))
       return false;
     messages_dropped_.fetch_add(1, std::memory_order_relaxed);
     return true;
@@ -862,22 +859,22 @@ class StationPlantNodelet : public nodelet::Nodelet {
   void relay(const LinkFrame& frame) {
     for (int s = 0; s < plant::kNumSides; ++s) {
       SyncSide& ss = sync_sides_[s];
-      if (frame.pose_valid[s] && !dropped(frame.tick, 0, s)) {
+      if (frame.pose_valid[s] && !dropped(frame.tick, station::LinkStream::kArm, s)) {
         boost::shared_ptr<HandPoseCommand> m = ss.pose_pool.acquire();
         *m = frame.pose[s];
         ss.in_a.publish(boost::shared_ptr<const HandPoseCommand>(m));
       }
-      if (frame.glove_valid[s] && !dropped(frame.tick, 1, s)) {
+      if (frame.glove_valid[s] && !dropped(frame.tick, station::LinkStream::kHand, s)) {
         boost::shared_ptr<GloveState> m = ss.glove_pool.acquire();
         *m = frame.glove[s];
         ss.in_b.publish(boost::shared_ptr<const GloveState>(m));
       }
-      if (frame.feedback_valid[s] && !dropped(frame.tick, 0, s)) {
+      if (frame.feedback_valid[s] && !dropped(frame.tick, station::LinkStream::kArm, s)) {
         boost::shared_ptr<AvatarFeedback> m = ss.feedback_pool.acquire();
         *m = frame.feedback[s];
         ss.in_a.publish(boost::shared_ptr<const AvatarFeedback>(m));
       }
-      if (frame.brakes_valid[s] && !dropped(frame.tick, 1, s)) {
+      if (frame.brakes_valid[s] && !dropped(frame.tick, station::LinkStream::kHand, s)) {
         boost::shared_ptr<FingerBrakes> m = ss.brakes_pool.acquire();
         *m = frame.brakes[s];
         ss.in_b.publish(boost::shared_ptr<const FingerBrakes>(m));
@@ -970,29 +967,9 @@ class StationPlantNodelet : public nodelet::Nodelet {
       const plant::Side side = static_cast<plant::Side>(s);
       Arm& arm = arms_[s];
       const plant::ArmState& state = simulator_->armState(side);
-      {
-        boost::shared_ptr<ArmState> msg = arm.state_pool.acquire();
-        msg->header.stamp = stamp;
-        msg->tick = static_cast<std::uint64_t>(state.tick);
-        for (int j = 0; j < kArmDof; ++j) {
-          msg->q[j] = state.q[j];
-          msg->dq[j] = state.qd[j];
-          // Link-side torque without the robot's own gravity compensation (tau_motor minus the
-          // command after its limits is what the robot added).
-          msg->tau_measured[j] =
-              state.tau_measured[j] - (state.tau_motor[j] - state.tau_commanded[j]);
-        }
-        const Vector6d& w = state.wrench_external_in_hand;
-        msg->wrench_ext_hand.force.x = w[0];
-        msg->wrench_ext_hand.force.y = w[1];
-        msg->wrench_ext_hand.force.z = w[2];
-        msg->wrench_ext_hand.torque.x = w[3];
-        msg->wrench_ext_hand.torque.y = w[4];
-        msg->wrench_ext_hand.torque.z = w[5];
-        msg->mode = toMsgMode(state.mode);
-        msg->reflex = toMsgReflex(state.reflex_reason);
-        arm.state_pub.publish(boost::shared_ptr<const ArmState>(msg));
-      }
+      // The F/T sample before the state it belongs with: the controller answering the state
+      // then has the newest sample (on one ordered queue, as in the synchronized mode, it is
+      // taken before the state; TeleopSystem hands them over in the same order).
       if (simulator_->ftSampleReady(side)) {
         const Vector6d& w = simulator_->ftSample(side);
         boost::shared_ptr<geometry_msgs::WrenchStamped> msg = arm.ft_pool.acquire();
@@ -1004,6 +981,27 @@ class StationPlantNodelet : public nodelet::Nodelet {
         msg->wrench.torque.y = w[4];
         msg->wrench.torque.z = w[5];
         arm.ft_pub.publish(boost::shared_ptr<const geometry_msgs::WrenchStamped>(msg));
+      }
+      {
+        boost::shared_ptr<ArmState> msg = arm.state_pool.acquire();
+        msg->header.stamp = stamp;
+        msg->tick = static_cast<std::uint64_t>(state.tick);
+        const Vector7d tau_measured = state.tauMeasuredWithoutGravity();
+        for (int j = 0; j < kArmDof; ++j) {
+          msg->q[j] = state.q[j];
+          msg->dq[j] = state.qd[j];
+          msg->tau_measured[j] = tau_measured[j];
+        }
+        const Vector6d& w = state.wrench_external_in_hand;
+        msg->wrench_ext_hand.force.x = w[0];
+        msg->wrench_ext_hand.force.y = w[1];
+        msg->wrench_ext_hand.force.z = w[2];
+        msg->wrench_ext_hand.torque.x = w[3];
+        msg->wrench_ext_hand.torque.y = w[4];
+        msg->wrench_ext_hand.torque.z = w[5];
+        msg->mode = toMsgMode(state.mode);
+        msg->reflex = toMsgReflex(state.reflex_reason);
+        arm.state_pub.publish(boost::shared_ptr<const ArmState>(msg));
       }
       if (arm.hand_state_pub) {
         const auto& channels = simulator_->fingerChannels(side);
@@ -1083,13 +1081,7 @@ class StationPlantNodelet : public nodelet::Nodelet {
   // --- diagnostics (timer thread) --------------------------------------------------------
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
     const std::uint64_t ticks = ticks_done_.load();
-    const ros::WallTime now = ros::WallTime::now();
-    const double rate_hz =
-        last_diag_time_.isZero()
-            ? 0.0
-            : static_cast<double>(ticks - last_diag_ticks_) / (now - last_diag_time_).toSec();
-    last_diag_ticks_ = ticks;
-    last_diag_time_ = now;
+    const double rate_hz = loop_rate_.update(ticks, ros::WallTime::now().toSec());
     bool reflex = false;
     for (int s = 0; s < plant::kNumSides; ++s) {
       Arm& arm = arms_[s];
@@ -1127,8 +1119,8 @@ class StationPlantNodelet : public nodelet::Nodelet {
     status.add("overruns (resynchronised)", overruns_.load());
     if (!sync_) {
       status.add("ticks too soon to answer (misses excused)", late_ticks_.load());
-      addWindow(status, "loop period error", period_error_.takeWindow());
-      addWindow(status, "loop wake-up lateness", wake_lateness_.takeWindow());
+      station::addWindow(status, "loop period error", period_error_.takeWindow());
+      station::addWindow(status, "loop wake-up lateness", wake_lateness_.takeWindow());
     }
     if (sync_) {
       status.add("sync: tick", pending_tick_);
@@ -1184,16 +1176,15 @@ class StationPlantNodelet : public nodelet::Nodelet {
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
   ros::WallTimer diagnostics_wall_timer_;
-  std::uint64_t last_diag_ticks_ = 0;
+  station::RateMeter loop_rate_;  // [Hz] ticks between diagnostics reports
   std::uint64_t last_diag_stalled_ = 0;
-  ros::WallTime last_diag_time_;
   std::atomic<std::uint64_t> ticks_done_{0};
   std::atomic<std::uint64_t> overruns_{0};
   std::atomic<std::uint64_t> late_ticks_{0};  // real time: ticks too soon after the last states
   // Real time, written by the loop thread, read by the diagnostics timer: |wake-up interval -
   // 1 ms| and how late sleep_until() returned [ns].
-  TickCostHistogram period_error_;
-  TickCostHistogram wake_lateness_;
+  station::TickCostHistogram period_error_;
+  station::TickCostHistogram wake_lateness_;
   // Synchronized mode (touched only by the callback queue's one thread, except the counters).
   // An input is waited for once it has answered (a controller taring its F/T sensor does not
   // answer yet) and until it stalled (then it is waited for again when it answers again).
@@ -1230,8 +1221,7 @@ class StationPlantNodelet : public nodelet::Nodelet {
   double sync_start_timeout_s_ = 60.0;  // [s] wall clock
   bool publish_clock_ = true;
   std::int64_t link_delay_ticks_ = 1;  // [ticks] incoming
-  double link_drop_ = 0.0;             // fraction of incoming messages dropped
-  std::uint64_t link_drop_seed_ = 1;
+  std::unique_ptr<station::LinkModel> link_;  // which remote messages arrive
   std::string link_ns_, remote_ns_;
   int joint_state_every_ = 10;  // [ticks]
   int objects_every_ = 10;      // [ticks]

@@ -15,7 +15,7 @@ plant:
 # --acceleration-feedforward).
 left_arm:
   side: left
-  ft_tare_samples: 200     # [samples] at 500 Hz: 0.4 s of standing still at start-up
+  ft_tare_samples: 100     # [samples] at 500 Hz: 0.2 s of standing still at start-up
   velocity_feedforward: 1.0
   acceleration_feedforward: 1.0
   # [s] a hand pose command stamped longer ago than this is refused: after a link outage the
@@ -24,7 +24,7 @@ left_arm:
   max_command_age_s: 0.25
 right_arm:
   side: right
-  ft_tare_samples: 200
+  ft_tare_samples: 100
   velocity_feedforward: 1.0
   acceleration_feedforward: 1.0
   max_command_age_s: 0.25

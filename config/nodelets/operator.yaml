@@ -9,12 +9,12 @@ plant:
 left_arm:
   side: left
   avatar_ns: /avatar       # where the avatar station's topics are
-  ft_tare_samples: 200     # [samples] at 500 Hz
+  ft_tare_samples: 100     # [samples] at 500 Hz: 0.2 s
   telemetry_rate: 100.0    # [Hz] beta, v, bin amplitudes
 right_arm:
   side: right
   avatar_ns: /avatar
-  ft_tare_samples: 200
+  ft_tare_samples: 100
   telemetry_rate: 100.0
 # Hand (glove) side: readings to the avatar, its brake states to the glove.
 left_hand:

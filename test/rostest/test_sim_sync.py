@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """sim.launch sync:=true: /clock advances 1 ms per tick only when every input of the step is
 there, so both stations report every tick, two runs of one scenario give identical joint
-trajectories, and a controller that stops answering stalls each step by no more than the
-wall-clock bound (the step proceeds as a missed tick and the plant says so).
+trajectories, the nodelets' run equals the whole-system simulation's (system::TeleopSystem,
+tools/teleop_trace) at every tick from the same start, and a controller that stops answering
+stalls each step by no more than the wall-clock bound (the step proceeds as a missed tick and
+the plant says so).
 
 Each run is sim.launch started by this script against the test's master, stopped once /clock
 has reached RUN_MS; this node records the four arm_state streams (the plants queue up to 2000
@@ -95,6 +97,15 @@ class Watch(object):
         return False
 
 
+def program(name):
+    """A program of this package in the devel space or install prefix (CMAKE_PREFIX_PATH)."""
+    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(os.pathsep):
+        path = os.path.join(prefix, "lib", PKG, name)
+        if prefix and os.access(path, os.X_OK):
+            return path
+    raise RuntimeError("%s not found under CMAKE_PREFIX_PATH lib/%s" % (name, PKG))
+
+
 def stop(process, timeout_s=30.0):
     if process.poll() is None:
         process.send_signal(signal.SIGINT)
@@ -136,6 +147,10 @@ class SimSync(unittest.TestCase):
             with self.watch.lock:
                 diagnostics = dict(self.watch.diagnostics)
                 trajectories = {t: dict(v) for t, v in self.watch.states.items()}
+            if not hasattr(self.__class__, "urdfs"):
+                # The stations' descriptions as the plants were given them.
+                self.__class__.urdfs = {station: rospy.get_param("/%s/robot_description" % station)
+                                        for station in ("avatar", "operator")}
         finally:
             stop(launch)
         return trajectories, RUN_MS / 1000.0 / wall_s, diagnostics
@@ -171,7 +186,39 @@ class SimSync(unittest.TestCase):
                 self.fail("%s: %d of %d ticks differ, first at tick %d (max |dq| %.3g)" %
                           (topic, len(differing), RUN_MS, k, worst))
 
-    def test_3_stalled_controller_proceeds_after_the_bound_and_says_so(self):
+    def test_3_the_nodelets_run_equals_the_whole_system_simulation_at_every_tick(self):
+        nodelets, _, _ = self.run_once("first")
+        for station, xml in self.urdfs.items():
+            with open(os.path.join(self.dir, station + ".urdf"), "w") as f:
+                f.write(xml)
+        trace = os.path.join(self.dir, "teleop_trace.txt")
+        source_dir = subprocess.check_output(["rospack", "find", PKG], text=True).strip()
+        subprocess.check_call(
+            [program("teleop_trace"), "--source-dir", source_dir, "--urdf-dir", self.dir,
+             "--scenario", SCENARIO, "--scenario-start", "%g" % SCENARIO_START_S,
+             "--delay-ms", "1", "--ticks", str(RUN_MS), "--output", trace])
+        system = {topic: {} for topic in STATE_TOPICS}
+        with open(trace) as f:
+            for line in f:
+                fields = line.split()
+                station, side = fields[0].split("/")
+                system["/%s/%s/arm_state" % (station, side)][int(fields[1])] = \
+                    tuple(float.fromhex(v) for v in fields[2:])
+        worst = []
+        for topic in STATE_TOPICS:
+            differing = [k for k in range(1, RUN_MS + 1)
+                         if nodelets[topic].get(k) != system[topic].get(k)]
+            if differing:
+                k = differing[0]
+                a, b = nodelets[topic].get(k), system[topic].get(k)
+                gap = max(abs(x - y) for x, y in zip(a, b)) if a and b else float("nan")
+                worst.append("%s: %d of %d ticks differ, first at tick %d (max |difference| %.3g)"
+                             % (topic, len(differing), RUN_MS, k, gap))
+        sys.stderr.write("\nnodelets against TeleopSystem over %d ticks of %s: %s\n"
+                         % (RUN_MS, SCENARIO, "; ".join(worst) or "bit-identical"))
+        self.assertEqual(worst, [])
+
+    def test_4_stalled_controller_proceeds_after_the_bound_and_says_so(self):
         bound_s = 0.05
         launch = self.launch("stall", ["sync_timeout:=%g" % bound_s])
         try:

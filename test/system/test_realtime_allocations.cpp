@@ -46,8 +46,10 @@ TEST(RealtimeAllocations, ControllersLinksAndHandsAllocateNothingOver10sAfterSta
   config.urdf_dir = kUrdf;
   config.delay_operator_to_avatar_ticks = 1;
   config.delay_avatar_to_operator_ticks = 1;
-  // Start-up: both stations tare within tare_ticks; the cut lies inside the counted window.
-  const std::int64_t start_tick = config.tare_ticks + 10;
+  // Start-up: the four arms tare over ft_tare_samples at 500 Hz (two ticks of the 1 kHz loop
+  // per sample); counting starts 10 ticks after that, and the cut lies inside the window.
+  config.ft_tare_samples = 100;
+  const std::int64_t start_tick = 2 * *config.ft_tare_samples + 10;
   const std::int64_t cut_start = start_tick + kCutAfterStartTicks;
   config.link_cuts = {{cut_start, cut_start + kCutTicks}};
   TeleopSystem s(config, &vase);

@@ -208,16 +208,19 @@ void checkLinkLoss(int cut_ms) {
   std::array<Vector7d, kNumSides> last_avatar{}, last_operator{};
   double max_step_nm = 0.0;
   const std::int64_t end = cut_end + 3500;
+  std::int64_t running_since = -1;  // the first tick with all four arms past their tare
   for (std::int64_t k = 0; k < end; ++k) {
     s.step();
     const std::int64_t tick = k;  // the tick the controllers answered in this step
+    if (running_since < 0 && s.running())
+      running_since = tick;
     for (int i = 0; i < kNumSides; ++i) {
       const Vector7d& tau_a = s.avatarArm(static_cast<Side>(i)).output().tau_nm;
       const Vector7d& tau_o = s.operatorArm(static_cast<Side>(i)).output().tau_nm;
       ASSERT_TRUE(tau_a.allFinite() && tau_o.allFinite());
       // Every command a moving robot takes (a braked robot ignores it).
       const Side arm = static_cast<Side>(i);
-      if (s.running() && tick > c.tare_ticks + 2) {
+      if (running_since >= 0 && tick > running_since + 2) {
         EXPECT_EQ(s.avatarStation().armState(arm).mode, plant::ArmMode::kMoving) << tick;
         EXPECT_EQ(s.operatorStation().armState(arm).mode, plant::ArmMode::kMoving) << tick;
         max_step_nm = std::max(max_step_nm, (tau_a - last_avatar[i]).cwiseAbs().maxCoeff());

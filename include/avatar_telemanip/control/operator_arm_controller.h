@@ -52,6 +52,7 @@
 #include "avatar_telemanip/control/rate_limiter.h"
 #include "avatar_telemanip/control/realtime_buffer.h"
 #include "avatar_telemanip/control/smooth_parameter.h"
+#include "avatar_telemanip/plant/arm_interface.h"
 #include "avatar_telemanip/plant/arm_model.h"
 #include "avatar_telemanip/plant/types.h"
 
@@ -162,6 +163,18 @@ struct OperatorArmControllerParams {
 
 /// The robot's state for one tick (the Panda's 1 kHz interface) and the operator's wrench.
 enum class RobotMode : std::uint8_t { kReady, kMoving, kReflex };
+/// The robot contract's mode (plant::ArmMode) as this controller reads it.
+inline RobotMode toRobotMode(plant::ArmMode mode) {
+  switch (mode) {
+    case plant::ArmMode::kMoving:
+      return RobotMode::kMoving;
+    case plant::ArmMode::kIdle:
+      return RobotMode::kReady;
+    case plant::ArmMode::kReflex:
+      break;
+  }
+  return RobotMode::kReflex;
+}
 struct OperatorRobotState {
   std::int64_t stamp_ns = 0;                      // sample time [ns], increasing
   Vector7d q_rad = Vector7d::Zero();              // joint positions

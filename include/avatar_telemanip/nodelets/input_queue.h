@@ -30,6 +30,8 @@
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 
+#include "avatar_telemanip/nodelets/params.h"
+
 namespace avatar_telemanip {
 namespace nodelets {
 
@@ -49,6 +51,13 @@ class InputQueue {
     ros::NodeHandle h(base);
     h.setCallbackQueue(&queue_);
     return h;
+  }
+  /// As above, ordered as the station parameter ordered_inputs of `base` says (the synchronized
+  /// simulation; false when absent).
+  ros::NodeHandle handle(const ros::NodeHandle& base) {
+    bool ordered = false;
+    readOptional(base, "ordered_inputs", ordered);
+    return handle(base, ordered);
   }
   /// Starts the spinner thread (once; none with ordered inputs).
   void start() {

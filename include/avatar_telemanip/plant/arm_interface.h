@@ -139,6 +139,10 @@ struct ArmState {
   std::uint64_t missed_excused_total = 0;  // of those, ticks excused (excuseMissedCommand)
   std::uint64_t refused_total = 0;  // commands refused (wrong size, non-finite)
   std::uint64_t reflex_count = 0;
+
+  /// The robot contract's measured torque (DESIGN.md): link side, without the robot's own gravity
+  /// compensation (the motor torque above the command is that compensation) [Nm].
+  Vector7d tauMeasuredWithoutGravity() const { return tau_measured - (tau_motor - tau_commanded); }
 };
 
 /// What the simulator measures at the end of a tick.

@@ -3,14 +3,14 @@
 // with its finger brakes, and the network between the stations as deterministic links with a
 // delay per direction and cut windows.
 //
-// What runs is what the nodelets run, composed the same way (DESIGN.md, the contracts):
-//  - operator arm (per side): robot state + F/T wrench (tared at start-up as the OperatorArm
-//    nodelet does, corrected for bias and load, carried into the hand frame) ->
-//    OperatorArmController -> torque to the operator arm, hand pose command to the avatar;
-//    avatar feedback in.
-//  - avatar arm (per side): robot state + raw F/T samples -> AvatarArmController (F/T tared at
-//    start-up from the URDF load, as the AvatarArm nodelet does) -> torque; feedback to the
-//    operator; recover requests are served by the robot.
+// What runs is what the nodelets run: the same station objects (station/), built from the same
+// parameter files through the same loaders (DESIGN.md, the contracts):
+//  - operator arm (per side): robot state + raw F/T samples -> station::OperatorArmStation (the
+//    start-up tare, the corrected wrench in the hand frame, OperatorArmController) -> torque to
+//    the operator arm, hand pose command to the avatar; avatar feedback in.
+//  - avatar arm (per side): robot state + raw F/T samples -> station::AvatarArmStation (tare,
+//    AvatarArmController, feedback numbering) -> torque; feedback to the operator; recover
+//    requests are served by the robot.
 //  - avatar hand (per side): the glove sample (stamp, sequence, 20 readings, as the GloveState
 //    message carries them) arrives with the pose command -> AvatarHandController (validation,
 //    stale/future stamps, HandMapping, brakes with hysteresis on the channel currents,
@@ -18,8 +18,8 @@
 //    as FingerBrakes carries them).
 //  - operator hand (per side): the brakes that arrived -> OperatorHandController (stale or
 //    missing brake states release every brake) -> the glove's brakes.
-//  The hand controllers' parameters are the nodelets' (config/nodelets/avatar.yaml and
-//  operator.yaml, sections left_hand / right_hand) unless the configuration says otherwise.
+//  The arm and hand parameters are the nodelets' (config/nodelets/avatar.yaml and operator.yaml,
+//  sections <side>_arm and <side>_hand) unless the configuration says otherwise.
 //
 // One step() is one 1 ms tick of both stations: both sides receive what arrived by this tick,
 // run their controllers on the state the plants reported after the last step, send, and then
@@ -59,6 +59,9 @@
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/plant/side.h"
 #include "avatar_telemanip/plant/station_simulator.h"
+#include "avatar_telemanip/station/avatar_arm_station.h"
+#include "avatar_telemanip/station/link_model.h"
+#include "avatar_telemanip/station/operator_arm_station.h"
 #include "avatar_telemanip/system/step_worker.h"
 
 namespace avatar_telemanip {
@@ -77,13 +80,20 @@ struct TeleopSystemConfig {
   int delay_avatar_to_operator_ticks = 0;
   /// Windows [first tick, end tick) in which the link is cut both ways (nothing arrives).
   std::vector<std::pair<std::int64_t, std::int64_t>> link_cuts;
+  /// Fraction of messages lost [0, 1] and its seed (station::LinkModel: the same messages as the
+  /// nodelets' links lose with the same seed: sim.launch link_drop, link_drop_seed).
+  double link_drop = 0.0;
+  std::uint64_t link_drop_seed = 1;
   bool force_feedback = true;  // false: the user study's mode 2
-  int tare_ticks = 200;        // [ticks] F/T averaging at start-up (arms braked)
+  /// The F/T tare's samples (500 Hz) of all four arms at start-up instead of the nodelets'
+  /// ft_tare_samples (config/nodelets/*.yaml; 100, 0.2 s); unset: theirs.
+  std::optional<int> ft_tare_samples;
   /// Controller parameters; the mount, sensor and posture fields are filled from the stations'
   /// URDFs and station files.
   control::AvatarArmParameters avatar_arm;
-  /// Apply the avatar arm entries of config/nodelets/avatar.yaml (what the AvatarArm nodelets
-  /// are configured with: feed-forward shares, torque step, reflex wait) over avatar_arm.
+  /// Apply the arm entries of config/nodelets/avatar.yaml and operator.yaml (what the arm
+  /// nodelets are configured with, read by the same loaders: station/) over avatar_arm and
+  /// operator_arm.
   bool use_station_config = true;
   /// Overrides applied last (evaluations, tests).
   std::optional<double> avatar_velocity_feedforward;
@@ -118,12 +128,15 @@ struct TeleopSystemConfig {
 
   /// Throws std::invalid_argument naming the field.
   void validate() const;
+  /// The link's loss model (drop, seed, cuts) as these fields give it.
+  station::LinkModelParameters linkModel() const;
 };
 
 /// One tick's message operator -> avatar, per side: the pose command and the glove sample
 /// (GloveState: stamp = the operator's sample time, sequence, 20 readings).
 struct OperatorToAvatarMessage {
-  bool pose_valid = false;  // false before the operator arm runs (glove only)
+  bool pose_valid = false;  // false before the operator arm runs (glove only), or lost
+  bool glove_valid = true;  // false: the glove sample was lost
   control::PoseCommand pose;
   control::GloveSample glove;
 };
@@ -131,7 +144,8 @@ struct OperatorToAvatarMessage {
 /// One tick's message avatar -> operator, per side: the feedback and the finger brakes
 /// (FingerBrakes: stamp = the avatar time of the hand state they answer, sequence, 5 brakes).
 struct AvatarToOperatorMessage {
-  bool feedback_valid = false;  // false before the avatar arm runs (brakes only)
+  bool feedback_valid = false;  // false before the avatar arm runs (brakes only), or lost
+  bool brakes_valid = true;     // false: the brakes were lost
   control::AvatarFeedback feedback;
   control::BrakeSample brakes;
   std::uint64_t brakes_sequence = 0;
@@ -190,15 +204,24 @@ class TeleopSystem {
 
   std::int64_t tick() const;
   double timeS() const;
-  /// True once both stations' F/T tares are done and the controllers command the arms.
+  /// True once all four arms' F/T tares are done and their controllers command them (each arm
+  /// starts on its own, as its nodelet does).
   bool running() const { return running_; }
 
   plant::StationSimulator& avatarStation() { return *avatar_; }
   plant::StationSimulator& operatorStation() { return *operator_; }
   const plant::StationSimulator& avatarStation() const { return *avatar_; }
   const plant::StationSimulator& operatorStation() const { return *operator_; }
-  control::AvatarArmController& avatarArm(Side side) { return *avatar_arm_[index(side)]; }
-  control::OperatorArmController& operatorArm(Side side) { return *operator_arm_[index(side)]; }
+  control::AvatarArmController& avatarArm(Side side) {
+    return avatar_arm_[index(side)]->controller();
+  }
+  control::OperatorArmController& operatorArm(Side side) {
+    return operator_arm_[index(side)]->controller();
+  }
+  station::AvatarArmStation& avatarArmStation(Side side) { return *avatar_arm_[index(side)]; }
+  station::OperatorArmStation& operatorArmStation(Side side) {
+    return *operator_arm_[index(side)];
+  }
   const SideRecord& record(Side side) const { return record_[index(side)]; }
   const TeleopSystemConfig& config() const { return config_; }
   const control::AvatarHandController& avatarHand(Side side) const {
@@ -216,16 +239,17 @@ class TeleopSystem {
   static int index(Side side) { return static_cast<int>(side); }
   void stepOperator(std::int64_t tick);
   void stepAvatar(std::int64_t tick);
-  bool linkCut(std::int64_t tick) const;
-  void sendToAvatar(int side, std::int64_t tick, const OperatorToAvatarMessage& message);
-  void sendToOperator(int side, std::int64_t tick, const AvatarToOperatorMessage& message);
+  bool allStarted() const;
+  /// Sends what the link model lets through (clears the lost parts' valid flags).
+  void sendToAvatar(int side, std::int64_t tick, OperatorToAvatarMessage& message);
+  void sendToOperator(int side, std::int64_t tick, AvatarToOperatorMessage& message);
 
   struct Impl;
   TeleopSystemConfig config_;
   std::unique_ptr<plant::StationSimulator> avatar_;
   std::unique_ptr<plant::StationSimulator> operator_;
-  std::array<std::unique_ptr<control::AvatarArmController>, kNumSides> avatar_arm_;
-  std::array<std::unique_ptr<control::OperatorArmController>, kNumSides> operator_arm_;
+  std::array<std::unique_ptr<station::AvatarArmStation>, kNumSides> avatar_arm_;
+  std::array<std::unique_ptr<station::OperatorArmStation>, kNumSides> operator_arm_;
   std::array<std::unique_ptr<control::AvatarHandController>, kNumSides> avatar_hand_;
   std::array<std::unique_ptr<control::OperatorHandController>, kNumSides> operator_hand_;
   std::unique_ptr<Impl> impl_;

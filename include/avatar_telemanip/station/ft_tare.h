@@ -12,7 +12,7 @@
 #include "avatar_telemanip/plant/types.h"
 
 namespace avatar_telemanip {
-namespace nodelets {
+namespace station {
 
 class FtTare {
  public:
@@ -61,5 +61,5 @@ class FtTare {
   control::FtCalibrationResult result_;
 };
 
-}  // namespace nodelets
+}  // namespace station
 }  // namespace avatar_telemanip

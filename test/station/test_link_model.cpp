@@ -1,13 +1,15 @@
-// SyncLink, the deterministic link between the stations in synchronized mode.
+// The link between the stations: the delay line of the synchronized mode (SyncLink) and the loss
+// model every link uses (LinkModel: drop fraction with a seed, cut windows).
 #include <gtest/gtest.h>
 
 #include <stdexcept>
 #include <vector>
 
-#include "avatar_telemanip/plant/sync_link.h"
+#include "avatar_telemanip/station/link_model.h"
+#include "avatar_telemanip/station/sync_link.h"
 
 namespace avatar_telemanip {
-namespace plant {
+namespace station {
 namespace {
 
 TEST(SyncLink, DeliversEachMessageExactlyDelayTicksLaterInOrder) {
@@ -31,29 +33,48 @@ TEST(SyncLink, DeliversEachMessageExactlyDelayTicksLaterInOrder) {
   EXPECT_EQ(link.counters().delivered, 100u);
 }
 
-TEST(SyncLink, DropsExactlyTheMessagesItIsToldToDrop) {
-  SyncLinkParameters p;
-  p.delay_ticks = 2;
-  SyncLink<int> link(p);
-  link.dropRange(5, 3);   // messages 5, 6, 7
-  link.dropRange(20, 1);  // message 20
-  std::vector<int> received;
-  for (int tick = 0; tick < 40; ++tick) {
-    const bool kept = link.send(tick, tick);
-    EXPECT_EQ(kept, !((tick >= 5 && tick <= 7) || tick == 20)) << tick;
-    int message = 0;
-    while (link.receive(tick, &message))
-      received.push_back(message);
+TEST(LinkModel, LosesTheGivenFractionPerStreamAndSideAndTheSameMessagesEveryTime) {
+  LinkModelParameters p;
+  p.drop = 0.02;
+  p.drop_seed = 7;
+  const LinkModel link(p);
+  const LinkModel again(p);
+  p.drop_seed = 8;
+  const LinkModel other_seed(p);
+  int lost = 0, same = 0, differs_by_seed = 0, differs_by_stream = 0;
+  constexpr int kTicks = 200000;
+  for (std::int64_t tick = 0; tick < kTicks; ++tick) {
+    const bool arrives = link.delivers(tick, LinkStream::kArm, 1);
+    lost += arrives ? 0 : 1;
+    same += arrives == again.delivers(tick, LinkStream::kArm, 1) ? 1 : 0;
+    differs_by_seed += arrives != other_seed.delivers(tick, LinkStream::kArm, 1) ? 1 : 0;
+    differs_by_stream += arrives != link.delivers(tick, LinkStream::kHand, 1) ? 1 : 0;
   }
-  for (int tick = 40; tick < 45; ++tick) {
-    int message = 0;
-    while (link.receive(tick, &message))
-      received.push_back(message);
+  // 2 % of 200,000: 4000, binomial sd 63.
+  EXPECT_NEAR(lost, 4000, 300);
+  EXPECT_EQ(same, kTicks);
+  // Independent draws: about 2 * 0.02 * 0.98 of the ticks differ.
+  EXPECT_NEAR(differs_by_seed, 7840, 600);
+  EXPECT_NEAR(differs_by_stream, 7840, 600);
+}
+
+TEST(LinkModel, NothingArrivesInACutAndEverythingOutsideIt) {
+  LinkModelParameters p;
+  p.cuts = {{100, 150}, {400, 401}};
+  const LinkModel link(p);
+  for (std::int64_t tick = 0; tick < 500; ++tick) {
+    const bool in_cut = (tick >= 100 && tick < 150) || tick == 400;
+    EXPECT_EQ(link.delivers(tick, LinkStream::kArm, 0), !in_cut) << tick;
+    EXPECT_EQ(link.delivers(tick, LinkStream::kHand, 1), !in_cut) << tick;
   }
-  ASSERT_EQ(received.size(), 36u);
-  for (int m : received)
-    EXPECT_TRUE(!((m >= 5 && m <= 7) || m == 20)) << m;
-  EXPECT_EQ(link.counters().dropped, 4u);
+  EXPECT_EQ(LinkModel::tickOfStampNs(41499999), 41);
+  EXPECT_EQ(LinkModel::tickOfStampNs(41500000), 42);
+  LinkModelParameters bad;
+  bad.cuts = {{50, 50}};
+  EXPECT_THROW(LinkModel{bad}, std::invalid_argument);
+  bad = LinkModelParameters();
+  bad.drop = 1.5;
+  EXPECT_THROW(LinkModel{bad}, std::invalid_argument);
 }
 
 TEST(SyncLink, ZeroDelayDeliversOnTheSendingTickAndAFullLinkRefuses) {
@@ -87,9 +108,8 @@ TEST(SyncLink, TwoRunsWithTheSameSendsGiveTheSameDeliveries) {
     SyncLinkParameters p;
     p.delay_ticks = 7;
     SyncLink<int> link(p);
-    link.dropRange(13, 5);
     for (std::int64_t tick = 0; tick < 300; ++tick) {
-      if (tick % 3 != 0)
+      if (tick % 3 != 0 && (tick < 13 || tick >= 20))
         link.send(tick, static_cast<int>(tick * tick % 97));
       int message = 0;
       while (link.receive(tick, &message))
@@ -100,9 +120,9 @@ TEST(SyncLink, TwoRunsWithTheSameSendsGiveTheSameDeliveries) {
   run(a);
   run(b);
   EXPECT_EQ(a, b);
-  EXPECT_EQ(a.size(), 190u);  // 200 sent, 5 dropped, 5 still in flight at the end
+  EXPECT_EQ(a.size(), 190u);  // 195 sent, 5 still in flight at the end
 }
 
 }  // namespace
-}  // namespace plant
+}  // namespace station
 }  // namespace avatar_telemanip

@@ -1,27 +1,24 @@
-// A deterministic network link between two stations for the synchronized mode (ROS-free).
+// The delay line of the link between two stations in the synchronized mode (ROS-free): messages
+// sent at tick k arrive at tick k + delay_ticks, in the order they were sent. Which messages are
+// lost is the link model's decision (link_model.h), taken before send(), so a run with the same
+// inputs gives the same deliveries however loaded the machine is. Nothing here reads a clock:
+// the driver says which tick it is.
 //
-// Messages sent at tick k arrive at tick k + delay_ticks, in the order they were sent. The link
-// drops exactly the messages it is told to drop, by their send index (0 for the first message
-// ever sent through the link), so a run with the same inputs gives the same deliveries however
-// loaded the machine is. Nothing here reads a clock: the driver says which tick it is.
-//
-// Real time: after construction (and after dropRange() calls made while configuring), send()
-// and receive() allocate nothing; the buffer is a fixed ring of `capacity` messages. A full link
-// refuses the message and counts it as an overflow (a lost message, never a blocked sender).
+// Real time: after construction send() and receive() allocate nothing; the buffer is a fixed
+// ring of `capacity` messages. A full link refuses the message and counts it as an overflow (a
+// lost message, never a blocked sender).
 //
 // Threading: not thread-safe; one driver thread sends and receives.
 #pragma once
 
-#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace avatar_telemanip {
-namespace plant {
+namespace station {
 
 struct SyncLinkParameters {
   int delay_ticks = 0;  // [ticks] of kControlPeriodS each; 0 delivers on the sending tick
@@ -42,7 +39,6 @@ class SyncLink {
  public:
   struct Counters {
     std::uint64_t sent = 0;       // messages handed to send()
-    std::uint64_t dropped = 0;    // dropped as told
     std::uint64_t overflow = 0;   // refused because the link was full
     std::uint64_t delivered = 0;  // handed out by receive()
   };
@@ -57,28 +53,14 @@ class SyncLink {
   /// Messages sent but not yet received.
   int inFlight() const { return size_; }
 
-  /// Drops the messages with send index in [first, first + count). Configuration time only
-  /// (allocates); ranges may overlap and come in any order.
-  void dropRange(std::uint64_t first, std::uint64_t count) {
-    if (count == 0)
-      return;
-    drops_.emplace_back(first, first + count);
-    std::sort(drops_.begin(), drops_.end());
-    next_drop_ = 0;
-  }
-
-  /// Sends a message at tick `tick` (ticks must not decrease). Returns false when the message
-  /// is dropped (as told) or refused (link full); either way it will never arrive.
+  /// Sends a message at tick `tick` (ticks must not decrease). Returns false when the message is
+  /// refused (link full): it will never arrive.
   bool send(std::int64_t tick, const Message& message) {
     if (tick < last_send_tick_)
       throw std::logic_error("SyncLink::send: tick " + std::to_string(tick) +
                              " earlier than the last send tick " + std::to_string(last_send_tick_));
     last_send_tick_ = tick;
-    const std::uint64_t index = counters_.sent++;
-    if (isDropped(index)) {
-      ++counters_.dropped;
-      return false;
-    }
+    ++counters_.sent;
     if (size_ == parameters_.capacity) {
       ++counters_.overflow;
       return false;
@@ -118,26 +100,13 @@ class SyncLink {
     Message message{};
   };
 
-  bool isDropped(std::uint64_t index) {
-    // drops_ is sorted by first; skip ranges that end before index (they never apply again,
-    // since indices only grow).
-    while (next_drop_ < drops_.size() && drops_[next_drop_].second <= index)
-      ++next_drop_;
-    for (std::size_t i = next_drop_; i < drops_.size() && drops_[i].first <= index; ++i)
-      if (index < drops_[i].second)
-        return true;
-    return false;
-  }
-
   SyncLinkParameters parameters_;
   std::vector<Entry> ring_;
   int head_ = 0;
   int size_ = 0;
   std::int64_t last_send_tick_ = std::numeric_limits<std::int64_t>::min();
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> drops_;  // [first, end) of send indices
-  std::size_t next_drop_ = 0;
   Counters counters_;
 };
 
-}  // namespace plant
+}  // namespace station
 }  // namespace avatar_telemanip

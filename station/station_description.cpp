@@ -1,35 +1,22 @@
-// What the arm nodelets read from a station's URDF (the robot_description parameter): the arm
-// chain's mount in the torso frame, the F/T sensor's place on the chain, and the load mounted
-// beyond the sensor (the end-effector subtree), from which the F/T calibration starts.
-#pragma once
+#include "avatar_telemanip/station/station_description.h"
 
 #include <cmath>
 #include <stdexcept>
-#include <string>
 
 #include <urdf_parser/urdf_parser.h>
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
-#include "avatar_telemanip/plant/arm_model.h"
 #include "avatar_telemanip/plant/urdf_chain.h"
 
 namespace avatar_telemanip {
-namespace nodelets {
+namespace station {
 
-/// Pose of the arm base (the model's base link) in the torso link; both chains start at the URDF
-/// root, so torso -> base = (root -> torso)^-1 (root -> base).
-inline Eigen::Isometry3d poseTorsoBase(const std::string& urdf_xml,
-                                       const plant::ArmModel& arm,
-                                       const std::string& torso_link,
-                                       const std::string& tip_link) {
+Eigen::Isometry3d poseTorsoBase(const std::string& urdf_xml, const plant::ArmModel& arm,
+                                const std::string& torso_link, const std::string& tip_link) {
   const plant::UrdfChain to_torso = plant::parseUrdfChain(urdf_xml, torso_link, tip_link);
   return to_torso.pose_root_base.inverse() * arm.chain().pose_root_base;
 }
 
-/// Pose of a link of the arm chain in the chain's tip frame (at any joint values: the link and
-/// the tip must be fixed to each other, as the F/T sensor and the hand frame are).
-inline Eigen::Isometry3d poseTipLink(plant::ArmModel& arm, const std::string& link) {
+Eigen::Isometry3d poseTipLink(plant::ArmModel& arm, const std::string& link) {
   const int index = arm.linkIndex(link);
   if (index < 0)
     throw std::invalid_argument("the arm chain has no link '" + link + "'");
@@ -38,7 +25,9 @@ inline Eigen::Isometry3d poseTipLink(plant::ArmModel& arm, const std::string& li
   return arm.tipPose().inverse() * arm.linkPose(index);
 }
 
-inline Eigen::Isometry3d toEigen(const urdf::Pose& pose) {
+namespace {
+
+Eigen::Isometry3d toEigen(const urdf::Pose& pose) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
   t.linear() =
@@ -48,15 +37,9 @@ inline Eigen::Isometry3d toEigen(const urdf::Pose& pose) {
   return t;
 }
 
-struct MountedLoad {
-  double mass_kg = 0.0;                                       // [kg]
-  Eigen::Vector3d com_in_sensor_m = Eigen::Vector3d::Zero();  // [m]
-};
+}  // namespace
 
-/// Mass and centre of mass (sensor frame) of every link distal of sensor_link (the sensor's own
-/// mass stays on the arm side), from the URDF inertials. Movable joints beyond the sensor (the
-/// fingers) are taken at zero.
-inline MountedLoad mountedLoad(const std::string& urdf_xml, const std::string& sensor_link) {
+MountedLoad mountedLoad(const std::string& urdf_xml, const std::string& sensor_link) {
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(urdf_xml);
   if (!model)
     throw std::invalid_argument("the robot description is not a valid URDF");
@@ -97,5 +80,5 @@ inline MountedLoad mountedLoad(const std::string& urdf_xml, const std::string& s
   return load;
 }
 
-}  // namespace nodelets
+}  // namespace station
 }  // namespace avatar_telemanip

@@ -7,11 +7,11 @@
 #include <memory>
 #include <string>
 
-#include "allocation_counter.h"
-#include "avatar_telemanip/nodelets/tick_cost_histogram.h"
+#include "../control/allocation_counter.h"
+#include "avatar_telemanip/station/tick_cost_histogram.h"
 
 namespace avatar_telemanip {
-namespace nodelets {
+namespace station {
 namespace {
 
 TEST(TickCostHistogram, WindowGivesMedianP99AndMaxToOneMicrosecond) {
@@ -82,5 +82,5 @@ TEST(TickCostHistogram, AddsTheDiagnosticsKeys) {
 }
 
 }  // namespace
-}  // namespace nodelets
+}  // namespace station
 }  // namespace avatar_telemanip

@@ -18,7 +18,7 @@
 #include <string>
 
 namespace avatar_telemanip {
-namespace nodelets {
+namespace station {
 
 class TickCostHistogram {
  public:
@@ -113,5 +113,5 @@ void addWindow(Status& status, const std::string& what, const TickCostHistogram:
   status.add(what + " samples", w.samples);
 }
 
-}  // namespace nodelets
+}  // namespace station
 }  // namespace avatar_telemanip

@@ -1,0 +1,39 @@
+// The hand components' parameters, read in one place for the hand nodelets and TeleopSystem
+// (ROS-free): the avatar hand's glove validation, timeouts and brake thresholds, the operator's
+// calibration poses of the glove-to-hand mapping, and the operator glove's brake timeouts.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+
+#include "avatar_telemanip/control/avatar_hand_controller.h"
+#include "avatar_telemanip/control/hand_mapping.h"
+#include "avatar_telemanip/control/operator_hand_controller.h"
+#include "avatar_telemanip/station/parameter_source.h"
+
+namespace avatar_telemanip {
+namespace station {
+
+struct AvatarHandStationParameters {
+  control::AvatarHandParameters controller;
+  /// The operator's poses open_hand, fist, thumb_opposed (all three or none).
+  std::optional<std::array<control::HandCalibration, 3>> calibration;
+};
+
+/// Reads comm_timeout_s, max_sample_age_s, future_stamp_tolerance_s, brake_on_current_a and
+/// brake_off_current_a (5 values each [A]) and calibration/{open_hand, fist, thumb_opposed}
+/// (20 glove joints [rad] each). Throws ParameterError naming the key.
+void loadAvatarHandParameters(const ParameterSource& source, AvatarHandStationParameters& p);
+
+/// Reads brake_timeout_s and brake_max_age_s [s]. Throws ParameterError naming the key.
+void loadOperatorHandParameters(const ParameterSource& source,
+                                control::OperatorHandParameters& p);
+
+/// The glove-to-hand mapping of an end-effector ("svh" or "sih"), calibrated when the poses are
+/// given. Throws std::invalid_argument for another end-effector.
+control::HandMapping avatarHandMapping(const std::string& end_effector,
+                                       const AvatarHandStationParameters& p);
+
+}  // namespace station
+}  // namespace avatar_telemanip

@@ -1,0 +1,120 @@
+// One operator arm as its station runs it (ROS-free): the torque controller of Eq. (1)
+// (control::OperatorArmController, with the predictive avatar model and the oscillation
+// observer) with what surrounds it between the robot, the wrist F/T sensor and the network: the
+// start-up tare (or a calibration file's result), the per-tick correction of the raw wrench for
+// bias and load at the measured pose and its transport to the hand frame, the numbering of the
+// avatar's feedback across reconnections, and the recovery requests. The OperatorArm nodelet
+// converts messages around it and TeleopSystem drives the same object.
+//
+// Feedback numbering: the avatar numbers its feedback from 1 each time it starts. A new
+// connection (the caller says which one a sample came on) continues the numbering after the last
+// sample taken, so the controller's "newer than the last accepted" check holds within a
+// connection without refusing a restarted avatar for as long as the previous one ran.
+//
+// Threading: update() on the robot's thread (allocation-free, lock-free); submitForceTorque()
+// and submitFeedback() each from one thread at a time (wait-free hand-overs); submitTuning()
+// from the reconfigure thread.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "avatar_telemanip/control/ft_calibration.h"
+#include "avatar_telemanip/control/operator_arm_controller.h"
+#include "avatar_telemanip/control/realtime_buffer.h"
+#include "avatar_telemanip/plant/arm_model.h"
+#include "avatar_telemanip/plant/side.h"
+#include "avatar_telemanip/station/ft_tare.h"
+#include "avatar_telemanip/station/parameter_source.h"
+#include "avatar_telemanip/station/wrist_sensor.h"
+
+namespace avatar_telemanip {
+namespace station {
+
+struct OperatorArmStationParameters {
+  /// The controller's parameters; the null-space posture is set from the home by the station.
+  control::OperatorArmControllerParams controller;
+  int ft_tare_samples = 100;  // [samples] at 500 Hz: 0.2 s, [1, 100000]
+  /// A least-squares calibration (tools/ft_calibrate) to use instead of the start-up tare.
+  std::optional<control::FtCalibrationResult> calibration;
+};
+
+/// Reads the OperatorArm component's keys (the `<side>_arm` section of
+/// config/nodelets/operator.yaml, or the nodelet's private namespace): feedback_timeout_s,
+/// torque_rate_limit_nm_per_s, fault_decay_time_s, tuning_time_constant_s, reflex_wait_s,
+/// recover_retry_s, ft_tare_samples. Throws ParameterError naming the key and the range.
+void loadOperatorArmStationParameters(const ParameterSource& source,
+                                      OperatorArmStationParameters& p);
+
+/// A raw wrist F/T sample of the operator's arm.
+struct RawWrench {
+  std::int64_t stamp_ns = 0;                     // [ns] the sample's time
+  Vector6d wrench_in_sensor = Vector6d::Zero();  // [N; Nm] bias and mounted load included
+};
+
+struct OperatorArmStationOutput {
+  /// False while the F/T sensor is tared: send nothing, the robot stays braked.
+  bool command_valid = false;
+  Vector7d tau_nm = Vector7d::Zero();  // [Nm] gravity excluded
+  bool request_recover = false;
+  bool pose_command_valid = false;  // the avatar's goal for this tick
+  control::PoseCommand pose_command;
+  Vector6d wrench_in_hand = Vector6d::Zero();  // [N; Nm] the corrected operator wrench
+  std::int64_t ft_stamp_ns = 0;                // [ns] of the F/T sample used (0: none yet)
+};
+
+class OperatorArmStation {
+ public:
+  /// operator_xml / avatar_xml: the two stations' URDFs; the homes [rad]: the operator's
+  /// null-space posture and the avatar's (the prediction's seed). Throws std::invalid_argument.
+  OperatorArmStation(const std::string& operator_xml, const std::string& avatar_xml,
+                     plant::Side side, const Vector7d& operator_home_rad,
+                     const Vector7d& avatar_home_rad, const OperatorArmStationParameters& p);
+
+  /// One thread at a time; wait-free.
+  void submitForceTorque(const RawWrench& raw) { ft_buffer_.write(raw); }
+  /// Avatar feedback that arrived on `connection` (any number that changes when the avatar's
+  /// publisher reconnects). One thread at a time.
+  void submitFeedback(const control::AvatarFeedback& feedback, std::uint64_t connection);
+  void submitTuning(const control::OperatorArmTuning& tuning) { controller_->submitTuning(tuning); }
+  void setForceFeedbackEnabled(bool enabled) { controller_->setForceFeedbackEnabled(enabled); }
+
+  /// One robot state (its ft_wrench_in_hand is replaced by the corrected sensor wrench). The
+  /// robot's thread; allocates nothing.
+  const OperatorArmStationOutput& update(const control::OperatorRobotState& state);
+
+  bool started() const { return started_.load(std::memory_order_acquire); }
+  const FtTare& tare() const { return wrist_->tare(); }
+  control::OperatorArmController& controller() { return *controller_; }
+  const control::OperatorArmController& controller() const { return *controller_; }
+  /// The controller's output of the last answered state.
+  const control::OperatorArmOutput& controllerOutput() const { return *controller_output_; }
+  const OperatorArmStationOutput& output() const { return out_; }
+
+ private:
+  std::unique_ptr<control::OperatorArmController> controller_;
+  std::unique_ptr<WristSensor> wrist_;  // gravity in the sensor frame, the start-up tare
+  Eigen::Isometry3d pose_hand_sensor_ = Eigen::Isometry3d::Identity();
+  control::FtCalibration calibration_;
+  std::atomic<bool> started_{false};
+  control::RealtimeBuffer<RawWrench> ft_buffer_;
+  // Feedback numbering (the feedback thread).
+  control::AvatarFeedback feedback_scratch_;
+  bool has_connection_ = false;
+  std::uint64_t feedback_connection_ = 0;
+  std::uint64_t feedback_sequence_offset_ = 0;
+  std::uint64_t feedback_sequence_last_ = 0;
+  // The robot's thread.
+  control::OperatorRobotState state_scratch_;
+  const control::OperatorArmOutput* controller_output_ = nullptr;
+  control::OperatorArmOutput idle_output_;
+  OperatorArmStationOutput out_;
+};
+
+}  // namespace station
+}  // namespace avatar_telemanip

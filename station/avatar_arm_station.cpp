@@ -1,0 +1,86 @@
+#include "avatar_telemanip/station/avatar_arm_station.h"
+
+#include <stdexcept>
+
+#include "avatar_telemanip/station/checked_read.h"
+#include "avatar_telemanip/station/station_description.h"
+
+namespace avatar_telemanip {
+namespace station {
+
+void loadAvatarArmStationParameters(const ParameterSource& source, AvatarArmStationParameters& p) {
+  control::AvatarArmParameters& c = p.controller;
+  readChecked(source, "reflex_wait_s", c, c.reflex_wait_s);
+  readChecked(source, "recover_retry_s", c, c.recover_retry_s);
+  readChecked(source, "max_torque_step_nm", c, c.max_torque_step_nm);
+  readChecked(source, "effort_limit_fraction", c, c.effort_limit_fraction);
+  readChecked(source, "velocity_feedforward", c, c.velocity_feedforward);
+  readChecked(source, "acceleration_feedforward", c, c.acceleration_feedforward);
+  readChecked(source, "tuning_time_constant_s", c, c.tuning_time_constant_s);
+  readChecked(source, "future_stamp_tolerance_s", c, c.command.future_stamp_tolerance_s);
+  readChecked(source, "max_command_age_s", c, c.command.max_command_age_s);
+  readOptional(source, "ft_tare_samples", p.ft_tare_samples, 1, 100000);
+}
+
+AvatarArmStation::AvatarArmStation(const std::string& urdf_xml, plant::Side side,
+                                   const Vector7d& home_rad,
+                                   const AvatarArmStationParameters& parameters) {
+  const std::string prefix = std::string("avatar/") + plant::toString(side) + "/";
+  plant::ArmModel model(urdf_xml, prefix + "link0", prefix + "hand");
+  control::AvatarArmParameters p = parameters.controller;
+  p.pose_torso_base = poseTorsoBase(urdf_xml, model, "avatar/torso", prefix + "hand");
+  p.pose_hand_sensor = poseTipLink(model, prefix + "ft_sensor");
+  p.nullspace_posture_rad = home_rad;
+  wrist_ = std::make_unique<WristSensor>(urdf_xml, model, prefix + "ft_sensor",
+                                         parameters.ft_tare_samples);
+  controller_ = std::make_unique<control::AvatarArmController>(model, p);
+  out_.feedback.frame_id = control::FixedName("hand");
+  out_.feedback.joint_count = kArmDof;
+  if (parameters.calibration) {
+    controller_->setForceTorqueCalibration(*parameters.calibration);
+    started_.store(true, std::memory_order_release);  // calibrated: no start-up tare
+  }
+}
+
+void AvatarArmStation::submitForceTorque(const control::ForceTorqueSample& raw) {
+  if (started_.load(std::memory_order_acquire))
+    controller_->submitForceTorque(raw);
+  else
+    tare_buffer_.write(raw);
+}
+
+void AvatarArmStation::tareStep(const control::AvatarArmRobotState& state) {
+  control::ForceTorqueSample raw;
+  if (!tare_buffer_.read(raw))
+    return;
+  if (wrist_->addTareSample(raw.wrench_in_sensor, state.q_rad)) {
+    controller_->setForceTorqueCalibration(wrist_->tare().result());
+    started_.store(true, std::memory_order_release);
+  }
+}
+
+const AvatarArmStationOutput& AvatarArmStation::update(const control::AvatarArmRobotState& state) {
+  if (!started_.load(std::memory_order_acquire)) {
+    tareStep(state);
+    out_.command_valid = false;
+    out_.request_recover = false;
+    return out_;
+  }
+  const control::AvatarArmOutput& out = controller_->update(state);
+  out_.command_valid = true;
+  out_.tau_nm = out.tau_nm;
+  out_.request_recover = out.request_recover;
+  const control::AvatarArmFeedback& f = controller_->feedback();
+  control::AvatarFeedback& fb = out_.feedback;
+  fb.sequence = ++feedback_sequence_;
+  fb.stamp_ns = f.stamp_ns;
+  fb.last_command_stamp_ns = f.has_applied_command ? f.last_command_stamp_ns : 0;
+  fb.sensor_wrench_in_hand = f.sensor_wrench_in_hand;
+  fb.panda_wrench_in_hand = f.external_wrench_in_hand;
+  fb.q_rad = f.q_rad;
+  fb.state = f.state;
+  return out_;
+}
+
+}  // namespace station
+}  // namespace avatar_telemanip

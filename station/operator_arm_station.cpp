@@ -1,0 +1,106 @@
+#include "avatar_telemanip/station/operator_arm_station.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "avatar_telemanip/control/ft_calibration.h"
+#include "avatar_telemanip/station/checked_read.h"
+#include "avatar_telemanip/station/station_description.h"
+
+namespace avatar_telemanip {
+namespace station {
+
+void loadOperatorArmStationParameters(const ParameterSource& source,
+                                      OperatorArmStationParameters& p) {
+  control::OperatorArmControllerParams& c = p.controller;
+  readChecked(source, "feedback_timeout_s", c, c.feedback_timeout_s);
+  readChecked(source, "torque_rate_limit_nm_per_s", c, c.torque_rate_limit_nm_per_s);
+  readChecked(source, "fault_decay_time_s", c, c.fault_decay_time_s);
+  readChecked(source, "tuning_time_constant_s", c, c.tuning_time_constant_s);
+  readChecked(source, "reflex_wait_s", c, c.reflex_wait_s);
+  readChecked(source, "recover_retry_s", c, c.recover_retry_s);
+  readOptional(source, "ft_tare_samples", p.ft_tare_samples, 1, 100000);
+}
+
+OperatorArmStation::OperatorArmStation(const std::string& operator_xml,
+                                       const std::string& avatar_xml, plant::Side side,
+                                       const Vector7d& operator_home_rad,
+                                       const Vector7d& avatar_home_rad,
+                                       const OperatorArmStationParameters& parameters) {
+  const std::string name(plant::toString(side));
+  const std::string op = "operator/" + name + "/";
+  const std::string av = "avatar/" + name + "/";
+  plant::ArmModel operator_model(operator_xml, op + "link0", op + "hand");
+  plant::ArmModel avatar_model(avatar_xml, av + "link0", av + "hand");
+  const Eigen::Isometry3d pose_torso_operator_base =
+      poseTorsoBase(operator_xml, operator_model, "operator/torso", op + "hand");
+  const Eigen::Isometry3d pose_torso_avatar_base =
+      poseTorsoBase(avatar_xml, avatar_model, "avatar/torso", av + "hand");
+  pose_hand_sensor_ = poseTipLink(operator_model, op + "ft_sensor");
+  wrist_ = std::make_unique<WristSensor>(operator_xml, operator_model, op + "ft_sensor",
+                                         parameters.ft_tare_samples);
+  control::OperatorArmControllerParams p = parameters.controller;
+  p.null_space_q_rad = operator_home_rad;
+  controller_ = std::make_unique<control::OperatorArmController>(
+      operator_model, pose_torso_operator_base, avatar_model, pose_torso_avatar_base,
+      avatar_home_rad, p);
+  controller_output_ = &idle_output_;
+  if (parameters.calibration) {
+    calibration_ = control::FtCalibration(*parameters.calibration);
+    started_.store(true, std::memory_order_release);  // calibrated: no start-up tare
+  }
+}
+
+void OperatorArmStation::submitFeedback(const control::AvatarFeedback& feedback,
+                                        std::uint64_t connection) {
+  if (!has_connection_ || connection != feedback_connection_) {
+    has_connection_ = true;
+    feedback_connection_ = connection;
+    feedback_sequence_offset_ = feedback_sequence_last_;
+  }
+  feedback_scratch_ = feedback;
+  feedback_scratch_.sequence = feedback_sequence_offset_ + feedback.sequence;
+  feedback_sequence_last_ = std::max(feedback_sequence_last_, feedback_scratch_.sequence);
+  controller_->submitFeedback(feedback_scratch_);
+}
+
+const OperatorArmStationOutput& OperatorArmStation::update(
+    const control::OperatorRobotState& state) {
+  Eigen::Vector3d gravity_in_sensor;
+  const bool have_gravity = wrist_->gravityInSensor(state.q_rad, gravity_in_sensor);
+  const bool have_raw = ft_buffer_.pull();
+  const RawWrench& raw = ft_buffer_.latest();
+  if (!started_.load(std::memory_order_acquire)) {
+    if (have_raw && have_gravity && wrist_->addTare(raw.wrench_in_sensor, gravity_in_sensor)) {
+      calibration_ = control::FtCalibration(wrist_->tare().result());
+      started_.store(true, std::memory_order_release);
+    }
+    out_.command_valid = false;
+    out_.request_recover = false;
+    out_.pose_command_valid = false;
+    return out_;
+  }
+  control::OperatorRobotState& s = state_scratch_;
+  s = state;
+  s.ft_wrench_in_hand.setZero();
+  Vector6d wrench_in_sensor;
+  if (have_gravity && calibration_.correct(raw.wrench_in_sensor, gravity_in_sensor,
+                                           wrench_in_sensor)) {
+    // From the sensor origin to the hand frame origin, hand axes.
+    s.ft_wrench_in_hand = control::wrenchAtFrame(pose_hand_sensor_, wrench_in_sensor);
+  }
+  const control::OperatorArmOutput& out = controller_->update(s);
+  controller_output_ = &out;
+  out_.command_valid = true;
+  out_.tau_nm = out.tau_nm;
+  out_.request_recover = out.request_recover;
+  out_.pose_command_valid = out.pose_command_valid;
+  if (out.pose_command_valid)
+    out_.pose_command = out.pose_command;
+  out_.wrench_in_hand = s.ft_wrench_in_hand;
+  out_.ft_stamp_ns = raw.stamp_ns;
+  return out_;
+}
+
+}  // namespace station
+}  // namespace avatar_telemanip

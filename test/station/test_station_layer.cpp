@@ -1,0 +1,224 @@
+// The station layer (station/): parameters read through one loader per component from a YAML
+// source, refused by name; the avatar and operator arm stations' start-up tare, feedback
+// numbering and reconnection rule; and that TeleopSystem runs the nodelets' configuration.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "avatar_telemanip/plant/station_simulator.h"
+#include "avatar_telemanip/station/avatar_arm_station.h"
+#include "avatar_telemanip/station/hand_parameters.h"
+#include "avatar_telemanip/station/operator_arm_station.h"
+#include "avatar_telemanip/station/yaml_parameter_source.h"
+#include "avatar_telemanip/system/teleop_system.h"
+
+namespace avatar_telemanip {
+namespace station {
+namespace {
+
+const std::string kSource = AVATAR_TELEMANIP_SOURCE_DIR;
+const std::string kUrdf = AVATAR_TELEMANIP_URDF_DIR;
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string refusal(const std::string& yaml) {
+  const YamlParameterSource source = YamlParameterSource::fromString(yaml, "test.yaml");
+  AvatarArmStationParameters p;
+  try {
+    loadAvatarArmStationParameters(*source.section("left_arm"), p);
+  } catch (const ParameterError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(StationParameters, TheShippedAvatarFileIsReadKeyByKey) {
+  const YamlParameterSource source =
+      YamlParameterSource::fromFile(kSource + "/config/nodelets/avatar.yaml");
+  AvatarArmStationParameters p;
+  p.controller.command.max_command_age_s = 5.0;  // the file's 0.25 replaces it
+  loadAvatarArmStationParameters(*source.section("right_arm"), p);
+  EXPECT_DOUBLE_EQ(p.controller.command.max_command_age_s, 0.25);
+  EXPECT_EQ(p.ft_tare_samples, 100);
+  AvatarHandStationParameters hand;
+  hand.controller.comm_timeout_s = 5.0;
+  loadAvatarHandParameters(*source.section("left_hand"), hand);
+  EXPECT_DOUBLE_EQ(hand.controller.comm_timeout_s, 0.1);
+  EXPECT_DOUBLE_EQ(hand.controller.brake_on_current_a[2], 0.3);
+  EXPECT_FALSE(hand.calibration.has_value());
+}
+
+TEST(StationParameters, AnOutOfRangeValueIsRefusedNamingTheFileSectionAndKey) {
+  const std::string e = refusal("left_arm:\n  reflex_wait_s: -1.0\n");
+  EXPECT_NE(e.find("test.yaml: left_arm/reflex_wait_s"), std::string::npos) << e;
+  EXPECT_NE(e.find("-1"), std::string::npos) << e;
+  // The range is the controller's (stated once, in AvatarArmParameters::validate).
+  EXPECT_NE(e.find("reflex_wait_s"), std::string::npos) << e;
+}
+
+TEST(StationParameters, AWrongTypeANonFiniteNumberAndABadCountAreRefusedByName) {
+  EXPECT_NE(refusal("left_arm:\n  velocity_feedforward: fast\n")
+                .find("left_arm/velocity_feedforward' must be a number"),
+            std::string::npos);
+  EXPECT_NE(refusal("left_arm:\n  max_torque_step_nm: .nan\n")
+                .find("left_arm/max_torque_step_nm"),
+            std::string::npos);
+  EXPECT_NE(refusal("left_arm:\n  ft_tare_samples: 0\n").find("left_arm/ft_tare_samples' = 0"),
+            std::string::npos);
+  const YamlParameterSource hands =
+      YamlParameterSource::fromString("left_hand:\n  brake_on_current_a: [0.3, 0.3]\n", "h.yaml");
+  AvatarHandStationParameters hp;
+  try {
+    loadAvatarHandParameters(*hands.section("left_hand"), hp);
+    ADD_FAILURE() << "two brake currents were taken";
+  } catch (const ParameterError& e) {
+    EXPECT_NE(std::string(e.what()).find("h.yaml: left_hand/brake_on_current_a' must have 5"),
+              std::string::npos)
+        << e.what();
+  }
+  // A refused value leaves the default in place.
+  EXPECT_DOUBLE_EQ(hp.controller.brake_on_current_a[0], 0.3);
+}
+
+TEST(StationParameters, AMissingSectionKeepsEveryDefault) {
+  const YamlParameterSource source = YamlParameterSource::fromString("other: 1\n", "t.yaml");
+  OperatorArmStationParameters p;
+  const OperatorArmStationParameters defaults;
+  loadOperatorArmStationParameters(*source.section("left_arm"), p);
+  EXPECT_EQ(p.controller.feedback_timeout_s, defaults.controller.feedback_timeout_s);
+  EXPECT_EQ(p.ft_tare_samples, defaults.ft_tare_samples);
+}
+
+class ArmStations : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    avatar_xml_ = readFile(kUrdf + "/avatar.urdf");
+    operator_xml_ = readFile(kUrdf + "/operator.urdf");
+    ASSERT_FALSE(avatar_xml_.empty());
+    ASSERT_FALSE(operator_xml_.empty());
+    avatar_config_ = plant::StationSimulatorConfig::load(plant::StationKind::kAvatar, kSource,
+                                                         kUrdf + "/avatar.urdf");
+    operator_config_ = plant::StationSimulatorConfig::load(plant::StationKind::kOperator, kSource,
+                                                           kUrdf + "/operator.urdf");
+  }
+  std::string avatar_xml_, operator_xml_;
+  plant::StationSimulatorConfig avatar_config_, operator_config_;
+};
+
+TEST_F(ArmStations, TheAvatarArmAnswersNothingUntilItsTareIsDoneThenNumbersItsFeedbackFrom1) {
+  AvatarArmStationParameters p;
+  p.ft_tare_samples = 20;
+  const int s = static_cast<int>(plant::Side::kRight);
+  AvatarArmStation station(avatar_xml_, plant::Side::kRight, avatar_config_.home_q[s], p);
+  control::AvatarArmRobotState state;
+  state.q_rad = avatar_config_.home_q[s];
+  state.mode = plant::ArmMode::kIdle;
+  const Vector6d bias = (Vector6d() << 3.0, -2.0, 1.5, 0.2, -0.1, 0.05).finished();
+  int answered_at = -1;
+  for (int k = 0; k < 60 && answered_at < 0; ++k) {
+    state.stamp_ns = (k + 1) * 1000000;
+    if (k % 2 == 0) {
+      // The raw reading: the bias plus the mounted load's weight at this pose. The station's
+      // tare must give back exactly the bias.
+      control::ForceTorqueSample raw;
+      raw.stamp_ns = state.stamp_ns;
+      control::FtCalibrationResult load = station.tare().result();
+      load.force_bias_n.setZero();
+      load.torque_bias_nm.setZero();
+      plant::ArmModel model(avatar_xml_, "avatar/right/link0", "avatar/right/hand");
+      const Eigen::VectorXd q = state.q_rad;
+      model.setState(q, Eigen::VectorXd::Zero(kArmDof), false);
+      const Eigen::Vector3d g = model.linkPose(model.linkIndex("avatar/right/ft_sensor"))
+                                    .linear()
+                                    .transpose() *
+                                model.gravityInBase();
+      raw.wrench_in_sensor = bias + load.expectedWrench(g);
+      station.submitForceTorque(raw);
+    }
+    const AvatarArmStationOutput& out = station.update(state);
+    if (out.command_valid) {
+      answered_at = k;
+      EXPECT_EQ(out.feedback.sequence, 1u);
+    }
+  }
+  // 20 samples at every second tick: the 20th arrives at tick 38 and is taken there.
+  EXPECT_EQ(answered_at, 39);
+  EXPECT_TRUE(station.started());
+  EXPECT_NEAR((station.tare().result().force_bias_n - bias.head<3>()).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((station.tare().result().torque_bias_nm - bias.tail<3>()).norm(), 0.0, 1e-9);
+  EXPECT_GT(station.tare().result().mass_kg, 0.5);  // the SVH hand, from the URDF
+  state.stamp_ns += 1000000;
+  EXPECT_EQ(station.update(state).feedback.sequence, 2u);
+}
+
+TEST_F(ArmStations, ARestartedAvatarsFeedbackIsTakenOnItsNewConnection) {
+  OperatorArmStationParameters p;
+  p.ft_tare_samples = 1;
+  const int s = static_cast<int>(plant::Side::kLeft);
+  OperatorArmStation station(operator_xml_, avatar_xml_, plant::Side::kLeft,
+                             operator_config_.home_q[s], avatar_config_.home_q[s], p);
+  control::OperatorRobotState state;
+  state.q_rad = operator_config_.home_q[s];
+  state.mode = control::RobotMode::kMoving;
+  RawWrench raw;
+  raw.wrench_in_sensor.setZero();
+  station.submitForceTorque(raw);
+  state.stamp_ns = 1000000;
+  ASSERT_FALSE(station.update(state).command_valid);  // the tare's one sample
+  ASSERT_TRUE(station.started());
+  control::AvatarFeedback f;
+  f.frame_id = control::FixedName("hand");
+  f.q_rad = avatar_config_.home_q[s];
+  f.state = control::AvatarArmState::kFollowing;
+  auto feed = [&](std::uint64_t sequence, std::uint64_t connection) {
+    f.sequence = sequence;
+    f.stamp_ns = state.stamp_ns;
+    station.submitFeedback(f, connection);
+    state.stamp_ns += 1000000;
+    station.update(state);
+    return station.controllerOutput().telemetry;
+  };
+  for (std::uint64_t k = 1; k <= 500; ++k)
+    feed(k, 7);
+  const std::uint64_t accepted = station.controllerOutput().telemetry.feedback_accepted;
+  EXPECT_EQ(accepted, 500u);
+  // The same connection going back is out of order ...
+  EXPECT_EQ(feed(3, 7).feedback_accepted, accepted);
+  // ... a new connection (the avatar restarted, numbering from 1) is taken at once.
+  EXPECT_EQ(feed(1, 8).feedback_accepted, accepted + 1);
+  EXPECT_EQ(feed(2, 8).feedback_accepted, accepted + 2);
+}
+
+TEST(TeleopSystemStations, TheArmsRunTheNodeletsParameterFiles) {
+  system::TeleopSystemConfig c;
+  c.source_dir = kSource;
+  c.urdf_dir = kUrdf;
+  c.delay_operator_to_avatar_ticks = 30;
+  c.delay_avatar_to_operator_ticks = 30;
+  system::TeleopSystem s(c);
+  for (plant::Side side : {plant::Side::kLeft, plant::Side::kRight}) {
+    // config/nodelets/avatar.yaml: 0.25 s, plus the link's 30 ms on top.
+    EXPECT_DOUBLE_EQ(s.avatarArm(side).parameters().command.max_command_age_s, 0.25 + 0.030);
+    EXPECT_EQ(s.avatarArmStation(side).tare().result().samples, 0);
+  }
+  int ticks = 0;
+  while (!s.running() && ticks < 1000) {
+    s.step();
+    ++ticks;
+  }
+  // 100 samples at 500 Hz (config/nodelets/*.yaml ft_tare_samples) on all four arms.
+  EXPECT_NEAR(ticks, 200, 2);
+  EXPECT_EQ(s.avatarArmStation(plant::Side::kLeft).tare().result().samples, 100);
+  EXPECT_EQ(s.operatorArmStation(plant::Side::kRight).tare().result().samples, 100);
+}
+
+}  // namespace
+}  // namespace station
+}  // namespace avatar_telemanip
