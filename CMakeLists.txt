@@ -10,7 +10,8 @@ add_compile_options(-Wall -Wextra)
 
 set(ROS_COMPONENTS
   roscpp roslib nodelet pluginlib std_msgs std_srvs geometry_msgs sensor_msgs visualization_msgs
-  dynamic_reconfigure diagnostic_updater tf2_ros interactive_markers message_generation)
+  dynamic_reconfigure diagnostic_updater tf2_ros interactive_markers rosgraph_msgs
+  message_generation)
 find_package(catkin REQUIRED COMPONENTS ${ROS_COMPONENTS})
 find_package(Eigen3 REQUIRED)
 find_package(Simbody REQUIRED)
@@ -32,6 +33,7 @@ endif()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES avatar_telemanip_plant avatar_telemanip_control avatar_telemanip_station
+            avatar_telemanip_system
   CATKIN_DEPENDS roscpp roslib nodelet pluginlib std_msgs std_srvs geometry_msgs sensor_msgs
                  visualization_msgs dynamic_reconfigure diagnostic_updater tf2_ros
                  message_runtime
@@ -112,11 +114,16 @@ foreach(src ${TOOL_SOURCES})
 endforeach()
 
 # ---------------------------------------------------------------- benchmarks
-find_package(benchmark REQUIRED)
-find_package(orocos_kdl REQUIRED)
-find_package(kdl_parser REQUIRED)
+# Google Benchmark and orocos KDL (the reference the Simbody models are measured against) are for
+# the benchmarks and tests only; no library links them.
+option(AVATAR_TELEMANIP_BENCHMARKS "build the benchmarks in bench/ (Google Benchmark, KDL)" ON)
+if(AVATAR_TELEMANIP_BENCHMARKS OR CATKIN_ENABLE_TESTING)
+  find_package(orocos_kdl REQUIRED)
+  find_package(kdl_parser REQUIRED)
+endif()
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
-if(BENCH_SOURCES)
+if(AVATAR_TELEMANIP_BENCHMARKS AND BENCH_SOURCES)
+  find_package(benchmark REQUIRED)
   foreach(src ${BENCH_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
@@ -133,20 +140,32 @@ endif()
 # ---------------------------------------------------------------- tests
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  file(GLOB CORE_TESTS CONFIGURE_DEPENDS test/plant/test_*.cpp test/control/test_*.cpp
-    test/station/test_*.cpp test/system/test_*.cpp)
-  foreach(src ${CORE_TESTS})
-    get_filename_component(name ${src} NAME_WE)
-    catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-    target_include_directories(${name} SYSTEM PRIVATE ${kdl_parser_INCLUDE_DIRS}
-      ${orocos_kdl_INCLUDE_DIRS})
-    target_link_libraries(${name} ${AT_TOP_LIBRARY} ${kdl_parser_LIBRARIES}
-      ${orocos_kdl_LIBRARIES} GTest::gtest_main)
-    target_compile_definitions(${name} PRIVATE
-      AVATAR_TELEMANIP_URDF_DIR="${AVATAR_TELEMANIP_URDF_OUT}"
-      AVATAR_TELEMANIP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-    target_compile_options(${name} PRIVATE ${AT_SIMBODY_FLAGS})
-    add_dependencies(${name} avatar_telemanip_urdfs)
+  # Every launch file parses and names packages, files and arguments that exist; the station
+  # description is an include that needs its station.
+  find_package(roslaunch REQUIRED)
+  foreach(launch_file avatar_station operator_station rviz sim)
+    roslaunch_add_file_check(launch/${launch_file}.launch)
+  endforeach()
+  foreach(station avatar operator)
+    roslaunch_add_file_check(launch/description.launch station:=${station})
+  endforeach()
+  roslaunch_add_file_check(launch/bench)
+  # The core tests link only their own layer (plant, control, station, system).
+  foreach(layer plant control station system)
+    file(GLOB LAYER_TESTS CONFIGURE_DEPENDS test/${layer}/test_*.cpp)
+    foreach(src ${LAYER_TESTS})
+      get_filename_component(name ${src} NAME_WE)
+      catkin_add_gtest(${name} ${src} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+      target_include_directories(${name} SYSTEM PRIVATE ${kdl_parser_INCLUDE_DIRS}
+        ${orocos_kdl_INCLUDE_DIRS})
+      target_link_libraries(${name} avatar_telemanip_${layer} ${kdl_parser_LIBRARIES}
+        ${orocos_kdl_LIBRARIES} GTest::gtest_main)
+      target_compile_definitions(${name} PRIVATE
+        AVATAR_TELEMANIP_URDF_DIR="${AVATAR_TELEMANIP_URDF_OUT}"
+        AVATAR_TELEMANIP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+      target_compile_options(${name} PRIVATE ${AT_SIMBODY_FLAGS})
+      add_dependencies(${name} avatar_telemanip_urdfs)
+    endforeach()
   endforeach()
   # gtests of the ROS side (generated dynamic_reconfigure headers, roscpp)
   file(GLOB ROS_GTESTS CONFIGURE_DEPENDS test/nodelets/test_*.cpp)
@@ -173,11 +192,13 @@ endif()
 install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 install(DIRECTORY launch config urdf scripts DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
   USE_SOURCE_PERMISSIONS)
+# The Python programs, for rosrun in an install space (with the system interpreter).
+file(GLOB PYTHON_PROGRAMS CONFIGURE_DEPENDS scripts/*.py)
+catkin_install_python(PROGRAMS ${PYTHON_PROGRAMS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS avatar_telemanip_plant avatar_telemanip_control avatar_telemanip_station
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 if(TARGET avatar_telemanip_system)
-  # The nodelets use it (the F/T calibration files).
   install(TARGETS avatar_telemanip_system
     ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
     LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})

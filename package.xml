@@ -28,10 +28,17 @@
   <depend>urdfdom</depend>
   <depend>eigen</depend>
   <depend>simbody</depend>
+  <depend>yaml-cpp</depend>
+  <depend>boost</depend>
+  <depend>rosgraph_msgs</depend>
   <build_depend>message_generation</build_depend>
-  <!-- the reference implementation that tests and benchmarks compare the Simbody models with -->
-  <build_depend>kdl_parser</build_depend>
-  <build_depend>orocos_kdl</build_depend>
+  <!-- the reference implementation that tests and benchmarks compare the Simbody models with,
+       and the benchmarks' library: only tests and benchmarks use them -->
+  <test_depend>kdl_parser</test_depend>
+  <test_depend>orocos_kdl</test_depend>
+  <test_depend>benchmark</test_depend>
+  <test_depend>gtest</test_depend>
+  <test_depend>roslaunch</test_depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>rviz</exec_depend>

@@ -199,7 +199,7 @@ void BM_AvatarArmControllerTick(benchmark::State& state) {
   p.pose_torso_base = f.pose_torso_base;
   p.nullspace_posture_rad = kHome;
   at::control::AvatarArmController controller(*f.model, p);
-  at::control::AvatarArmRobotState robot;
+  at::plant::RobotState robot;
   robot.mode = at::plant::ArmMode::kMoving;
   at::control::PoseCommand command;
   command.frame_id = at::control::FixedName("torso");

@@ -116,7 +116,7 @@ void BM_OperatorTickAllTerms(benchmark::State& state) {
   std::vector<double> samples;
   samples.reserve(2000000);
   at::control::OperatorRobotState robot;
-  robot.mode = at::control::RobotMode::kMoving;
+  robot.mode = at::plant::ArmMode::kMoving;
   robot.ft_wrench_in_hand << 4.0, -2.0, 3.0, 0.2, 0.1, -0.1;
   at::control::AvatarFeedback feedback;
   feedback.frame_id = at::control::FixedName("hand");

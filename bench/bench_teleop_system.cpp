@@ -115,7 +115,7 @@ std::map<std::string, std::string>& integratorNames() {
 
 // What the right arms' controllers were given, per tick, while the whole system ran.
 struct Recorded {
-  at::control::AvatarArmRobotState avatar_state;
+  at::plant::RobotState avatar_state;
   bool pose_valid = false;
   at::control::PoseCommand pose;
   bool ft_ready = false;
@@ -132,18 +132,6 @@ TeleopSystem& mainSystem() {
 std::vector<Recorded>& recording() {
   static std::vector<Recorded> r;
   return r;
-}
-
-at::control::RobotMode robotMode(at::plant::ArmMode mode) {
-  switch (mode) {
-    case at::plant::ArmMode::kMoving:
-      return at::control::RobotMode::kMoving;
-    case at::plant::ArmMode::kReflex:
-      return at::control::RobotMode::kReflex;
-    case at::plant::ArmMode::kIdle:
-    default:
-      return at::control::RobotMode::kReady;
-  }
 }
 
 // The inputs the right arms' controllers get in the next tick, built as TeleopSystem builds them.
@@ -168,7 +156,7 @@ void record(TeleopSystem& s, Recorded& r) {
   r.operator_state.stamp_ns = next_ns;
   r.operator_state.q_rad = o.q;
   r.operator_state.qd_rad_per_s = o.qd;
-  r.operator_state.mode = robotMode(o.mode);
+  r.operator_state.mode = o.mode;
   r.operator_state.ft_wrench_in_hand = rec.operator_wrench_in_hand;
   const at::control::AvatarArmFeedback& f = s.avatarArm(side).feedback();
   r.feedback.frame_id = at::control::FixedName("hand");
@@ -329,7 +317,7 @@ void BM_AvatarArmControllerReplay(benchmark::State& state) {
   double sum_s = 0.0, sink = 0.0;
   for (auto _ : state) {
     const Recorded& r = rec[pingPong(j++, rec.size())];
-    at::control::AvatarArmRobotState robot = r.avatar_state;
+    at::plant::RobotState robot = r.avatar_state;
     robot.stamp_ns = now_ns;
     const auto t0 = Clock::now();
     if (r.pose_valid) {

@@ -188,7 +188,8 @@ AvatarArmController::AvatarArmController(const plant::ArmModel& model,
       command_acceleration_filter_(parameters.goal_acceleration_cutoff_hz,
                                    parameters.control_period_s),
       derivative_lag_s_(1.0 / (2.0 * M_PI * parameters.goal_velocity_cutoff_hz)),
-      hand_acceleration_filter_(parameters.sensor_filter_cutoff_hz, parameters.control_period_s) {
+      hand_acceleration_filter_(parameters.sensor_filter_cutoff_hz, parameters.control_period_s),
+      recovery_(parameters.reflex_wait_s, parameters.recover_retry_s) {
   if (model_->dof() != kArmDof) {
     throw std::invalid_argument("AvatarArmController: the model has " +
                                 std::to_string(model_->dof()) + " joints, expected " +
@@ -212,6 +213,8 @@ AvatarArmController::AvatarArmController(const plant::ArmModel& model,
                                   std::to_string(hi) + "] rad");
     }
   }
+  output_stage_.emplace(effort_limit_nm_, parameters_.max_torque_step_nm,
+                        parameters_.fault_decay_time_s, parameters_.control_period_s);
   law_input_.nullspace_goal_rad = parameters_.nullspace_posture_rad;
   resetCommandDerivatives();
   diagnostics_.tuning_applied = parameters_.tuning;
@@ -231,7 +234,7 @@ void AvatarArmController::setTuning(const AvatarArmTuning& tuning) {
   tuning_buffer_.write(tuning);
 }
 
-bool AvatarArmController::validState(const AvatarArmRobotState& state) const {
+bool AvatarArmController::validState(const plant::RobotState& state) const {
   if (!state.q_rad.allFinite() || !state.qd_rad_per_s.allFinite()) {
     return false;
   }
@@ -260,7 +263,7 @@ void AvatarArmController::applyTuningStep() {
   gains_.nullspace_damping_ratio = parameters_.nullspace_damping_ratio;
 }
 
-const AvatarArmOutput& AvatarArmController::update(const AvatarArmRobotState& state) {
+const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& state) {
   out_.request_recover = false;
   ++diagnostics_.ticks;
   diagnostics_.model_queries_per_tick = 0;
@@ -297,11 +300,9 @@ const AvatarArmOutput& AvatarArmController::update(const AvatarArmRobotState& st
   law_input_.position_m = pose_base_hand_.translation();
   law_input_.orientation = Eigen::Quaterniond(pose_base_hand_.linear());
 
-  const bool restart = !started_ || in_fault_;
+  const bool restart = !started_ || output_stage_->inFault();
   started_ = true;
   if (restart) {
-    in_fault_ = false;
-    fault_ticks_ = 0;
     engagement_ = 0.0;
     has_previous_jacobian_ = false;
     has_previous_hand_velocity_ = false;
@@ -335,16 +336,10 @@ const AvatarArmOutput& AvatarArmController::update(const AvatarArmRobotState& st
       const SafetyStopKind kind = safetyStopKind(state.reflex);
       ++feedback_.safety_stops.by_kind[static_cast<std::size_t>(kind)];
       feedback_.last_stop_reason = state.reflex;
-      stopped_since_ns_ = now_ns;
-      recover_requested_ = false;
+      recovery_.begin(now_ns);
     }
-    const std::int64_t wait_ns = toNs(parameters_.reflex_wait_s);
-    const std::int64_t retry_ns = toNs(parameters_.recover_retry_s);
-    if (now_ns - stopped_since_ns_ >= wait_ns &&
-        (!recover_requested_ || now_ns - last_recover_request_ns_ >= retry_ns)) {
+    if (recovery_.due(now_ns)) {
       out_.request_recover = true;
-      recover_requested_ = true;
-      last_recover_request_ns_ = now_ns;
       ++diagnostics_.recover_requests;
     }
     // Nothing pending while stopped: the goal is where the hand is.
@@ -688,45 +683,21 @@ void AvatarArmController::fillFeedForward(double dt_s) {
 }
 
 void AvatarArmController::holdDecaying(AvatarArmStatus status) {
-  if (!in_fault_) {
-    in_fault_ = true;
-    fault_ticks_ = 0;
-    fault_start_tau_nm_ = last_tau_nm_;
-  }
-  ++fault_ticks_;
-  const double elapsed_s = static_cast<double>(fault_ticks_) * parameters_.control_period_s;
-  const double factor = std::max(0.0, 1.0 - elapsed_s / parameters_.fault_decay_time_s);
   out_.status = status;
   diagnostics_.last_status = status;
   out_.tau_cmd_nm.setZero();
   out_.tau_init_nm.setZero();
   out_.tau_na_nm.setZero();
   out_.tau_ca_nm.setZero();
-  finish(factor * fault_start_tau_nm_);
+  publish(output_stage_->hold());
 }
 
 void AvatarArmController::finish(const Vector7d& target_nm) {
-  bool limited = false;
-  Vector7d tau_nm;
-  for (int j = 0; j < kArmDof; ++j) {
-    double target = std::isfinite(target_nm[j]) ? target_nm[j] : last_tau_nm_[j];
-    target = std::min(effort_limit_nm_[j], std::max(-effort_limit_nm_[j], target));
-    const double step = target - last_tau_nm_[j];
-    const double max_step = parameters_.max_torque_step_nm;
-    if (step > max_step) {
-      tau_nm[j] = last_tau_nm_[j] + max_step;
-      limited = true;
-    } else if (step < -max_step) {
-      tau_nm[j] = last_tau_nm_[j] - max_step;
-      limited = true;
-    } else {
-      tau_nm[j] = target;
-    }
-  }
-  if (limited) {
-    ++diagnostics_.torque_rate_limited_ticks;
-  }
-  last_tau_nm_ = tau_nm;
+  publish(output_stage_->apply(target_nm));
+}
+
+void AvatarArmController::publish(const Vector7d& tau_nm) {
+  diagnostics_.torque_rate_limited_ticks = output_stage_->limitedTicks();
   out_.tau_nm = tau_nm;
   out_.state = state_;
   if (out_.status == AvatarArmStatus::kOk) {
@@ -734,7 +705,7 @@ void AvatarArmController::finish(const Vector7d& target_nm) {
   }
 }
 
-void AvatarArmController::fillFeedback(const AvatarArmRobotState& state) {
+void AvatarArmController::fillFeedback(const plant::RobotState& state) {
   feedback_.stamp_ns = state.stamp_ns;
   feedback_.q_rad = state.q_rad;
   if (state.external_wrench_in_hand.allFinite()) {

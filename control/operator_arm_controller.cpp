@@ -197,6 +197,7 @@ OperatorArmController::OperatorArmController(const plant::ArmModel& operator_mod
           ScalarRateLimiter::ratePerTick(1.0,
                                          params.avatar_velocity_share_fall_s,
                                          params.period_s)),
+      recovery_(params.reflex_wait_s, params.recover_retry_s),
       q_(Eigen::VectorXd::Zero(kArmDof)),
       qd_(Eigen::VectorXd::Zero(kArmDof)),
       coriolis_(Eigen::VectorXd::Zero(kArmDof)),
@@ -214,12 +215,14 @@ OperatorArmController::OperatorArmController(const plant::ArmModel& operator_mod
   limits_ = std::make_unique<LimitAvoidance>(
       params_.operator_limits, fixedVector(model_->lowerLimits()),
       fixedVector(model_->upperLimits()), fixedVector(model_->velocityLimits()));
-  effort_limit_nm_ = fixedVector(model_->effortLimits());
-  if (!(effort_limit_nm_.array() > 0.0).all() || !effort_limit_nm_.allFinite()) {
+  const Vector7d effort_limit_nm = fixedVector(model_->effortLimits());
+  if (!(effort_limit_nm.array() > 0.0).all() || !effort_limit_nm.allFinite()) {
     throw std::invalid_argument(
         "OperatorArmController: the operator model needs finite, "
         "positive effort limits");
   }
+  output_stage_.emplace(effort_limit_nm, params_.torque_rate_limit_nm_per_s * params_.period_s,
+                        params_.fault_decay_time_s, params_.period_s);
   out_.pose_command.frame_id = FixedName(params_.pose_frame_id);
   out_.telemetry.tuning = tuning_applied_;
   out_.telemetry.feedback_age_s = std::numeric_limits<double>::infinity();
@@ -339,27 +342,8 @@ void OperatorArmController::takeFeedback(std::int64_t now_ns) {
 }
 
 void OperatorArmController::holdDecaying(OperatorControllerStatus status) {
-  if (!holding_) {
-    holding_ = true;
-    tau_hold_nm_ = tau_last_nm_;
-    hold_elapsed_s_ = 0.0;
-  }
-  hold_elapsed_s_ += params_.period_s;
-  const double share = std::max(0.0, 1.0 - hold_elapsed_s_ / params_.fault_decay_time_s);
   out_.status = status;
-  finish(share * tau_hold_nm_);
-}
-
-void OperatorArmController::finish(const Vector7d& target_nm) {
-  // Bounded by the effort limits and by the torque rate; target_nm is finite here.
-  const double max_step = params_.torque_rate_limit_nm_per_s * params_.period_s;
-  Vector7d tau = target_nm.cwiseMax(-effort_limit_nm_).cwiseMin(effort_limit_nm_);
-  tau = tau_last_nm_ + (tau - tau_last_nm_).cwiseMax(-max_step).cwiseMin(max_step);
-  if (!tau.allFinite()) {
-    tau.setZero();
-  }
-  tau_last_nm_ = tau;
-  out_.tau_nm = tau;
+  out_.tau_nm = output_stage_->hold();
 }
 
 const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState& state) {
@@ -378,20 +362,14 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
   last_stamp_ns_ = state.stamp_ns;
   // Reflex stop: wait, then ask for recovery (repeated while it lasts).
   out_.request_recover = false;
-  if (state.mode == RobotMode::kReflex) {
+  if (state.mode == plant::ArmMode::kReflex) {
     if (!in_reflex_) {
       in_reflex_ = true;
       ++tm.reflex_stops;
-      reflex_since_ns_ = state.stamp_ns;
-      last_recover_request_ns_ = 0;
+      recovery_.begin(state.stamp_ns);
     }
-    const double stopped_s = static_cast<double>(state.stamp_ns - reflex_since_ns_) * 1e-9;
-    const double since_request_s =
-        static_cast<double>(state.stamp_ns - last_recover_request_ns_) * 1e-9;
-    if (stopped_s >= params_.reflex_wait_s &&
-        (last_recover_request_ns_ == 0 || since_request_s >= params_.recover_retry_s)) {
+    if (recovery_.due(state.stamp_ns)) {
       out_.request_recover = true;
-      last_recover_request_ns_ = state.stamp_ns;
       ++tm.recover_requests;
     }
     resume_share_ = 0.0;
@@ -523,16 +501,15 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
     holdDecaying(OperatorControllerStatus::kNonFiniteTerm);
     return out_;
   }
-  holding_ = false;
-  if (state.mode != RobotMode::kMoving) {
+  if (state.mode != plant::ArmMode::kMoving) {
     // The robot does not take torques now: restart from zero when it moves again.
     out_.status = OperatorControllerStatus::kRobotNotMoving;
-    tau_last_nm_.setZero();
+    output_stage_->reset();
     out_.tau_nm.setZero();
     return out_;
   }
   out_.status = OperatorControllerStatus::kOk;
-  finish(tm.tau_sum_nm);
+  out_.tau_nm = output_stage_->apply(tm.tau_sum_nm);
   return out_;
 }
 

@@ -49,10 +49,12 @@
 #include "avatar_telemanip/AvatarArmConfig.h"
 #include "avatar_telemanip/AvatarFeedback.h"
 #include "avatar_telemanip/HandPoseCommand.h"
+#include "avatar_telemanip/nodelets/conversions.h"
 #include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
+#include "avatar_telemanip/nodelets/periodic_diagnostics.h"
 #include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
@@ -62,25 +64,6 @@
 
 namespace avatar_telemanip {
 namespace nodelets {
-
-namespace {
-
-void toMsg(const Eigen::Ref<const Vector6d>& w, geometry_msgs::Wrench& msg) {
-  msg.force.x = w[0];
-  msg.force.y = w[1];
-  msg.force.z = w[2];
-  msg.torque.x = w[3];
-  msg.torque.y = w[4];
-  msg.torque.z = w[5];
-}
-
-Vector6d fromMsg(const geometry_msgs::Wrench& msg) {
-  Vector6d w;
-  w << msg.force.x, msg.force.y, msg.force.z, msg.torque.x, msg.torque.y, msg.torque.z;
-  return w;
-}
-
-}  // namespace
 
 class AvatarArmNodelet : public nodelet::Nodelet {
  public:
@@ -134,11 +117,8 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     reconfigure_->setCallback(boost::bind(&AvatarArmNodelet::onReconfigure, this,
                                           boost::placeholders::_1, boost::placeholders::_2));
 
-    diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
-    diagnostics_->setHardwareID("avatar_" + side_ + "_arm");
-    diagnostics_->add("avatar " + side_ + " arm", this, &AvatarArmNodelet::diagnose);
-    diagnostics_timer_ = nh.createTimer(
-        ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->force_update(); });
+    diagnostics_.start(nh, pnh, getName(), "avatar_" + side_ + "_arm", "avatar " + side_ + " arm",
+                       [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); });
 
     recover_caller_.start(nh, side_ + "/recover", "AvatarArm " + side_);
     NODELET_INFO("AvatarArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
@@ -147,14 +127,12 @@ class AvatarArmNodelet : public nodelet::Nodelet {
 
   // --- the robot's thread (arm_state) ----------------------------------------------------
   void onState(const ArmState::ConstPtr& msg) {
-    control::AvatarArmRobotState& state = state_scratch_;
+    plant::RobotState& state = state_scratch_;
     state.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
-    for (int j = 0; j < kArmDof; ++j) {
-      state.q_rad[j] = msg->q[j];
-      state.qd_rad_per_s[j] = msg->dq[j];
+    jointsFromMsg(*msg, state.q_rad, state.qd_rad_per_s);
+    for (int j = 0; j < kArmDof; ++j)
       state.tau_measured_nm[j] = msg->tau_measured[j];
-    }
-    state.external_wrench_in_hand = fromMsg(msg->wrench_ext_hand);
+    state.external_wrench_in_hand = wrenchFromMsg(msg->wrench_ext_hand);
     state.mode = fromMsgMode(msg->mode);
     state.reflex = fromMsgReflex(msg->reflex);
     const bool was_started = station_->started();
@@ -162,9 +140,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     const station::AvatarArmStationOutput& out = station_->update(state);
     if (!out.command_valid)
       return;  // taring: the robot stays braked until the first command
-    update_cost_.record(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                            std::chrono::steady_clock::now() - update_start)
-                            .count());
+    update_cost_.recordSince(update_start);
     if (!was_started)
       tare_done_at_ = ros::WallTime::now();
 
@@ -182,8 +158,8 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     boost::shared_ptr<AvatarFeedback> feedback = feedback_pool_.acquire();
     feedback->header.seq = static_cast<std::uint32_t>(fb.sequence);
     feedback->header.stamp.fromNSec(static_cast<std::uint64_t>(fb.stamp_ns));
-    toMsg(fb.sensor_wrench_in_hand, feedback->wrench_sensor_hand);
-    toMsg(fb.panda_wrench_in_hand, feedback->wrench_estimate_hand);
+    wrenchToMsg(fb.sensor_wrench_in_hand, feedback->wrench_sensor_hand);
+    wrenchToMsg(fb.panda_wrench_in_hand, feedback->wrench_estimate_hand);
     for (int j = 0; j < kArmDof; ++j)
       feedback->q[j] = fb.q_rad[j];
     feedback->state = static_cast<std::uint8_t>(fb.state);
@@ -199,7 +175,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   void onForceTorque(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
     control::ForceTorqueSample sample;
     sample.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
-    sample.wrench_in_sensor = fromMsg(msg->wrench);
+    sample.wrench_in_sensor = wrenchFromMsg(msg->wrench);
     station_->submitForceTorque(sample);
   }
 
@@ -303,14 +279,13 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   MessagePool<ArmCommand> command_pool_;
   MessagePool<AvatarFeedback> feedback_pool_;
   std::uint64_t feedback_sequence_ = 0;
-  control::AvatarArmRobotState state_scratch_;
+  plant::RobotState state_scratch_;
   control::PoseCommand command_scratch_;
 
   boost::recursive_mutex reconfigure_mutex_;
   AvatarArmConfig last_config_ = AvatarArmConfig::__getDefault__();  // the tuning in force
   std::unique_ptr<dynamic_reconfigure::Server<AvatarArmConfig>> reconfigure_;
-  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
-  ros::Timer diagnostics_timer_;
+  PeriodicDiagnostics diagnostics_;
   control::AvatarArmDiagnostics diagnostics_snapshot_;
   station::RateMeter loop_rate_;  // [Hz] robot states between diagnostics reports
 

@@ -41,6 +41,7 @@
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
+#include "avatar_telemanip/nodelets/periodic_diagnostics.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
 #include "avatar_telemanip/station/hand_parameters.h"
 
@@ -96,11 +97,8 @@ class AvatarHandNodelet : public nodelet::Nodelet {
         input_nh.subscribe(side_ + "/glove_state", 10, &AvatarHandNodelet::onGlove, this, fast);
     inputs_.start();
 
-    diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
-    diagnostics_->setHardwareID("avatar_" + side_ + "_hand");
-    diagnostics_->add("avatar " + side_ + " hand", this, &AvatarHandNodelet::diagnose);
-    diagnostics_timer_ = nh.createTimer(
-        ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->force_update(); });
+    diagnostics_.start(nh, pnh, getName(), "avatar_" + side_ + "_hand", "avatar " + side_ + " hand",
+                       [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); });
     NODELET_INFO("AvatarHand %s: %s, %d channels, %s", side_.c_str(), hand_.c_str(), channels,
                  calibrated_ ? "calibrated to the operator" : "nominal glove ranges");
   }
@@ -196,8 +194,7 @@ class AvatarHandNodelet : public nodelet::Nodelet {
   MessagePool<FingerBrakes> brakes_pool_;
   Eigen::VectorXd position_scratch_, current_scratch_;
   control::GloveSample glove_scratch_;
-  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
-  ros::Timer diagnostics_timer_;
+  PeriodicDiagnostics diagnostics_;
   control::AvatarHandDiagnostics snapshot_;
   std::uint64_t last_rejected_ = 0;
 };

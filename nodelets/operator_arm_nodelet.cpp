@@ -48,10 +48,12 @@
 #include "avatar_telemanip/AvatarFeedback.h"
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/OperatorArmConfig.h"
+#include "avatar_telemanip/nodelets/conversions.h"
 #include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
+#include "avatar_telemanip/nodelets/periodic_diagnostics.h"
 #include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
@@ -63,12 +65,6 @@ namespace avatar_telemanip {
 namespace nodelets {
 
 namespace {
-
-Vector6d fromMsg(const geometry_msgs::Wrench& msg) {
-  Vector6d w;
-  w << msg.force.x, msg.force.y, msg.force.z, msg.torque.x, msg.torque.y, msg.torque.z;
-  return w;
-}
 
 /// Telemetry fields, in this order.
 constexpr const char* kTelemetryLabel =
@@ -150,11 +146,8 @@ class OperatorArmNodelet : public nodelet::Nodelet {
                                           boost::placeholders::_1, boost::placeholders::_2));
 
     recover_caller_.start(nh, side_ + "/recover", "OperatorArm " + side_);
-    diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
-    diagnostics_->setHardwareID("operator_" + side_ + "_arm");
-    diagnostics_->add("operator " + side_ + " arm", this, &OperatorArmNodelet::diagnose);
-    diagnostics_timer_ = nh.createTimer(
-        ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->force_update(); });
+    diagnostics_.start(nh, pnh, getName(), "operator_" + side_ + "_arm", "operator " + side_ + " arm",
+                       [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); });
     NODELET_INFO("OperatorArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
                  side_.c_str(), station_->tare().result().mass_kg);
   }
@@ -163,18 +156,13 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   void onState(const ArmState::ConstPtr& msg) {
     control::OperatorRobotState& state = state_scratch_;
     state.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
-    for (int j = 0; j < kArmDof; ++j) {
-      state.q_rad[j] = msg->q[j];
-      state.qd_rad_per_s[j] = msg->dq[j];
-    }
-    state.mode = control::toRobotMode(fromMsgMode(msg->mode));
+    jointsFromMsg(*msg, state.q_rad, state.qd_rad_per_s);
+    state.mode = fromMsgMode(msg->mode);
     const auto update_start = std::chrono::steady_clock::now();
     const station::OperatorArmStationOutput& station_out = station_->update(state);
     if (!station_out.command_valid)
       return;  // taring: the robot stays braked until the first command
-    update_cost_.record(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                            std::chrono::steady_clock::now() - update_start)
-                            .count());
+    update_cost_.recordSince(update_start);
     if (station_out.ft_stamp_ns > 0)
       ft_age_.record(state.stamp_ns - station_out.ft_stamp_ns);
     const control::OperatorArmOutput& out = station_->controllerOutput();
@@ -240,7 +228,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   // --- subscriber threads ----------------------------------------------------------------
   void onForceTorque(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
     station::RawWrench raw;
-    raw.wrench_in_sensor = fromMsg(msg->wrench);
+    raw.wrench_in_sensor = wrenchFromMsg(msg->wrench);
     raw.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
     station_->submitForceTorque(raw);
   }
@@ -259,8 +247,8 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     f.sequence = msg->header.seq;
     f.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
     f.last_command_stamp_ns = static_cast<std::int64_t>(msg->last_command_stamp.toNSec());
-    f.sensor_wrench_in_hand = fromMsg(msg->wrench_sensor_hand);
-    f.panda_wrench_in_hand = fromMsg(msg->wrench_estimate_hand);
+    f.sensor_wrench_in_hand = wrenchFromMsg(msg->wrench_sensor_hand);
+    f.panda_wrench_in_hand = wrenchFromMsg(msg->wrench_estimate_hand);
     for (int j = 0; j < kArmDof; ++j)
       f.q_rad[j] = msg->q[j];
     const int stopped = static_cast<int>(AvatarFeedback::STATE_STOPPED);
@@ -356,8 +344,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
 
   boost::recursive_mutex reconfigure_mutex_;
   std::unique_ptr<dynamic_reconfigure::Server<OperatorArmConfig>> reconfigure_;
-  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
-  ros::Timer diagnostics_timer_;
+  PeriodicDiagnostics diagnostics_;
   station::RateMeter loop_rate_;  // [Hz] robot states between diagnostics reports
   std::atomic<std::uint64_t> ticks_{0};
   std::atomic<double> beta_{1.0};

@@ -33,6 +33,7 @@
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
+#include "avatar_telemanip/nodelets/periodic_diagnostics.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
 #include "avatar_telemanip/station/hand_parameters.h"
 
@@ -76,11 +77,8 @@ class OperatorHandNodelet : public nodelet::Nodelet {
                                      this, fast);
     inputs_.start();
 
-    diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
-    diagnostics_->setHardwareID("operator_" + side_ + "_hand");
-    diagnostics_->add("operator " + side_ + " hand", this, &OperatorHandNodelet::diagnose);
-    diagnostics_timer_ = nh.createTimer(
-        ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->force_update(); });
+    diagnostics_.start(nh, pnh, getName(), "operator_" + side_ + "_hand", "operator " + side_ + " hand",
+                       [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); });
     NODELET_INFO("OperatorHand %s: glove -> %sglove_state, %sfinger_brakes -> glove", side_.c_str(),
                  remote.c_str(), remote.c_str());
   }
@@ -132,8 +130,7 @@ class OperatorHandNodelet : public nodelet::Nodelet {
   ros::Subscriber glove_sub_, brakes_sub_;
   ros::Publisher remote_glove_pub_, glove_brakes_pub_;
   MessagePool<FingerBrakes> brakes_pool_;
-  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
-  ros::Timer diagnostics_timer_;
+  PeriodicDiagnostics diagnostics_;
   std::atomic<bool> fresh_{false};
   std::atomic<std::uint64_t> accepted_{0}, stale_{0}, timeouts_{0}, glove_samples_{0};
 };

@@ -58,13 +58,13 @@ const char* toString(ReflexReason reason) {
   return "unknown";
 }
 
-const char* toString(CommandStatus status) {
+const char* toString(TorqueCommandStatus status) {
   switch (status) {
-    case CommandStatus::kAccepted:
+    case TorqueCommandStatus::kAccepted:
       return "accepted";
-    case CommandStatus::kWrongSize:
+    case TorqueCommandStatus::kWrongSize:
       return "wrong_size";
-    case CommandStatus::kNonFinite:
+    case TorqueCommandStatus::kNonFinite:
       return "non_finite";
   }
   return "unknown";
@@ -139,18 +139,18 @@ void ArmInterface::reset(const ArmMeasurement& m) {
   fresh_ = false;
 }
 
-CommandStatus ArmInterface::setTorqueCommand(const Eigen::Ref<const Eigen::VectorXd>& tau_nm) {
+TorqueCommandStatus ArmInterface::setTorqueCommand(const Eigen::Ref<const Eigen::VectorXd>& tau_nm) {
   if (tau_nm.size() != kArmDof) {
     ++state_.refused_total;
-    return CommandStatus::kWrongSize;
+    return TorqueCommandStatus::kWrongSize;
   }
   if (!tau_nm.allFinite()) {
     ++state_.refused_total;
-    return CommandStatus::kNonFinite;
+    return TorqueCommandStatus::kNonFinite;
   }
   command_ = tau_nm;
   fresh_ = true;
-  return CommandStatus::kAccepted;
+  return TorqueCommandStatus::kAccepted;
 }
 
 bool ArmInterface::recover() {

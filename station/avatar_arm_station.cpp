@@ -49,7 +49,7 @@ void AvatarArmStation::submitForceTorque(const control::ForceTorqueSample& raw) 
     tare_buffer_.write(raw);
 }
 
-void AvatarArmStation::tareStep(const control::AvatarArmRobotState& state) {
+void AvatarArmStation::tareStep(const plant::RobotState& state) {
   control::ForceTorqueSample raw;
   if (!tare_buffer_.read(raw))
     return;
@@ -59,7 +59,7 @@ void AvatarArmStation::tareStep(const control::AvatarArmRobotState& state) {
   }
 }
 
-const AvatarArmStationOutput& AvatarArmStation::update(const control::AvatarArmRobotState& state) {
+const AvatarArmStationOutput& AvatarArmStation::update(const plant::RobotState& state) {
   if (!started_.load(std::memory_order_acquire)) {
     tareStep(state);
     out_.command_valid = false;

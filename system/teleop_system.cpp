@@ -15,6 +15,19 @@ namespace {
 
 constexpr std::int64_t kNsPerTick = 1000000;
 
+/// Sends `m` now, or (the stations stepping on two threads) keeps it in the outbox until both
+/// are done.
+template <typename Message>
+void post(bool defer, station::SyncLink<Message>& link, Message& outbox, bool& pending,
+          std::int64_t tick, const Message& m) {
+  if (defer) {
+    outbox = m;
+    pending = true;
+  } else {
+    link.send(tick, m);
+  }
+}
+
 }  // namespace
 
 station::LinkModelParameters TeleopSystemConfig::linkModel() const {
@@ -277,30 +290,18 @@ void TeleopSystem::sendToAvatar(int side, std::int64_t tick, OperatorToAvatarMes
   // The link model decides, per stream, what arrives (the same rule as the nodelets' links).
   m.pose_valid = m.pose_valid && impl_->link.delivers(tick, station::LinkStream::kArm, side);
   m.glove_valid = impl_->link.delivers(tick, station::LinkStream::kHand, side);
-  if (!m.pose_valid && !m.glove_valid)
-    return;
-  Impl& im = *impl_;
-  if (im.defer_sends) {
-    im.to_avatar_outbox[side] = m;
-    im.to_avatar_pending[side] = true;
-  } else {
-    im.sides[side].to_avatar.send(tick, m);
-  }
+  if (m.pose_valid || m.glove_valid)
+    post(impl_->defer_sends, impl_->sides[side].to_avatar, impl_->to_avatar_outbox[side],
+         impl_->to_avatar_pending[side], tick, m);
 }
 
 void TeleopSystem::sendToOperator(int side, std::int64_t tick, AvatarToOperatorMessage& m) {
   m.feedback_valid =
       m.feedback_valid && impl_->link.delivers(tick, station::LinkStream::kArm, side);
   m.brakes_valid = impl_->link.delivers(tick, station::LinkStream::kHand, side);
-  if (!m.feedback_valid && !m.brakes_valid)
-    return;
-  Impl& im = *impl_;
-  if (im.defer_sends) {
-    im.to_operator_outbox[side] = m;
-    im.to_operator_pending[side] = true;
-  } else {
-    im.sides[side].to_operator.send(tick, m);
-  }
+  if (m.feedback_valid || m.brakes_valid)
+    post(impl_->defer_sends, impl_->sides[side].to_operator, impl_->to_operator_outbox[side],
+         impl_->to_operator_pending[side], tick, m);
 }
 
 void TeleopSystem::stepControllers() {
@@ -370,7 +371,7 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
     state.stamp_ns = now_ns;
     state.q_rad = arm.q;
     state.qd_rad_per_s = arm.qd;
-    state.mode = control::toRobotMode(arm.mode);
+    state.mode = arm.mode;
     const station::OperatorArmStationOutput& out = arm_station.update(state);
     if (!out.command_valid) {
       // The start-up tare: the arm stands braked (no command yet).
@@ -455,7 +456,7 @@ void TeleopSystem::stepAvatar(std::int64_t tick) {
     reply.brakes_sequence = ++p.brakes_sequence;
 
     const plant::ArmState& arm = avatar_->armState(side);
-    control::AvatarArmRobotState state;
+    plant::RobotState state;
     state.stamp_ns = now_ns;
     state.q_rad = arm.q;
     state.qd_rad_per_s = arm.qd;

@@ -350,7 +350,7 @@ TEST(AvatarArmController, FeedbackCarriesTheCorrectedSensorWrenchInTheHandFrame)
   sample.stamp_ns = loop.plant().stampNs();
   sample.wrench_in_sensor = calibration.expectedWrench(gravity_in_sensor) + contact_in_sensor;
   loop.controller().submitForceTorque(sample);
-  control::AvatarArmRobotState state = loop.plant().state();
+  plant::RobotState state = loop.plant().state();
   state.external_wrench_in_hand << 1.0, 2.0, 3.0, 0.1, 0.2, 0.3;
   loop.plant().step(loop.controller().update(state).tau_nm);
 

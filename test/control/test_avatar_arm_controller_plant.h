@@ -152,8 +152,8 @@ class AvatarTestPlant {
     realize();
   }
 
-  control::AvatarArmRobotState state() const {
-    control::AvatarArmRobotState s;
+  plant::RobotState state() const {
+    plant::RobotState s;
     s.stamp_ns = stamp_ns_;
     s.q_rad = q_;
     s.qd_rad_per_s = qd_;

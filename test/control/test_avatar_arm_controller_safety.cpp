@@ -162,7 +162,7 @@ TEST(AvatarArmSafety, ABadStateDuringAReflexStopNeitherCountsItAgainNorDelaysRec
   int first_request_tick = -1;
   for (int i = 0; i < 1500 && first_request_tick < 0; ++i) {
     if (i == 500) {
-      control::AvatarArmRobotState bad = loop.plant().state();
+      plant::RobotState bad = loop.plant().state();
       bad.q_rad[2] = std::numeric_limits<double>::quiet_NaN();
       EXPECT_EQ(controller.update(bad).status, control::AvatarArmStatus::kInvalidRobotState);
     }
@@ -197,7 +197,7 @@ TEST(AvatarArmSafety, BadRobotStatesHoldTheTorqueDecayingAndAreCounted) {
   const Vector7d tau_before = controller.output().tau_nm;
   ASSERT_GT(tau_before.cwiseAbs().maxCoeff(), 2.0);
 
-  control::AvatarArmRobotState bad = loop.plant().state();
+  plant::RobotState bad = loop.plant().state();
   bad.q_rad[3] = std::numeric_limits<double>::quiet_NaN();
   double worst_ratio_error = 0.0;
   for (int i = 1; i <= 250; ++i) {
@@ -213,7 +213,7 @@ TEST(AvatarArmSafety, BadRobotStatesHoldTheTorqueDecayingAndAreCounted) {
   EXPECT_EQ(controller.diagnostics().invalid_robot_states, 250u);
 
   // A repeated stamp is refused too.
-  control::AvatarArmRobotState good = loop.plant().state();
+  plant::RobotState good = loop.plant().state();
   good.stamp_ns = bad.stamp_ns + 1000000;
   controller.update(good);
   EXPECT_EQ(controller.update(good).status, control::AvatarArmStatus::kInvalidRobotState);
@@ -221,7 +221,7 @@ TEST(AvatarArmSafety, BadRobotStatesHoldTheTorqueDecayingAndAreCounted) {
 
   // Valid again: hold where the arm is, then fade to the command.
   loop.setExternalWrench(Vector6d::Zero());
-  control::AvatarArmRobotState next = loop.plant().state();
+  plant::RobotState next = loop.plant().state();
   next.stamp_ns = good.stamp_ns + 1000000;
   loop.submit(makeCommand(home.translation(), Eigen::Quaterniond(home.linear()), next.stamp_ns,
                           loop.sequence() + 1));

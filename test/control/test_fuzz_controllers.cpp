@@ -441,7 +441,7 @@ TEST(FuzzControllers, AvatarArmTorqueStaysFiniteWithinEffortAndStepLimitsUnderCo
     }
 
     // The robot state.
-    AvatarArmRobotState state = plant->state();
+    plant::RobotState state = plant->state();
     state.stamp_ns = now_ns;
     state.tau_measured_nm = previous_tau;
     state.external_wrench_in_hand.setZero();
@@ -785,7 +785,7 @@ TEST(FuzzControllers, OperatorArmTorqueStaysFiniteWithinEffortAndRateLimitsUnder
   Eigen::Vector3d force_amplitude = Eigen::Vector3d::Zero();
   double force_frequency_hz = 1.0, operator_force_n = 0.0;
   int mode_ticks_left = 0;
-  RobotMode episode_mode = RobotMode::kMoving;
+  plant::ArmMode episode_mode = plant::ArmMode::kMoving;
 
   for (int k = 0; k < kOperatorArmTicks; ++k) {
     if (k % kSegmentTicks == 0) {
@@ -816,7 +816,7 @@ TEST(FuzzControllers, OperatorArmTorqueStaysFiniteWithinEffortAndRateLimitsUnder
 
     if (mode_ticks_left == 0 && gen.chance(3e-4)) {
       mode_ticks_left = 20 + gen.pick(1500);
-      episode_mode = gen.chance(0.7) ? RobotMode::kReflex : RobotMode::kReady;
+      episode_mode = gen.chance(0.7) ? plant::ArmMode::kReflex : plant::ArmMode::kIdle;
     }
     if (mode_ticks_left > 0)
       --mode_ticks_left;
@@ -917,7 +917,7 @@ TEST(FuzzControllers, OperatorArmTorqueStaysFiniteWithinEffortAndRateLimitsUnder
     for (int i = 0; i < 6; ++i)
       state.ft_wrench_in_hand[i] =
           (i < 3 ? operator_force_n : 0.1 * operator_force_n) * std::sin(0.7 * t_s + i);
-    state.mode = mode_ticks_left > 0 ? episode_mode : RobotMode::kMoving;
+    state.mode = mode_ticks_left > 0 ? episode_mode : plant::ArmMode::kMoving;
     OperatorStateCorruption state_kind = OperatorStateCorruption::kNone;
     if (gen.chance(p_state)) {
       state_kind = static_cast<OperatorStateCorruption>(
@@ -942,7 +942,7 @@ TEST(FuzzControllers, OperatorArmTorqueStaysFiniteWithinEffortAndRateLimitsUnder
           state.stamp_ns = now_ns + (1 + gen.pick(20)) * kMs;
           break;
         case OperatorStateCorruption::kModeOutOfRange:
-          state.mode = static_cast<RobotMode>(3 + gen.pick(250));
+          state.mode = static_cast<plant::ArmMode>(3 + gen.pick(250));
           break;
         case OperatorStateCorruption::kHugeFiniteQ:
           state.q_rad[gen.pick(7)] = gen.oneOf(std::array<double, 4>{{1e3, -1e3, 1e300, -1e300}});

@@ -45,7 +45,7 @@ class OperatorArmControllerFaults : public ::testing::Test {
     OperatorRobotState s;
     s.stamp_ns = tick * 1000000;
     s.q_rad = q;
-    s.mode = RobotMode::kMoving;
+    s.mode = plant::ArmMode::kMoving;
     return s;
   }
 
@@ -81,7 +81,7 @@ TEST_F(OperatorArmControllerFaults, ReflexStopAsksForRecoveryAfterTheWaitAndRepe
   const std::int64_t stop_tick = tick;
   for (; tick < stop_tick + 2200; ++tick) {
     OperatorRobotState s = stateAt(tick, kHome);
-    s.mode = RobotMode::kReflex;
+    s.mode = plant::ArmMode::kReflex;
     const OperatorArmOutput& out = controller->update(s);
     EXPECT_EQ(out.tau_nm.cwiseAbs().maxCoeff(), 0.0) << tick;
     if (out.request_recover)
@@ -108,7 +108,7 @@ TEST_F(OperatorArmControllerFaults, CommandFadesBackInAfterAReflexStop) {
   OperatorArmControllerParams p = params_;
   p.resume_time_s = 0.5;
   auto controller = makeController(p);
-  auto pushed = [&](std::int64_t tick, RobotMode mode) {
+  auto pushed = [&](std::int64_t tick, plant::ArmMode mode) {
     OperatorRobotState s = stateAt(tick, kHome);
     s.ft_wrench_in_hand.x() = 20.0;
     s.mode = mode;
@@ -117,14 +117,14 @@ TEST_F(OperatorArmControllerFaults, CommandFadesBackInAfterAReflexStop) {
   std::int64_t tick = 0;
   double before = 0.0;
   for (; tick < 200; ++tick)
-    before = pushed(tick, RobotMode::kMoving);
+    before = pushed(tick, plant::ArmMode::kMoving);
   ASSERT_GT(before, 1.0);
   for (int k = 0; k < 100; ++k, ++tick)
-    EXPECT_EQ(pushed(tick, RobotMode::kReflex), 0.0) << tick;
-  const double first = pushed(tick++, RobotMode::kMoving);
+    EXPECT_EQ(pushed(tick, plant::ArmMode::kReflex), 0.0) << tick;
+  const double first = pushed(tick++, plant::ArmMode::kMoving);
   double half = 0.0, whole = 0.0;
   for (int k = 1; k < 600; ++k, ++tick) {
-    const double v = pushed(tick, RobotMode::kMoving);
+    const double v = pushed(tick, plant::ArmMode::kMoving);
     if (k == 249)
       half = v;
     if (k == 499)
@@ -469,7 +469,7 @@ TEST_F(OperatorArmControllerFaults, RobotInReflexGetsZeroTorqueAndRestartsFromZe
     controller->update(stateAt(k, q));
   ASSERT_GT(controller->output().tau_nm.norm(), 1.0);
   OperatorRobotState s = stateAt(k++, q);
-  s.mode = RobotMode::kReflex;
+  s.mode = plant::ArmMode::kReflex;
   EXPECT_EQ(controller->update(s).status, OperatorControllerStatus::kRobotNotMoving);
   EXPECT_EQ(controller->output().tau_nm.norm(), 0.0);
   EXPECT_LE(controller->update(stateAt(k++, q)).tau_nm.cwiseAbs().maxCoeff(), 1.0 + 1e-12);

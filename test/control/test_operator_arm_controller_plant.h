@@ -113,7 +113,7 @@ class OperatorTestPlant {
     s.q_rad = q_;
     s.qd_rad_per_s = qd_;
     s.ft_wrench_in_hand = sensor_filter_.value();
-    s.mode = control::RobotMode::kMoving;
+    s.mode = plant::ArmMode::kMoving;
     return s;
   }
 

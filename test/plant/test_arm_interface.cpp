@@ -31,7 +31,7 @@ Vector7d tick(ArmInterface& arm, const ArmMeasurement& m = still()) {
 ArmInterface movingArm(const ArmInterfaceParameters& p = {}) {
   ArmInterface arm(p);
   arm.reset(still());
-  EXPECT_EQ(arm.setTorqueCommand(Vector7d::Zero()), CommandStatus::kAccepted);
+  EXPECT_EQ(arm.setTorqueCommand(Vector7d::Zero()), TorqueCommandStatus::kAccepted);
   tick(arm);
   EXPECT_EQ(arm.state().mode, ArmMode::kMoving);
   return arm;
@@ -132,15 +132,15 @@ TEST(ArmInterface, BadCommandsAreRefusedAndCountAsMissed) {
   tick(arm);
   Vector7d bad = Vector7d::Constant(2.0);
   bad[3] = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(arm.setTorqueCommand(bad), CommandStatus::kNonFinite);
+  EXPECT_EQ(arm.setTorqueCommand(bad), TorqueCommandStatus::kNonFinite);
   Vector7d motor = tick(arm);
   EXPECT_TRUE(motor.allFinite());
   EXPECT_TRUE(motor.isApprox(Vector7d::Constant(1.0) + kGravity, 1e-12));  // last good command
   EXPECT_EQ(arm.state().consecutive_missed, 1);
   bad[3] = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(arm.setTorqueCommand(bad), CommandStatus::kNonFinite);
+  EXPECT_EQ(arm.setTorqueCommand(bad), TorqueCommandStatus::kNonFinite);
   tick(arm);
-  EXPECT_EQ(arm.setTorqueCommand(Eigen::VectorXd::Zero(6)), CommandStatus::kWrongSize);
+  EXPECT_EQ(arm.setTorqueCommand(Eigen::VectorXd::Zero(6)), TorqueCommandStatus::kWrongSize);
   tick(arm);
   EXPECT_EQ(arm.state().refused_total, 3u);
   EXPECT_EQ(arm.state().consecutive_missed, 3);

@@ -1,6 +1,6 @@
 // The station layer (station/): parameters read through one loader per component from a YAML
 // source, refused by name; the avatar and operator arm stations' start-up tare, feedback
-// numbering and reconnection rule; and that TeleopSystem runs the nodelets' configuration.
+// numbering and reconnection rule.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -12,7 +12,6 @@
 #include "avatar_telemanip/station/hand_parameters.h"
 #include "avatar_telemanip/station/operator_arm_station.h"
 #include "avatar_telemanip/station/yaml_parameter_source.h"
-#include "avatar_telemanip/system/teleop_system.h"
 
 namespace avatar_telemanip {
 namespace station {
@@ -117,7 +116,7 @@ TEST_F(ArmStations, TheAvatarArmAnswersNothingUntilItsTareIsDoneThenNumbersItsFe
   p.ft_tare_samples = 20;
   const int s = static_cast<int>(plant::Side::kRight);
   AvatarArmStation station(avatar_xml_, plant::Side::kRight, avatar_config_.home_q[s], p);
-  control::AvatarArmRobotState state;
+  plant::RobotState state;
   state.q_rad = avatar_config_.home_q[s];
   state.mode = plant::ArmMode::kIdle;
   const Vector6d bias = (Vector6d() << 3.0, -2.0, 1.5, 0.2, -0.1, 0.05).finished();
@@ -166,7 +165,7 @@ TEST_F(ArmStations, ARestartedAvatarsFeedbackIsTakenOnItsNewConnection) {
                              operator_config_.home_q[s], avatar_config_.home_q[s], p);
   control::OperatorRobotState state;
   state.q_rad = operator_config_.home_q[s];
-  state.mode = control::RobotMode::kMoving;
+  state.mode = plant::ArmMode::kMoving;
   RawWrench raw;
   raw.wrench_in_sensor.setZero();
   station.submitForceTorque(raw);
@@ -194,29 +193,6 @@ TEST_F(ArmStations, ARestartedAvatarsFeedbackIsTakenOnItsNewConnection) {
   // ... a new connection (the avatar restarted, numbering from 1) is taken at once.
   EXPECT_EQ(feed(1, 8).feedback_accepted, accepted + 1);
   EXPECT_EQ(feed(2, 8).feedback_accepted, accepted + 2);
-}
-
-TEST(TeleopSystemStations, TheArmsRunTheNodeletsParameterFiles) {
-  system::TeleopSystemConfig c;
-  c.source_dir = kSource;
-  c.urdf_dir = kUrdf;
-  c.delay_operator_to_avatar_ticks = 30;
-  c.delay_avatar_to_operator_ticks = 30;
-  system::TeleopSystem s(c);
-  for (plant::Side side : {plant::Side::kLeft, plant::Side::kRight}) {
-    // config/nodelets/avatar.yaml: 0.25 s, plus the link's 30 ms on top.
-    EXPECT_DOUBLE_EQ(s.avatarArm(side).parameters().command.max_command_age_s, 0.25 + 0.030);
-    EXPECT_EQ(s.avatarArmStation(side).tare().result().samples, 0);
-  }
-  int ticks = 0;
-  while (!s.running() && ticks < 1000) {
-    s.step();
-    ++ticks;
-  }
-  // 100 samples at 500 Hz (config/nodelets/*.yaml ft_tare_samples) on all four arms.
-  EXPECT_NEAR(ticks, 200, 2);
-  EXPECT_EQ(s.avatarArmStation(plant::Side::kLeft).tare().result().samples, 100);
-  EXPECT_EQ(s.operatorArmStation(plant::Side::kRight).tare().result().samples, 100);
 }
 
 }  // namespace

@@ -270,6 +270,27 @@ TEST(TeleopSystem, FiveSecondLinkLossHoldsTheAvatarFadesFeedbackOutAndFadesBackI
   checkLinkLoss(5000);
 }
 
+TEST(TeleopSystem, TheArmsRunTheNodeletsParameterFilesAndTareOnTheirOwn) {
+  TeleopSystemConfig c = baseConfig();
+  c.delay_operator_to_avatar_ticks = 30;
+  c.delay_avatar_to_operator_ticks = 30;
+  TeleopSystem s(c);
+  for (Side side : {Side::kLeft, Side::kRight}) {
+    // config/nodelets/avatar.yaml: 0.25 s, plus the link's 30 ms on top.
+    EXPECT_DOUBLE_EQ(s.avatarArm(side).parameters().command.max_command_age_s, 0.25 + 0.030);
+    EXPECT_EQ(s.avatarArmStation(side).tare().result().samples, 0);
+  }
+  int ticks = 0;
+  while (!s.running() && ticks < 1000) {
+    s.step();
+    ++ticks;
+  }
+  // 100 samples at 500 Hz (config/nodelets/*.yaml ft_tare_samples) on all four arms.
+  EXPECT_NEAR(ticks, 200, 2);
+  EXPECT_EQ(s.avatarArmStation(Side::kLeft).tare().result().samples, 100);
+  EXPECT_EQ(s.operatorArmStation(Side::kRight).tare().result().samples, 100);
+}
+
 }  // namespace
 }  // namespace system
 }  // namespace avatar_telemanip

@@ -79,7 +79,9 @@
 #include "avatar_telemanip/control/pose_command_validator.h"
 #include "avatar_telemanip/control/pose_interpolation.h"
 #include "avatar_telemanip/control/realtime_buffer.h"
+#include "avatar_telemanip/control/reflex_recovery.h"
 #include "avatar_telemanip/control/smooth_parameter.h"
+#include "avatar_telemanip/control/torque_output_stage.h"
 #include "avatar_telemanip/plant/arm_interface.h"
 #include "avatar_telemanip/plant/arm_model.h"
 #include "avatar_telemanip/plant/butterworth_filter.h"
@@ -106,17 +108,6 @@ struct SafetyStopCounters {
   std::array<std::uint64_t, kSafetyStopKindCount> by_kind{};
   std::uint64_t count(SafetyStopKind kind) const { return by_kind[static_cast<std::size_t>(kind)]; }
   std::uint64_t total() const;
-};
-
-/// One robot state (the robot contract, 1 kHz).
-struct AvatarArmRobotState {
-  std::int64_t stamp_ns = 0;                            // [ns] robot sample time, increasing
-  Vector7d q_rad = Vector7d::Zero();                    // [rad]
-  Vector7d qd_rad_per_s = Vector7d::Zero();             // [rad/s]
-  Vector7d tau_measured_nm = Vector7d::Zero();          // [Nm] gravity excluded
-  Vector6d external_wrench_in_hand = Vector6d::Zero();  // robot's estimate [N; Nm], hand frame
-  plant::ArmMode mode = plant::ArmMode::kMoving;
-  plant::ReflexReason reflex = plant::ReflexReason::kNone;  // why, while mode is kReflex
 };
 
 /// One raw sample of the wrist F/T sensor, in the sensor frame.
@@ -290,7 +281,7 @@ class AvatarArmController {
   void setForceTorqueCalibration(const FtCalibrationResult& calibration);
 
   /// 1 kHz thread, once per robot state.
-  const AvatarArmOutput& update(const AvatarArmRobotState& state);
+  const AvatarArmOutput& update(const plant::RobotState& state);
 
   /// Command subscriber thread (one producer). Wait-free.
   void submitCommand(const PoseCommand& command) { command_buffer_.write(command); }
@@ -316,7 +307,7 @@ class AvatarArmController {
   const CartesianImpedanceGains& gains() const { return gains_; }
 
  private:
-  bool validState(const AvatarArmRobotState& state) const;
+  bool validState(const plant::RobotState& state) const;
   void applyTuningStep();
   void takeCommand(std::int64_t now_ns);
   void takeSensorSample();
@@ -331,7 +322,8 @@ class AvatarArmController {
   void fillFeedForward(double dt_s);
   void holdDecaying(AvatarArmStatus status);
   void finish(const Vector7d& target_nm);
-  void fillFeedback(const AvatarArmRobotState& state);
+  void publish(const Vector7d& tau_nm);
+  void fillFeedback(const plant::RobotState& state);
   void publishDiagnostics();
 
   AvatarArmParameters parameters_;
@@ -396,22 +388,16 @@ class AvatarArmController {
   Jacobian6x7 previous_jacobian_ = Jacobian6x7::Zero();
   bool has_previous_jacobian_ = false;
 
-  // Stopped (reflex).
-  std::int64_t stopped_since_ns_ = 0;
-  std::int64_t last_recover_request_ns_ = 0;
-  bool recover_requested_ = false;
-
-  // Faults.
-  bool in_fault_ = false;
-  std::uint64_t fault_ticks_ = 0;
-  Vector7d fault_start_tau_nm_ = Vector7d::Zero();
+  // Stopped (reflex): when to ask for recovery.
+  ReflexRecovery recovery_;
+  // Clamp, step limit, non-finite guard and the decaying hold of faults.
+  std::optional<TorqueOutputStage> output_stage_;
 
   // Model quantities of the tick.
   Eigen::Isometry3d pose_base_hand_ = Eigen::Isometry3d::Identity();
   CartesianImpedanceInput law_input_;
   Vector7d coriolis_nm_ = Vector7d::Zero();
 
-  Vector7d last_tau_nm_ = Vector7d::Zero();
   AvatarArmOutput out_;
   AvatarArmFeedback feedback_;
   AvatarArmDiagnostics diagnostics_;

@@ -28,27 +28,12 @@
 #include "avatar_telemanip/control/finger_brake.h"
 #include "avatar_telemanip/control/hand_mapping.h"
 #include "avatar_telemanip/control/realtime_buffer.h"
+#include "avatar_telemanip/control/station_contract.h"
 
 namespace avatar_telemanip {
 namespace control {
 
 /// Largest glove message the hand-over keeps; longer ones are rejected as a wrong joint count.
-constexpr int kMaxGloveSampleJoints = 32;
-
-/// One glove message as received: the joint count is kept so a wrong size can be refused.
-struct GloveSample {
-  std::array<double, kMaxGloveSampleJoints> joints_rad{};  // [rad], the first `joints` valid
-  int joints = 0;             // number of readings received (may exceed the capacity)
-  std::int64_t stamp_ns = 0;  // operator's sample time [ns]
-  /// [ns] when the receiver took the sample in (ROS: the subscription's receipt time), on the
-  /// stamps' clock; 0: unknown. "In the future" is judged against the later of this and the
-  /// hand state the sample is checked at (as for the arm's pose commands).
-  std::int64_t receipt_ns = 0;
-  std::uint64_t sequence = 0;
-
-  /// Copies up to kMaxGloveSampleJoints readings and records the received count.
-  void assign(const double* values, std::size_t count);
-};
 
 enum class GloveStatus {
   kOk,

@@ -1,5 +1,5 @@
-// The avatar -> operator feedback sample, and the checks it passes before the operator arm
-// controller uses it (ROS-free).
+// The checks an avatar -> operator feedback sample (station_contract.h) passes before the
+// operator arm controller uses it (ROS-free).
 //
 // Everything is in the common hand frame (see force_feedback.h for the wrench convention).
 // check() runs in the 1 kHz loop: the frame name and the joint count the message carried,
@@ -14,25 +14,13 @@
 #include <Eigen/Core>
 
 #include "avatar_telemanip/control/fixed_name.h"
+#include "avatar_telemanip/control/station_contract.h"
 #include "avatar_telemanip/plant/types.h"
 
 namespace avatar_telemanip {
 namespace control {
 
-/// State of the avatar arm controller, as it reports it.
-enum class AvatarArmState : std::uint8_t { kHolding, kFadingIn, kFollowing, kStopped };
 
-struct AvatarFeedback {
-  FixedName frame_id;                      // frame of the wrenches (the hand frame)
-  int joint_count = kArmDof;               // joints the message carried (q_rad holds kArmDof)
-  std::uint64_t sequence = 0;              // avatar's sample counter, increasing
-  std::int64_t stamp_ns = 0;               // avatar sample time [ns] (avatar clock)
-  std::int64_t last_command_stamp_ns = 0;  // stamp of the last operator pose applied [ns]
-  Vector6d sensor_wrench_in_hand = Vector6d::Zero();  // wrist F/T, corrected [N, Nm]
-  Vector6d panda_wrench_in_hand = Vector6d::Zero();   // arm's external-wrench estimate [N, Nm]
-  Vector7d q_rad = Vector7d::Zero();                  // measured avatar joints [rad]
-  AvatarArmState state = AvatarArmState::kHolding;
-};
 
 enum class FeedbackStatus {
   kOk,

@@ -25,11 +25,12 @@
 
 #include <Eigen/Core>
 
+#include "avatar_telemanip/control/station_contract.h"
+
 namespace avatar_telemanip {
 namespace control {
 
 constexpr int kGloveJoints = 20;  // SenseGlove readings per hand
-constexpr int kGloveFingers = 5;  // thumb, index, middle, ring, pinky
 constexpr int kGloveJointsPerFinger = 4;
 using GloveVector = Eigen::Matrix<double, kGloveJoints, 1>;
 

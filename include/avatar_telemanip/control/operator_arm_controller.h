@@ -38,6 +38,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -51,7 +52,9 @@
 #include "avatar_telemanip/control/predictive_avatar_model.h"
 #include "avatar_telemanip/control/rate_limiter.h"
 #include "avatar_telemanip/control/realtime_buffer.h"
+#include "avatar_telemanip/control/reflex_recovery.h"
 #include "avatar_telemanip/control/smooth_parameter.h"
+#include "avatar_telemanip/control/torque_output_stage.h"
 #include "avatar_telemanip/plant/arm_interface.h"
 #include "avatar_telemanip/plant/arm_model.h"
 #include "avatar_telemanip/plant/types.h"
@@ -161,26 +164,9 @@ struct OperatorArmControllerParams {
   void validate() const;
 };
 
-/// The robot's state for one tick (the Panda's 1 kHz interface) and the operator's wrench.
-enum class RobotMode : std::uint8_t { kReady, kMoving, kReflex };
-/// The robot contract's mode (plant::ArmMode) as this controller reads it.
-inline RobotMode toRobotMode(plant::ArmMode mode) {
-  switch (mode) {
-    case plant::ArmMode::kMoving:
-      return RobotMode::kMoving;
-    case plant::ArmMode::kIdle:
-      return RobotMode::kReady;
-    case plant::ArmMode::kReflex:
-      break;
-  }
-  return RobotMode::kReflex;
-}
-struct OperatorRobotState {
-  std::int64_t stamp_ns = 0;                      // sample time [ns], increasing
-  Vector7d q_rad = Vector7d::Zero();              // joint positions
-  Vector7d qd_rad_per_s = Vector7d::Zero();       // joint velocities
+/// The robot's state for one tick (the robot contract) and the operator's wrench on the hand.
+struct OperatorRobotState : plant::RobotState {
   Vector6d ft_wrench_in_hand = Vector6d::Zero();  // operator wrench on the hand [N, Nm]
-  RobotMode mode = RobotMode::kMoving;
 };
 
 enum class OperatorControllerStatus : std::uint8_t {
@@ -296,7 +282,6 @@ class OperatorArmController {
   void stepTuning();
   void applyTuning(const OperatorArmTuning& tuning);
   void holdDecaying(OperatorControllerStatus status);
-  void finish(const Vector7d& target_nm);
 
   OperatorArmControllerParams params_;
   std::unique_ptr<plant::ArmModel> model_;
@@ -333,16 +318,12 @@ class OperatorArmController {
   bool has_stamp_ = false;
   std::int64_t last_stamp_ns_ = 0;
   std::uint64_t pose_sequence_ = 0;
-  Vector7d tau_last_nm_ = Vector7d::Zero();
-  Vector7d tau_hold_nm_ = Vector7d::Zero();  // torque when the fault began
-  double hold_elapsed_s_ = 0.0;
-  bool holding_ = false;
-  // Reflex stop of the robot: since when [ns], the last recover request [ns].
+  // Clamp, rate limit, non-finite guard and the decaying hold of faults.
+  std::optional<TorqueOutputStage> output_stage_;
+  // Reflex stop of the robot, and when to ask for recovery.
   bool in_reflex_ = false;
   double resume_share_ = 1.0;  // [0, 1] of tau_cmd applied, 0 in a reflex stop, fading back in
-  std::int64_t reflex_since_ns_ = 0;
-  std::int64_t last_recover_request_ns_ = 0;
-  Vector7d effort_limit_nm_;
+  ReflexRecovery recovery_;
 
   // Preallocated per-tick storage.
   Eigen::VectorXd q_;

@@ -16,14 +16,11 @@
 
 #include "avatar_telemanip/control/hand_mapping.h"
 #include "avatar_telemanip/control/realtime_buffer.h"
+#include "avatar_telemanip/control/station_contract.h"
 
 namespace avatar_telemanip {
 namespace control {
 
-struct BrakeSample {
-  std::array<bool, kGloveFingers> brake{};  // thumb, index, middle, ring, pinky
-  std::int64_t stamp_ns = 0;                // avatar's time of the hand state it answers [ns]
-};
 
 struct OperatorHandParameters {
   double timeout_s = 0.1;  // [s] no fresh brake sample -> all released, (0, 10]

@@ -22,25 +22,11 @@
 #include <Eigen/Geometry>
 
 #include "avatar_telemanip/control/fixed_name.h"
+#include "avatar_telemanip/control/station_contract.h"
 
 namespace avatar_telemanip {
 namespace control {
 
-/// One command: the operator's hand pose (common hand frame) in the torso frame.
-struct PoseCommand {
-  Eigen::Vector3d position_torso_hand_m = Eigen::Vector3d::Zero();  // [m]
-  Eigen::Quaterniond orientation_torso_hand = Eigen::Quaterniond::Identity();
-  FixedName frame_id;         // frame the pose is expressed in
-  std::int64_t stamp_ns = 0;  // [ns] the operator's sample time
-  /// [ns] when the receiver took the command in (ROS: the subscription's receipt time), on the
-  /// stamps' clock; 0: unknown. A stamp is "in the future" against the later of this and the
-  /// check's time: the controller checks at its robot state's stamp, which on a loaded machine
-  /// can lie well before the moment a command stamped "now" arrived.
-  std::int64_t receipt_ns = 0;
-  std::uint64_t sequence = 0;  // increasing per operator session
-  FixedName publisher_id;      // who sent it (ROS: the publisher's caller id)
-  int publisher_count = 0;     // publishers the subscriber sees on the topic (0: unknown)
-};
 
 /// Verdict of PoseCommandValidator::check(); every value but kAccepted is a rejection reason.
 enum class CommandStatus : std::uint8_t {

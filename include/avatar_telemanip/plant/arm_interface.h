@@ -1,6 +1,7 @@
 // The simulated 1 kHz torque interface of one Panda-like arm (ROS-free): what the robot does
 // between the controller's torque and the motors, and what it reports back (DESIGN.md, the robot
-// contract). The physics lives in StationSimulator; this class is the robot's firmware.
+// contract, robot_contract.h). The physics lives in StationSimulator; this class is the robot's
+// firmware.
 //
 // Each tick, in this order:
 //  1. The controller hands over 7 joint torques (gravity excluded) with setTorqueCommand(). A
@@ -29,32 +30,12 @@
 
 #include <cstdint>
 
+#include "avatar_telemanip/plant/robot_contract.h"
 #include "avatar_telemanip/plant/types.h"
 
 namespace avatar_telemanip {
 namespace plant {
 
-enum class ArmMode {
-  kIdle,    // brakes hold; waiting for the first command (at start and after recover())
-  kMoving,  // torque control: commands reach the motors
-  kReflex,  // stopped by a reflex; brakes hold until recover()
-};
-
-enum class ReflexReason {
-  kNone,
-  kCommunication,    // too many missed commands in a row
-  kJointPosition,    // a joint left its position range
-  kJointVelocity,    // |qd_i| above its velocity limit
-  kJointTorque,      // |estimated external joint torque_i| above its threshold
-  kCartesianForce,   // |estimated external force| (one axis, base frame) above threshold
-  kCartesianTorque,  // |estimated external torque| (one axis, base frame) above threshold
-};
-
-enum class CommandStatus { kAccepted, kWrongSize, kNonFinite };
-
-const char* toString(ArmMode mode);
-const char* toString(ReflexReason reason);
-const char* toString(CommandStatus status);
 
 /// Joint friction identified by Gaz et al. 2019 (panda.yaml):
 /// tau_f,i = A_i / (1 + exp(-alpha_i (qd_i + qds_i))) - A_i / (1 + exp(-alpha_i qds_i)),
@@ -167,7 +148,7 @@ class ArmInterface {
 
   // --- controller side -------------------------------------------------------------------
   /// The command for the coming tick [Nm] (gravity excluded). Refused commands count as missed.
-  CommandStatus setTorqueCommand(const Eigen::Ref<const Eigen::VectorXd>& tau_nm);
+  TorqueCommandStatus setTorqueCommand(const Eigen::Ref<const Eigen::VectorXd>& tau_nm);
   /// Leaves a reflex stop (the arm stays braked until the next valid command). Returns false
   /// when the arm was not stopped by a reflex.
   bool recover();

@@ -74,7 +74,7 @@ class AvatarArmStation {
   void setTuning(const control::AvatarArmTuning& tuning) { controller_->setTuning(tuning); }
 
   /// One robot state (the robot's thread). Allocates nothing.
-  const AvatarArmStationOutput& update(const control::AvatarArmRobotState& state);
+  const AvatarArmStationOutput& update(const plant::RobotState& state);
 
   bool started() const { return started_.load(std::memory_order_acquire); }
   const FtTare& tare() const { return wrist_->tare(); }
@@ -83,7 +83,7 @@ class AvatarArmStation {
   const AvatarArmStationOutput& output() const { return out_; }
 
  private:
-  void tareStep(const control::AvatarArmRobotState& state);
+  void tareStep(const plant::RobotState& state);
 
   std::unique_ptr<control::AvatarArmController> controller_;
   std::unique_ptr<WristSensor> wrist_;  // gravity in the sensor frame, the start-up tare

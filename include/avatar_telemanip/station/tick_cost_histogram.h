@@ -14,6 +14,7 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <string>
 
@@ -39,6 +40,13 @@ class TickCostHistogram {
   }
 
   /// The writer: one tick's duration `duration_ns` [ns]. Wait-free.
+  /// record() of the steady-clock time since `start`.
+  void recordSince(std::chrono::steady_clock::time_point start) {
+    record(std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() -
+                                                                start)
+               .count());
+  }
+
   void record(std::int64_t duration_ns) {
     if (duration_ns < 0)
       duration_ns = 0;
