@@ -56,31 +56,13 @@
 #include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
+#include "avatar_telemanip/nodelets/wrench_msg.h"
 #include "avatar_telemanip/station/avatar_arm_station.h"
 #include "avatar_telemanip/station/rate_meter.h"
 #include "avatar_telemanip/station/tick_cost_histogram.h"
 
 namespace avatar_telemanip {
 namespace nodelets {
-
-namespace {
-
-void toMsg(const Eigen::Ref<const Vector6d>& w, geometry_msgs::Wrench& msg) {
-  msg.force.x = w[0];
-  msg.force.y = w[1];
-  msg.force.z = w[2];
-  msg.torque.x = w[3];
-  msg.torque.y = w[4];
-  msg.torque.z = w[5];
-}
-
-Vector6d fromMsg(const geometry_msgs::Wrench& msg) {
-  Vector6d w;
-  w << msg.force.x, msg.force.y, msg.force.z, msg.torque.x, msg.torque.y, msg.torque.z;
-  return w;
-}
-
-}  // namespace
 
 class AvatarArmNodelet : public nodelet::Nodelet {
  public:

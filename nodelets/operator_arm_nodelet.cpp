@@ -55,6 +55,7 @@
 #include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
+#include "avatar_telemanip/nodelets/wrench_msg.h"
 #include "avatar_telemanip/station/operator_arm_station.h"
 #include "avatar_telemanip/station/rate_meter.h"
 #include "avatar_telemanip/station/tick_cost_histogram.h"
@@ -63,12 +64,6 @@ namespace avatar_telemanip {
 namespace nodelets {
 
 namespace {
-
-Vector6d fromMsg(const geometry_msgs::Wrench& msg) {
-  Vector6d w;
-  w << msg.force.x, msg.force.y, msg.force.z, msg.torque.x, msg.torque.y, msg.torque.z;
-  return w;
-}
 
 /// Telemetry fields, in this order.
 constexpr const char* kTelemetryLabel =

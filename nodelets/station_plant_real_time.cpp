@@ -1,0 +1,76 @@
+// StationPlant in real time: the loop thread that owns the simulator and steps it every 1 ms
+// of the steady clock, taking the callback threads' newest inputs at the top of each tick
+// (station_plant.h, Threading model). Nothing on this path allocates, locks or logs.
+#include "station_plant.h"
+
+#include <chrono>
+#include <cstdlib>
+
+namespace avatar_telemanip {
+namespace nodelets {
+
+void StationPlantNodelet::loop() {
+  using Clock = std::chrono::steady_clock;
+  const auto period = std::chrono::microseconds(1000);
+  const auto resync =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(overrun_resync_s_));
+  const auto min_answer = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(min_answer_time_s_));
+  auto next = Clock::now();
+  auto published = next - period;
+  auto last_wake = next;
+  std::int64_t ticks = 0;
+  while (running_.load(std::memory_order_relaxed) && ros::ok()) {
+    next += period;
+    const auto now = Clock::now();
+    if (now > next + resync) {
+      // Too far behind (the machine was busy): drop the backlog instead of racing through it.
+      next = now;
+      overruns_.fetch_add(1, std::memory_order_relaxed);
+    }
+    std::this_thread::sleep_until(next);
+    const auto wake = Clock::now();
+    wake_lateness_.record(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(wake - next).count());
+    if (ticks > 0)
+      period_error_.record(std::abs(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(wake - last_wake - period).count()));
+    last_wake = wake;
+    // Catching up, this tick follows the last states too soon for any controller to answer
+    // them: a missing command is this loop's lateness, not the controller's.
+    const bool excuse = wake - published < min_answer;
+    tick(ticks % joint_state_every_ == 0, ticks % objects_every_ == 0, excuse);
+    published = Clock::now();
+    ++ticks;
+  }
+}
+
+void StationPlantNodelet::tick(bool publish_joints, bool publish_objects, bool excuse_missed) {
+  takeRealTimeInputs();
+  if (excuse_missed) {
+    late_ticks_.fetch_add(1, std::memory_order_relaxed);
+    for (int s = 0; s < plant::kNumSides; ++s)
+      simulator_->arm(static_cast<plant::Side>(s)).excuseMissedCommand();
+  }
+  simulator_->step();
+  publishState(ros::Time::now(), publish_joints, publish_objects);
+}
+
+void StationPlantNodelet::takeRealTimeInputs() {
+  for (int s = 0; s < plant::kNumSides; ++s) {
+    Arm& arm = arms_[s];
+    plant::ArmInterface& iface = simulator_->arm(static_cast<plant::Side>(s));
+    if (arm.recover_request.exchange(0) == 1) {
+      arm.recover_result.store(iface.recover() ? 1 : 2);
+    }
+    if (arm.commands->pull())
+      applyTorqueCommand(s, arm.commands->latest());
+    if (arm.finger_commands->pull())
+      applyFingerCommand(s, arm.finger_commands->latest());
+    if (arm.glove_brakes->pull())
+      simulator_->setGloveBrakes(static_cast<plant::Side>(s), arm.glove_brakes->latest());
+  }
+}
+
+}  // namespace nodelets
+}  // namespace avatar_telemanip
