@@ -167,6 +167,8 @@ void AvatarArmParameters::validate() const {
   requireRange("effort_limit_fraction", effort_limit_fraction, 0.1, 1.0, "");
   requireRange("reflex_wait_s", reflex_wait_s, 0.0, 60.0, "s");
   requireRange("recover_retry_s", recover_retry_s, 0.1, 60.0, "s");
+  requireRange("max_contact_stops", max_contact_stops, 0, ReflexRecovery::kMaxCap, "");
+  requireRange("contact_stop_window_s", contact_stop_window_s, 1e-3, 3600.0, "s");
   requireRange("engage_time_s", engage_time_s, 0.0, 10.0, "s");
   requireRange("fault_decay_time_s", fault_decay_time_s, 0.001, 10.0, "s");
   requireRange("control_period_s", control_period_s, 1e-4, 0.01, "s");
@@ -189,7 +191,8 @@ AvatarArmController::AvatarArmController(const plant::ArmModel& model,
                                    parameters.control_period_s),
       derivative_lag_s_(1.0 / (2.0 * M_PI * parameters.goal_velocity_cutoff_hz)),
       hand_acceleration_filter_(parameters.sensor_filter_cutoff_hz, parameters.control_period_s),
-      recovery_(parameters.reflex_wait_s, parameters.recover_retry_s) {
+      recovery_(parameters.reflex_wait_s, parameters.recover_retry_s, parameters.max_contact_stops,
+                parameters.contact_stop_window_s) {
   if (model_->dof() != kArmDof) {
     throw std::invalid_argument("AvatarArmController: the model has " +
                                 std::to_string(model_->dof()) + " joints, expected " +
@@ -336,12 +339,15 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
       const SafetyStopKind kind = safetyStopKind(state.reflex);
       ++feedback_.safety_stops.by_kind[static_cast<std::size_t>(kind)];
       feedback_.last_stop_reason = state.reflex;
-      recovery_.begin(now_ns);
+      recovery_.begin(now_ns, kind == SafetyStopKind::kForce || kind == SafetyStopKind::kTorque);
     }
+    if (release_requested_.exchange(false, std::memory_order_acq_rel))
+      recovery_.release();
     if (recovery_.due(now_ns)) {
       out_.request_recover = true;
       ++diagnostics_.recover_requests;
     }
+    diagnostics_.recovery_capped = recovery_.capped();
     // Nothing pending while stopped: the goal is where the hand is.
     goal_position_m_ = law_input_.position_m;
     goal_orientation_ = law_input_.orientation;

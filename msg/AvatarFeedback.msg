@@ -2,6 +2,8 @@
 Header header
 geometry_msgs/Wrench wrench_sensor_hand    # F/T sensor, bias- and load-corrected [N, Nm]
 geometry_msgs/Wrench wrench_estimate_hand  # the arm's own external-wrench estimate [N, Nm]
+bool sensor_stale                          # the F/T sample is too old or invalid: feel nothing
+float64 sensor_age                         # [s] age of the F/T sample behind wrench_sensor_hand
 float64[7] q                               # avatar joint positions [rad]
 uint8 state                                # STATE_*
 uint8 stop_reason                          # ArmState.REFLEX_* of the last safety stop

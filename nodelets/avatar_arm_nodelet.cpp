@@ -11,7 +11,8 @@
 //
 // Topics (station namespace): <side>/arm_state (in), <side>/ft_raw (in), <side>/hand_pose_command
 // (in, from the operator; tcp_nodelay), <side>/arm_command (out, one per state),
-// <side>/feedback (out, 1 kHz, AvatarFeedback), <side>/recover (service client).
+// <side>/feedback (out, 1 kHz, AvatarFeedback), <side>/recover (service client); ~resume
+// (std_srvs/Trigger, served: a person's recover after max_contact_stops contact stops).
 //
 // Start-up: the F/T sensor is tared first (the arm stands braked: the plant holds it until the
 // first command): the bias is the mean raw reading minus the weight of the end-effector known from
@@ -50,6 +51,7 @@
 #include "avatar_telemanip/AvatarFeedback.h"
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/nodelets/conversions.h"
+#include "avatar_telemanip/nodelets/tare_diagnostics.h"
 #include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
@@ -121,6 +123,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
                        [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); });
 
     recover_caller_.start(nh, side_ + "/recover", "AvatarArm " + side_);
+    resume_server_ = pnh.advertiseService("resume", &AvatarArmNodelet::onResume, this);
     NODELET_INFO("AvatarArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
                  side_.c_str(), station_->tare().result().mass_kg);
   }
@@ -160,6 +163,8 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     feedback->header.stamp.fromNSec(static_cast<std::uint64_t>(fb.stamp_ns));
     wrenchToMsg(fb.sensor_wrench_in_hand, feedback->wrench_sensor_hand);
     wrenchToMsg(fb.panda_wrench_in_hand, feedback->wrench_estimate_hand);
+    feedback->sensor_stale = fb.sensor_stale;
+    feedback->sensor_age = fb.sensor_age_s;
     for (int j = 0; j < kArmDof; ++j)
       feedback->q[j] = fb.q_rad[j];
     feedback->state = static_cast<std::uint8_t>(fb.state);
@@ -197,6 +202,16 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     station_->submitCommand(c);
   }
 
+  /// A person's explicit recover after max_contact_stops contact stops (the arm stays stopped
+  /// until then): the controller asks the robot to recover again.
+  bool onResume(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    station_->controller().releaseRecovery();
+    res.success = true;
+    res.message = "automatic recovery released";
+    NODELET_WARN("AvatarArm %s: automatic recovery released by a resume call", side_.c_str());
+    return true;
+  }
+
   void onReconfigure(AvatarArmConfig& config, std::uint32_t) {
     control::AvatarArmTuning t;
     t.translational_stiffness_n_per_m = config.translational_stiffness;
@@ -222,7 +237,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   // --- diagnostics -----------------------------------------------------------------------
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
     if (!station_->started()) {
-      status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "taring the F/T sensor");
+      reportTare(station_->tare(), status);
       return;
     }
     station_->controller().readDiagnostics(diagnostics_snapshot_);
@@ -252,12 +267,16 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     status.add("non-finite terms", d.non_finite_terms);
     status.add("command timeouts", d.command_timeouts);
     status.add("recover requests", d.recover_requests);
+    status.add("automatic recovery capped", d.recovery_capped);
     status.add("F/T samples rejected", d.sensor_samples_rejected);
     status.add("F/T force bias [N]", station_->tare().result().force_bias_n.norm());
     status.add("translational stiffness [N/m]", d.tuning_applied.translational_stiffness_n_per_m);
     status.add("message pool misses", command_pool_.misses() + feedback_pool_.misses());
     station::addWindow(status, "update cost", update_cost_.takeWindow());
-    if (d.state == control::AvatarArmState::kStopped) {
+    if (d.state == control::AvatarArmState::kStopped && d.recovery_capped) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
+                     "stopped after repeated contact: call ~resume to recover");
+    } else if (d.state == control::AvatarArmState::kStopped) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "stopped by a safety reflex");
     } else if (d.publisher_conflict) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "two publishers command the arm");
@@ -289,6 +308,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   control::AvatarArmDiagnostics diagnostics_snapshot_;
   station::RateMeter loop_rate_;  // [Hz] robot states between diagnostics reports
 
+  ros::ServiceServer resume_server_;
   RecoverCaller recover_caller_;  // last member: its thread stops first
 };
 

@@ -49,6 +49,7 @@
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/OperatorArmConfig.h"
 #include "avatar_telemanip/nodelets/conversions.h"
+#include "avatar_telemanip/nodelets/tare_diagnostics.h"
 #include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
@@ -212,6 +213,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       telemetry_pub_.publish(boost::shared_ptr<const std_msgs::Float64MultiArray>(msg_out));
       // The diagnostics thread reads these scalars.
       beta_.store(t.beta, std::memory_order_relaxed);
+      ft_share_.store(station_out.ft_share, std::memory_order_relaxed);
       status_.store(static_cast<int>(out.status), std::memory_order_relaxed);
       feedback_accepted_.store(t.feedback_accepted, std::memory_order_relaxed);
       feedback_rejected_.store(t.feedback_rejected, std::memory_order_relaxed);
@@ -249,6 +251,8 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     f.last_command_stamp_ns = static_cast<std::int64_t>(msg->last_command_stamp.toNSec());
     f.sensor_wrench_in_hand = wrenchFromMsg(msg->wrench_sensor_hand);
     f.panda_wrench_in_hand = wrenchFromMsg(msg->wrench_estimate_hand);
+    f.sensor_stale = msg->sensor_stale;
+    f.sensor_age_s = msg->sensor_age;
     for (int j = 0; j < kArmDof; ++j)
       f.q_rad[j] = msg->q[j];
     const int stopped = static_cast<int>(AvatarFeedback::STATE_STOPPED);
@@ -285,7 +289,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   // --- diagnostics -----------------------------------------------------------------------
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
     if (!station_->started()) {
-      status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "taring the F/T sensor");
+      reportTare(station_->tare(), status);
       return;
     }
     const std::uint64_t ticks = ticks_.load();
@@ -295,6 +299,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     status.add("loop rate [Hz]", rate_hz);
     status.add("ticks", ticks);
     status.add("beta", beta_.load());
+    status.add("F/T share", ft_share_.load());
     status.add("feedback fresh", feedback_fresh_.load());
     status.add("feedback accepted", feedback_accepted_.load());
     status.add("feedback rejected", feedback_rejected_.load());
@@ -314,6 +319,9 @@ class OperatorArmNodelet : public nodelet::Nodelet {
         controller_status == control::OperatorControllerStatus::kNonFiniteTerm) {
       status.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
                      control::toString(controller_status));
+    } else if (ft_share_.load() < 1.0) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                     "wrist F/T sensor stale: the command term is faded out");
     } else if (rate_hz < 900.0) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "robot states below 1 kHz");
     } else if (!feedback_fresh_.load()) {
@@ -348,6 +356,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   station::RateMeter loop_rate_;  // [Hz] robot states between diagnostics reports
   std::atomic<std::uint64_t> ticks_{0};
   std::atomic<double> beta_{1.0};
+  std::atomic<double> ft_share_{1.0};  // [0, 1] of the wrist wrench applied (0: sensor stale)
   std::atomic<int> status_{0};
   std::atomic<int> last_feedback_status_{0};
   std::atomic<bool> feedback_fresh_{false};

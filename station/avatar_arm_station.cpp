@@ -12,6 +12,8 @@ void loadAvatarArmStationParameters(const ParameterSource& source, AvatarArmStat
   control::AvatarArmParameters& c = p.controller;
   readChecked(source, "reflex_wait_s", c, c.reflex_wait_s);
   readChecked(source, "recover_retry_s", c, c.recover_retry_s);
+  readChecked(source, "max_contact_stops", c, c.max_contact_stops);
+  readChecked(source, "contact_stop_window_s", c, c.contact_stop_window_s);
   readChecked(source, "max_torque_step_nm", c, c.max_torque_step_nm);
   readChecked(source, "effort_limit_fraction", c, c.effort_limit_fraction);
   readChecked(source, "velocity_feedforward", c, c.velocity_feedforward);
@@ -20,6 +22,7 @@ void loadAvatarArmStationParameters(const ParameterSource& source, AvatarArmStat
   readChecked(source, "future_stamp_tolerance_s", c, c.command.future_stamp_tolerance_s);
   readChecked(source, "max_command_age_s", c, c.command.max_command_age_s);
   readOptional(source, "ft_tare_samples", p.ft_tare_samples, 1, 100000);
+  readOptional(source, "max_ft_age_s", p.max_ft_age_s, 0.002, 1.0);
 }
 
 AvatarArmStation::AvatarArmStation(const std::string& urdf_xml, plant::Side side,
@@ -34,6 +37,10 @@ AvatarArmStation::AvatarArmStation(const std::string& urdf_xml, plant::Side side
   wrist_ = std::make_unique<WristSensor>(urdf_xml, model, prefix + "ft_sensor",
                                          parameters.ft_tare_samples);
   controller_ = std::make_unique<control::AvatarArmController>(model, p);
+  if (!(parameters.max_ft_age_s >= 0.002 && parameters.max_ft_age_s <= 1.0))
+    throw std::invalid_argument("AvatarArmStationParameters.max_ft_age_s = " +
+                                std::to_string(parameters.max_ft_age_s) + " outside [0.002, 1] s");
+  max_ft_age_s_ = parameters.max_ft_age_s;
   out_.feedback.frame_id = control::FixedName("hand");
   out_.feedback.joint_count = kArmDof;
   if (parameters.calibration) {
@@ -75,8 +82,19 @@ const AvatarArmStationOutput& AvatarArmStation::update(const plant::RobotState& 
   fb.sequence = ++feedback_sequence_;
   fb.stamp_ns = f.stamp_ns;
   fb.last_command_stamp_ns = f.has_applied_command ? f.last_command_stamp_ns : 0;
-  fb.sensor_wrench_in_hand = f.sensor_wrench_in_hand;
-  fb.panda_wrench_in_hand = f.external_wrench_in_hand;
+  // A frozen or failed sensor is never felt as force: past its age bound the feedback says so
+  // and carries no wrench (the operator then feels none, not the arm's estimate alone either).
+  fb.sensor_age_s = f.sensor_wrench_valid ? 1e-9 * static_cast<double>(state.stamp_ns -
+                                                                        f.sensor_stamp_ns)
+                                          : 0.0;
+  fb.sensor_stale = !f.sensor_wrench_valid || fb.sensor_age_s > max_ft_age_s_;
+  if (fb.sensor_stale) {
+    fb.sensor_wrench_in_hand.setZero();
+    fb.panda_wrench_in_hand.setZero();
+  } else {
+    fb.sensor_wrench_in_hand = f.sensor_wrench_in_hand;
+    fb.panda_wrench_in_hand = f.external_wrench_in_hand;
+  }
   fb.q_rad = f.q_rad;
   fb.state = f.state;
   return out_;

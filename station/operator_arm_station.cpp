@@ -20,6 +20,8 @@ void loadOperatorArmStationParameters(const ParameterSource& source,
   readChecked(source, "reflex_wait_s", c, c.reflex_wait_s);
   readChecked(source, "recover_retry_s", c, c.recover_retry_s);
   readOptional(source, "ft_tare_samples", p.ft_tare_samples, 1, 100000);
+  readOptional(source, "max_ft_age_s", p.max_ft_age_s, 0.002, 1.0);
+  readOptional(source, "ft_fade_time_s", p.ft_fade_time_s, 0.001, 1.0);
 }
 
 OperatorArmStation::OperatorArmStation(const std::string& operator_xml,
@@ -45,6 +47,15 @@ OperatorArmStation::OperatorArmStation(const std::string& operator_xml,
       operator_model, pose_torso_operator_base, avatar_model, pose_torso_avatar_base,
       avatar_home_rad, p);
   controller_output_ = &idle_output_;
+  if (!(parameters.max_ft_age_s >= 0.002 && parameters.max_ft_age_s <= 1.0))
+    throw std::invalid_argument("OperatorArmStationParameters.max_ft_age_s = " +
+                                std::to_string(parameters.max_ft_age_s) + " outside [0.002, 1] s");
+  if (!(parameters.ft_fade_time_s >= 0.001 && parameters.ft_fade_time_s <= 1.0))
+    throw std::invalid_argument("OperatorArmStationParameters.ft_fade_time_s = " +
+                                std::to_string(parameters.ft_fade_time_s) +
+                                " outside [0.001, 1] s");
+  max_ft_age_s_ = parameters.max_ft_age_s;
+  ft_share_step_ = p.period_s / parameters.ft_fade_time_s;
   if (parameters.calibration) {
     calibration_ = control::FtCalibration(*parameters.calibration);
     started_.store(true, std::memory_order_release);  // calibrated: no start-up tare
@@ -60,6 +71,11 @@ void OperatorArmStation::submitFeedback(const control::AvatarFeedback& feedback,
   }
   feedback_scratch_ = feedback;
   feedback_scratch_.sequence = feedback_sequence_offset_ + feedback.sequence;
+  if (feedback.sensor_stale) {
+    // The avatar's sensor is frozen or failed: nothing of this sample is felt.
+    feedback_scratch_.sensor_wrench_in_hand.setZero();
+    feedback_scratch_.panda_wrench_in_hand.setZero();
+  }
   feedback_sequence_last_ = std::max(feedback_sequence_last_, feedback_scratch_.sequence);
   controller_->submitFeedback(feedback_scratch_);
 }
@@ -82,13 +98,22 @@ const OperatorArmStationOutput& OperatorArmStation::update(
   }
   control::OperatorRobotState& s = state_scratch_;
   s = state;
-  s.ft_wrench_in_hand.setZero();
+  // A frozen or failed sensor: the wrench (and the command term it drives) fades out from its
+  // last good value, and back in when fresh samples come.
+  const bool fresh = 1e-9 * static_cast<double>(state.stamp_ns - raw.stamp_ns) <= max_ft_age_s_;
   Vector6d wrench_in_sensor;
-  if (have_gravity && calibration_.correct(raw.wrench_in_sensor, gravity_in_sensor,
-                                           wrench_in_sensor)) {
+  bool good = false;
+  if (fresh && have_gravity &&
+      calibration_.correct(raw.wrench_in_sensor, gravity_in_sensor, wrench_in_sensor)) {
     // From the sensor origin to the hand frame origin, hand axes.
-    s.ft_wrench_in_hand = control::wrenchAtFrame(pose_hand_sensor_, wrench_in_sensor);
+    last_good_wrench_ = control::wrenchAtFrame(pose_hand_sensor_, wrench_in_sensor);
+    good = true;
   }
+  ft_share_ = good ? std::min(1.0, ft_share_ + ft_share_step_)
+                   : std::max(0.0, ft_share_ - ft_share_step_);
+  s.ft_wrench_in_hand = ft_share_ * last_good_wrench_;
+  out_.ft_stale = !good;
+  out_.ft_share = ft_share_;
   const control::OperatorArmOutput& out = controller_->update(s);
   controller_output_ = &out;
   out_.command_valid = true;

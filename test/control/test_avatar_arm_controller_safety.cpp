@@ -111,6 +111,53 @@ TEST(AvatarArmSafety, HighFiveReflexStopsReportsRecoversFadesAndFollows) {
   EXPECT_LT(loop.maxStepNm(), 1.0);
 }
 
+// Repeated contact (a person the arm keeps meeting): after max_contact_stops (3) force or torque
+// stops within a minute the arm is not recovered automatically but stays stopped until a
+// person's explicit recover (releaseRecovery, the nodelet's ~resume); velocity stops do not
+// count toward the cap.
+TEST(AvatarArmSafety, AfterThreeContactStopsWithinAMinuteTheArmStaysStoppedUntilReleased) {
+  Loop loop;
+  const Eigen::Isometry3d home = loop.homeInTorso();
+  loop.setPath(restingAt(home, Eigen::Vector3d(0.03, 0.0, 0.0)));
+  while (loop.time() < 4.0)
+    loop.tick();
+  // One stop of `reason`; the number of recover requests in `ticks` ticks, then the robot
+  // recovers and the arm fades back in.
+  auto stop = [&](ReflexReason reason, int ticks) {
+    loop.plant().setReflex(reason);
+    int requests = 0;
+    for (int k = 0; k < ticks; ++k)
+      requests += loop.tick().request_recover ? 1 : 0;
+    return requests;
+  };
+  auto recoverAndFollow = [&] {
+    loop.plant().recover();
+    for (int k = 0; k < 3500; ++k)
+      loop.tick();
+    ASSERT_EQ(loop.controller().state(), AvatarArmState::kFollowing);
+  };
+  EXPECT_EQ(stop(ReflexReason::kJointVelocity, 1500), 1);  // not a contact stop
+  recoverAndFollow();
+  EXPECT_EQ(stop(ReflexReason::kCartesianForce, 1500), 1);
+  recoverAndFollow();
+  EXPECT_EQ(stop(ReflexReason::kJointTorque, 1500), 1);
+  recoverAndFollow();
+  // The third contact stop within the minute: no request for 10 s.
+  EXPECT_EQ(stop(ReflexReason::kCartesianTorque, 10000), 0);
+  EXPECT_TRUE(loop.controller().diagnostics().recovery_capped);
+  EXPECT_EQ(loop.controller().state(), AvatarArmState::kStopped);
+  EXPECT_TRUE(loop.controller().output().tau_nm.isZero());
+  // Released: the request follows on the next tick, and contact stops count anew.
+  loop.controller().releaseRecovery();
+  EXPECT_TRUE(loop.tick().request_recover);
+  EXPECT_FALSE(loop.controller().diagnostics().recovery_capped);
+  recoverAndFollow();
+  EXPECT_EQ(stop(ReflexReason::kCartesianForce, 1500), 1);
+  std::printf(
+      "FIGURE: repeated contact: stops 1 and 2 recovered after 1 s, the third (within a minute) "
+      "held for 10 s without a request until released; velocity stops not counted\n");
+}
+
 TEST(AvatarArmSafety, StopsAreCountedByKindAsInTable3) {
   Loop loop;
   const ReflexReason reasons[] = {ReflexReason::kJointTorque, ReflexReason::kJointVelocity,

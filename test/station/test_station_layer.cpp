@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 
@@ -107,6 +108,26 @@ class ArmStations : public ::testing::Test {
     operator_config_ = plant::StationSimulatorConfig::load(plant::StationKind::kOperator, kSource,
                                                            kUrdf + "/operator.urdf");
   }
+  /// The left operator arm's station, tared on one zero reading at its home at `stamp_ns`;
+  /// `state` is set to that home, moving.
+  std::unique_ptr<OperatorArmStation> taredOperatorStation(control::OperatorRobotState& state,
+                                                           std::int64_t stamp_ns) {
+    OperatorArmStationParameters p;
+    p.ft_tare_samples = 1;
+    const int s = static_cast<int>(plant::Side::kLeft);
+    auto station = std::make_unique<OperatorArmStation>(operator_xml_, avatar_xml_,
+                                                        plant::Side::kLeft,
+                                                        operator_config_.home_q[s],
+                                                        avatar_config_.home_q[s], p);
+    state.q_rad = operator_config_.home_q[s];
+    state.mode = plant::ArmMode::kMoving;
+    state.stamp_ns = stamp_ns;
+    station->submitForceTorque(RawWrench());
+    EXPECT_FALSE(station->update(state).command_valid);  // the tare's one sample
+    EXPECT_TRUE(station->started());
+    return station;
+  }
+
   std::string avatar_xml_, operator_xml_;
   plant::StationSimulatorConfig avatar_config_, operator_config_;
 };
@@ -157,21 +178,129 @@ TEST_F(ArmStations, TheAvatarArmAnswersNothingUntilItsTareIsDoneThenNumbersItsFe
   EXPECT_EQ(station.update(state).feedback.sequence, 2u);
 }
 
-TEST_F(ArmStations, ARestartedAvatarsFeedbackIsTakenOnItsNewConnection) {
-  OperatorArmStationParameters p;
+// A push while the arm stands braked for its tare (the reading ramps by 5 N): that window is
+// refused as not still and the tare starts over, so the push never becomes bias; a bias beyond
+// the plausibility bound is refused every time and the arm does not start.
+TEST(FtTare, APushDuringTheTareIsRefusedAndAnImplausibleBiasNeverAccepted) {
+  const Eigen::Vector3d g(0.0, 0.0, -9.81);
+  FtTare tare(50, 0.5, Eigen::Vector3d(0.0, 0.0, 0.05));
+  control::FtCalibrationResult load = tare.result();
+  const Vector6d weight = load.expectedWrench(g);
+  const Vector6d bias = (Vector6d() << 1.2, -0.8, 2.5, 0.04, -0.06, 0.02).finished();
+  int sample = 0;
+  bool done = false;
+  while (!done && sample < 1000) {
+    Vector6d push = Vector6d::Zero();
+    if (sample >= 20 && sample < 40)
+      push[0] = 0.25 * (sample - 20);  // [N] up to 5 N over 20 samples, then released
+    const double noise = 0.05 * ((sample * 7919) % 13 - 6) / 6.0;  // [N] within sensor noise
+    Vector6d raw = bias + weight + push;
+    raw[2] += noise;
+    done = tare.add(raw, g);
+    ++sample;
+  }
+  ASSERT_TRUE(done);
+  EXPECT_GE(tare.refusals(), 2);  // windows with the ramp, and the one with its release
+  EXPECT_EQ(tare.lastRefusal(), FtTare::Refusal::kNotStill);
+  EXPECT_GE(sample, 90);          // the clean window after the release
+  EXPECT_NEAR((tare.result().force_bias_n - bias.head<3>()).norm(), 0.0, 0.06);
+
+  FtTare leaned_on(50, 0.5, Eigen::Vector3d(0.0, 0.0, 0.05));
+  Vector6d leaning = bias + weight;
+  leaning[1] += 40.0;  // [N] steady, so still, but beyond any sensor's bias
+  for (int k = 0; k < 500; ++k)
+    EXPECT_FALSE(leaned_on.add(leaning, g));
+  EXPECT_EQ(leaned_on.refusals(), 10);
+  EXPECT_EQ(leaned_on.lastRefusal(), FtTare::Refusal::kImplausibleBias);
+}
+
+// The avatar's wrist sensor freezes while it reads 30 N: within max_ft_age_s (10 ms) the
+// feedback says the sensor is stale and carries no wrench, so the operator never feels a
+// phantom push; fresh samples bring it back at once.
+TEST_F(ArmStations, AFrozenAvatarSensorIsReportedStaleAndCarriesNoWrenchWithin10ms) {
+  AvatarArmStationParameters p;
   p.ft_tare_samples = 1;
-  const int s = static_cast<int>(plant::Side::kLeft);
-  OperatorArmStation station(operator_xml_, avatar_xml_, plant::Side::kLeft,
-                             operator_config_.home_q[s], avatar_config_.home_q[s], p);
-  control::OperatorRobotState state;
-  state.q_rad = operator_config_.home_q[s];
+  const int s = static_cast<int>(plant::Side::kRight);
+  AvatarArmStation station(avatar_xml_, plant::Side::kRight, avatar_config_.home_q[s], p);
+  plant::RobotState state;
+  state.q_rad = avatar_config_.home_q[s];
   state.mode = plant::ArmMode::kMoving;
-  RawWrench raw;
+  control::ForceTorqueSample raw;
   raw.wrench_in_sensor.setZero();
-  station.submitForceTorque(raw);
-  state.stamp_ns = 1000000;
-  ASSERT_FALSE(station.update(state).command_valid);  // the tare's one sample
+  station.submitForceTorque(raw);  // the tare's one sample: bias = this reading minus the load
+  station.update(state);
   ASSERT_TRUE(station.started());
+  raw.wrench_in_sensor[2] += 30.0;  // [N] pushed
+  int last_fresh_ms = -1, first_stale_ms = -1;
+  for (int ms = 1; ms <= 100; ++ms) {
+    state.stamp_ns = ms * 1000000LL;
+    if (ms <= 20 && ms % 2 == 1) {  // 500 Hz until 19 ms, then frozen
+      raw.stamp_ns = state.stamp_ns;
+      station.submitForceTorque(raw);
+    }
+    const control::AvatarFeedback& fb = station.update(state).feedback;
+    if (!fb.sensor_stale) {
+      last_fresh_ms = ms;
+      EXPECT_NEAR(fb.sensor_wrench_in_hand.head<3>().norm(), 30.0, 1.0) << ms;
+    } else {
+      if (first_stale_ms < 0)
+        first_stale_ms = ms;
+      EXPECT_EQ(fb.sensor_wrench_in_hand, Vector6d::Zero()) << ms;
+      EXPECT_EQ(fb.panda_wrench_in_hand, Vector6d::Zero()) << ms;
+    }
+  }
+  EXPECT_EQ(last_fresh_ms, 29);   // the sample of 19 ms is 10 ms old at 29 ms
+  EXPECT_EQ(first_stale_ms, 30);
+  raw.stamp_ns = 101000000LL;
+  state.stamp_ns = raw.stamp_ns;
+  station.submitForceTorque(raw);
+  EXPECT_FALSE(station.update(state).feedback.sensor_stale);
+}
+
+// The operator's wrist sensor freezes: the wrench that drives the command term fades from its
+// last value to zero within ft_fade_time_s (50 ms) after the age bound, and back in once fresh
+// samples come.
+TEST_F(ArmStations, AFrozenOperatorSensorFadesTheWrenchToZeroWithin50ms) {
+  control::OperatorRobotState state;
+  const std::unique_ptr<OperatorArmStation> tared = taredOperatorStation(state, 0);
+  OperatorArmStation& station = *tared;
+  RawWrench raw;
+  raw.wrench_in_sensor[0] = 8.0;  // [N] the operator pushes
+  double pushed_n = 0.0;
+  int zero_at_ms = -1;
+  for (int ms = 1; ms <= 200; ++ms) {
+    state.stamp_ns = ms * 1000000LL;
+    if (ms <= 50 && ms % 2 == 0) {  // frozen after 50 ms
+      raw.stamp_ns = state.stamp_ns;
+      station.submitForceTorque(raw);
+    }
+    const OperatorArmStationOutput& out = station.update(state);
+    if (ms == 50)
+      pushed_n = out.wrench_in_hand.head<3>().norm();
+    if (ms > 50 && zero_at_ms < 0 && out.wrench_in_hand.isZero())
+      zero_at_ms = ms;
+    if (ms > 60 && zero_at_ms < 0) {
+      EXPECT_TRUE(out.ft_stale) << ms;
+    }
+  }
+  EXPECT_NEAR(pushed_n, 8.0, 0.5);
+  // Fresh until 60 ms (the 50 ms sample is 10 ms old), then 50 ticks of fade.
+  EXPECT_EQ(zero_at_ms, 110);
+  for (int ms = 201; ms <= 260; ++ms) {
+    state.stamp_ns = ms * 1000000LL;
+    raw.stamp_ns = state.stamp_ns;
+    station.submitForceTorque(raw);
+    station.update(state);
+  }
+  EXPECT_NEAR(station.output().wrench_in_hand.head<3>().norm(), pushed_n, 1e-9);
+  EXPECT_EQ(station.output().ft_share, 1.0);
+}
+
+TEST_F(ArmStations, ARestartedAvatarsFeedbackIsTakenOnItsNewConnection) {
+  control::OperatorRobotState state;
+  const std::unique_ptr<OperatorArmStation> tared = taredOperatorStation(state, 1000000);
+  OperatorArmStation& station = *tared;
+  const int s = static_cast<int>(plant::Side::kLeft);
   control::AvatarFeedback f;
   f.frame_id = control::FixedName("hand");
   f.q_rad = avatar_config_.home_q[s];

@@ -63,6 +63,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -185,6 +186,11 @@ struct AvatarArmParameters {
   double effort_limit_fraction = 1.0;  // [1] output clamp as a share of the effort limits
   double reflex_wait_s = 1.0;          // [s] stopped before recovery is requested
   double recover_retry_s = 1.0;        // [s] between repeated requests while still stopped
+  /// Contact stops (force and torque reflexes) within contact_stop_window_s after which the arm
+  /// is not recovered automatically but stays stopped until releaseRecovery() (a person's
+  /// explicit recover), [0, 16]; 0: never automatically after a contact stop.
+  int max_contact_stops = 3;
+  double contact_stop_window_s = 60.0;  // [s], (0, 3600]
   double engage_time_s = 1.0;          // [s] ramp of the posture term after start / recovery
   double fault_decay_time_s = 0.5;     // [s] a held output decays to zero over this
   double control_period_s = kControlPeriodS;  // [s] nominal tick
@@ -258,6 +264,7 @@ struct AvatarArmDiagnostics {
   std::uint64_t fades_started = 0;
   std::uint64_t goal_jumps = 0;  // fades started by a jump while following
   std::uint64_t recover_requests = 0;
+  bool recovery_capped = false;  // contact stops reached max_contact_stops: stopped until released
   std::uint64_t tunings_applied = 0;
   std::uint64_t sensor_samples_rejected = 0;
   std::uint64_t torque_rate_limited_ticks = 0;  // ticks where the step limit cut the output
@@ -291,6 +298,9 @@ class AvatarArmController {
   /// parameter; nothing is taken) and hands the tuning to the loop, which approaches it with
   /// the tuning time constant. Not for the 1 kHz thread (may throw).
   void setTuning(const AvatarArmTuning& tuning);
+  /// A person's explicit recover (any thread; taken at the next update()): after
+  /// max_contact_stops contact stops the arm is recovered again.
+  void releaseRecovery() { release_requested_.store(true, std::memory_order_release); }
   /// Diagnostics thread (one consumer): the latest snapshot, when new. Wait-free.
   bool readDiagnostics(AvatarArmDiagnostics& diagnostics) {
     return diagnostics_buffer_.read(diagnostics);
@@ -390,6 +400,7 @@ class AvatarArmController {
 
   // Stopped (reflex): when to ask for recovery.
   ReflexRecovery recovery_;
+  std::atomic<bool> release_requested_{false};
   // Clamp, step limit, non-finite guard and the decaying hold of faults.
   std::optional<TorqueOutputStage> output_stage_;
 

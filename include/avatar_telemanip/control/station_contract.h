@@ -73,6 +73,10 @@ struct AvatarFeedback {
   std::int64_t stamp_ns = 0;               // avatar sample time [ns] (avatar clock)
   std::int64_t last_command_stamp_ns = 0;  // stamp of the last operator pose applied [ns]
   Vector6d sensor_wrench_in_hand = Vector6d::Zero();  // wrist F/T, corrected [N, Nm]
+  /// The wrist sensor's last sample is older than its age bound or was invalid: the wrenches
+  /// are not to be felt (the avatar sends zero sensor wrench then).
+  bool sensor_stale = false;
+  double sensor_age_s = 0.0;  // [s] of the sample behind sensor_wrench_in_hand
   Vector6d panda_wrench_in_hand = Vector6d::Zero();   // arm's external-wrench estimate [N, Nm]
   Vector7d q_rad = Vector7d::Zero();                  // measured avatar joints [rad]
   AvatarArmState state = AvatarArmState::kHolding;

@@ -38,14 +38,19 @@ struct AvatarArmStationParameters {
   /// the home by the station.
   control::AvatarArmParameters controller;
   int ft_tare_samples = 100;  // [samples] at 500 Hz: 0.2 s standing still, [1, 100000]
+  /// [s] an F/T sample older than this (5 periods at 500 Hz) is stale: the feedback says so
+  /// and carries zero sensor wrench, [0.002, 1].
+  double max_ft_age_s = 0.01;
   /// A least-squares calibration (tools/ft_calibrate) to use instead of the start-up tare.
   std::optional<control::FtCalibrationResult> calibration;
 };
 
 /// Reads the AvatarArm component's keys (the `<side>_arm` section of config/nodelets/avatar.yaml,
-/// or the nodelet's private namespace): reflex_wait_s, recover_retry_s, max_torque_step_nm,
+/// or the nodelet's private namespace): reflex_wait_s, recover_retry_s, max_contact_stops,
+/// contact_stop_window_s, max_torque_step_nm,
 /// effort_limit_fraction, velocity_feedforward, acceleration_feedforward, tuning_time_constant_s,
-/// future_stamp_tolerance_s, max_command_age_s, ft_tare_samples. Throws ParameterError naming
+/// future_stamp_tolerance_s, max_command_age_s, ft_tare_samples, max_ft_age_s. Throws
+/// ParameterError naming
 /// the key and the range the controller allows. (ft_calibration_file is read by the caller, which
 /// loads the file into `calibration`.)
 void loadAvatarArmStationParameters(const ParameterSource& source, AvatarArmStationParameters& p);
@@ -90,6 +95,7 @@ class AvatarArmStation {
   control::RealtimeBuffer<control::ForceTorqueSample> tare_buffer_;
   std::atomic<bool> started_{false};
   std::uint64_t feedback_sequence_ = 0;
+  double max_ft_age_s_ = 0.01;  // [s]
   AvatarArmStationOutput out_;
 };
 

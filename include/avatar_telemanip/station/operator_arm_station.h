@@ -40,6 +40,11 @@ struct OperatorArmStationParameters {
   /// The controller's parameters; the null-space posture is set from the home by the station.
   control::OperatorArmControllerParams controller;
   int ft_tare_samples = 100;  // [samples] at 500 Hz: 0.2 s, [1, 100000]
+  /// [s] an F/T sample older than this (5 periods at 500 Hz), or one the correction refuses, is
+  /// stale: the operator's wrench, and with it the command term tau_cmd, fades to zero over
+  /// ft_fade_time_s, and back in over the same time once fresh samples come, [0.002, 1].
+  double max_ft_age_s = 0.01;
+  double ft_fade_time_s = 0.05;  // [s], [0.001, 1]
   /// A least-squares calibration (tools/ft_calibrate) to use instead of the start-up tare.
   std::optional<control::FtCalibrationResult> calibration;
 };
@@ -47,7 +52,8 @@ struct OperatorArmStationParameters {
 /// Reads the OperatorArm component's keys (the `<side>_arm` section of
 /// config/nodelets/operator.yaml, or the nodelet's private namespace): feedback_timeout_s,
 /// torque_rate_limit_nm_per_s, fault_decay_time_s, tuning_time_constant_s, reflex_wait_s,
-/// recover_retry_s, ft_tare_samples. Throws ParameterError naming the key and the range.
+/// recover_retry_s, ft_tare_samples, max_ft_age_s, ft_fade_time_s. Throws ParameterError naming
+/// the key and the range.
 void loadOperatorArmStationParameters(const ParameterSource& source,
                                       OperatorArmStationParameters& p);
 
@@ -64,8 +70,10 @@ struct OperatorArmStationOutput {
   bool request_recover = false;
   bool pose_command_valid = false;  // the avatar's goal for this tick
   control::PoseCommand pose_command;
-  Vector6d wrench_in_hand = Vector6d::Zero();  // [N; Nm] the corrected operator wrench
+  Vector6d wrench_in_hand = Vector6d::Zero();  // [N; Nm] the corrected operator wrench, faded
   std::int64_t ft_stamp_ns = 0;                // [ns] of the F/T sample used (0: none yet)
+  bool ft_stale = false;                       // the sample is too old or refused
+  double ft_share = 1.0;                       // [0, 1] of the wrench applied
 };
 
 class OperatorArmStation {
@@ -111,6 +119,10 @@ class OperatorArmStation {
   std::uint64_t feedback_sequence_last_ = 0;
   // The robot's thread.
   control::OperatorRobotState state_scratch_;
+  double max_ft_age_s_ = 0.01;             // [s]
+  double ft_share_step_ = 0.02;            // [1 per tick] of the fade
+  double ft_share_ = 1.0;                  // [0, 1]
+  Vector6d last_good_wrench_ = Vector6d::Zero();  // [N; Nm] hand frame
   const control::OperatorArmOutput* controller_output_ = nullptr;
   control::OperatorArmOutput idle_output_;
   OperatorArmStationOutput out_;
