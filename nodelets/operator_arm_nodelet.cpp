@@ -278,11 +278,15 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     t.observer_rise_time_s = config.observer_rise_time;
     t.observer_bin = config.observer_bin;
     t.null_space_stiffness_nm_per_rad = config.nullspace_stiffness;
-    station_->setForceFeedbackEnabled(config.force_feedback);
     try {
       station_->submitTuning(t);
+      station_->setForceFeedbackEnabled(config.force_feedback);
+      last_config_ = config;
     } catch (const std::invalid_argument& e) {
+      // The server keeps (and reports) the config the callback leaves: hand back the one in
+      // force, or the refused value would ride along with every later change.
       NODELET_ERROR("OperatorArm %s: tuning refused: %s", side_.c_str(), e.what());
+      config = last_config_;
     }
   }
 
@@ -351,6 +355,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   std::uint64_t feedback_connection_count_ = 0;  // connections seen (the station's numbering)
 
   boost::recursive_mutex reconfigure_mutex_;
+  OperatorArmConfig last_config_ = OperatorArmConfig::__getDefault__();  // the tuning in force
   std::unique_ptr<dynamic_reconfigure::Server<OperatorArmConfig>> reconfigure_;
   PeriodicDiagnostics diagnostics_;
   station::RateMeter loop_rate_;  // [Hz] robot states between diagnostics reports
