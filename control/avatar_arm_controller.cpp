@@ -163,7 +163,9 @@ void AvatarArmParameters::validate() const {
   requireRange("extrapolation_coast_s", extrapolation_coast_s, 0.0, 0.05, "s");
   requireRange("cartesian_mass_regularisation", cartesian_mass_regularisation, 0.0, 1e-2, "");
   requireRange("tuning_time_constant_s", tuning_time_constant_s, 0.0, 5.0, "s");
-  requireRange("max_torque_step_nm", max_torque_step_nm, 0.01, 10.0, "Nm per tick");
+  // Never above the robot contract's rate limit (1000 Nm/s).
+  requireRange("max_torque_step_nm", max_torque_step_nm, 0.01, 1000.0 * control_period_s,
+               "Nm per tick");
   requireRange("effort_limit_fraction", effort_limit_fraction, 0.1, 1.0, "");
   requireRange("reflex_wait_s", reflex_wait_s, 0.0, 60.0, "s");
   requireRange("recover_retry_s", recover_retry_s, 0.1, 60.0, "s");

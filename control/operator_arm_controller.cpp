@@ -141,8 +141,8 @@ void OperatorArmControllerParams::validate() const {
           "in (0, 1]");
   require(inRange(feedback_timeout_s, 1e-6, 10.0), o, "feedback_timeout_s", "in (0, 10] [s]");
   require(inRange(feedback_fade_time_s, 1e-6, 10.0), o, "feedback_fade_time_s", "in (0, 10] [s]");
-  require(std::isfinite(torque_rate_limit_nm_per_s) && torque_rate_limit_nm_per_s > 0.0, o,
-          "torque_rate_limit_nm_per_s", "finite and > 0 [Nm/s]");
+  require(inRange(torque_rate_limit_nm_per_s, 1e-6, 1000.0), o, "torque_rate_limit_nm_per_s",
+          "in (0, 1000] [Nm/s] (the robot contract's rate limit)");
   require(inRange(fault_decay_time_s, 1e-6, 10.0), o, "fault_decay_time_s", "in (0, 10] [s]");
   require(inRange(reflex_wait_s, 1e-3, 60.0), o, "reflex_wait_s", "in (0, 60] [s]");
   require(inRange(recover_retry_s, 1e-3, 60.0), o, "recover_retry_s", "in (0, 60] [s]");

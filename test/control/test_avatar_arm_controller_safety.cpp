@@ -374,6 +374,9 @@ TEST(AvatarArmSafety, BadParametersAreRefusedNamingTheParameter) {
     }
   };
   refused([](auto& p) { p.max_torque_step_nm = 0.0; }, "max_torque_step_nm");
+  // Above the robot contract's 1000 Nm/s (1 Nm per 1 ms tick).
+  refused([](auto& p) { p.max_torque_step_nm = 1.5; }, "max_torque_step_nm");
+  refused([](auto& p) { p.max_contact_stops = 17; }, "max_contact_stops");
   refused([](auto& p) { p.tuning.command_timeout_s = 5.0; }, "command_timeout_s");
   refused([](auto& p) { p.tuning.damping_ratio = 0.0; }, "damping_ratio");
   refused([](auto& p) { p.velocity_feedforward = 1.5; }, "velocity_feedforward");

@@ -573,6 +573,15 @@ TEST_F(OperatorArmControllerFaults, BadParametersAreRefusedByName) {
   p = params_;
   p.operator_limits.position_threshold_rad = -0.1;
   EXPECT_THROW(makeController(p), std::invalid_argument);
+  // Above the robot contract's rate limit.
+  p = params_;
+  p.torque_rate_limit_nm_per_s = 1500.0;
+  try {
+    makeController(p);
+    FAIL() << "1500 Nm/s accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("torque_rate_limit_nm_per_s"), std::string::npos);
+  }
 }
 
 }  // namespace
