@@ -41,6 +41,16 @@ class OperatorArmControllerFaults : public ::testing::Test {
                                                    pose_torso_avatar_base_, kHome, p);
   }
 
+  /// The controller refuses `p` with a message naming `name`.
+  void expectRefusedNaming(const OperatorArmControllerParams& p, const std::string& name) {
+    try {
+      makeController(p);
+      ADD_FAILURE() << name << ": accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  }
+
   OperatorRobotState stateAt(std::int64_t tick, const Vector7d& q) {
     OperatorRobotState s;
     s.stamp_ns = tick * 1000000;
@@ -564,24 +574,14 @@ TEST_F(OperatorArmControllerFaults, TuningIsAppliedSmoothlyAndBadTuningIsRefused
 TEST_F(OperatorArmControllerFaults, BadParametersAreRefusedByName) {
   OperatorArmControllerParams p = params_;
   p.feedback_timeout_s = 0.0;
-  try {
-    makeController(p);
-    FAIL() << "zero timeout accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("feedback_timeout_s"), std::string::npos);
-  }
+  expectRefusedNaming(p, "feedback_timeout_s");
   p = params_;
   p.operator_limits.position_threshold_rad = -0.1;
   EXPECT_THROW(makeController(p), std::invalid_argument);
   // Above the robot contract's rate limit.
   p = params_;
   p.torque_rate_limit_nm_per_s = 1500.0;
-  try {
-    makeController(p);
-    FAIL() << "1500 Nm/s accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("torque_rate_limit_nm_per_s"), std::string::npos);
-  }
+  expectRefusedNaming(p, "torque_rate_limit_nm_per_s");
 }
 
 }  // namespace

@@ -112,6 +112,14 @@ class Processes:
             self.end(p)
 
 
+def report(junit_path, suite_name, cases):
+    """Writes the JUnit file, prints a line per case; the exit status (1 when a case failed)."""
+    write_junit(junit_path, suite_name, cases)
+    for c in cases:
+        print("%s: %s" % (c.name, "FAILED\n" + c.failure if c.failure else "ok"))
+    return 1 if any(c.failure for c in cases) else 0
+
+
 class Case:
     def __init__(self, name):
         self.name = name

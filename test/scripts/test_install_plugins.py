@@ -24,7 +24,7 @@ import tempfile
 import time
 import xmlrpc.client
 
-from script_test_support import (Case, find_build_dir, free_port, write_junit)
+from script_test_support import (Case, find_build_dir, free_port, report)
 
 PACKAGE = "avatar_telemanip"
 CLASS = "avatar_telemanip/StationPlant"
@@ -269,10 +269,7 @@ def main():
         if not cases:
             cases.append(Case("install_into_temporary_prefix"))
         cases[-1].failure = "%s: %s" % (type(e).__name__, e)
-    write_junit(args.junit, "install_plugins", cases)
-    for c in cases:
-        print("%s: %s" % (c.name, "FAILED\n" + c.failure if c.failure else "ok"))
-    return 1 if any(c.failure for c in cases) else 0
+    return report(args.junit, "install_plugins", cases)
 
 
 if __name__ == "__main__":

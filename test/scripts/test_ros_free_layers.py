@@ -25,7 +25,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from script_test_support import Case, find_build_dir, write_junit  # noqa: E402
+from script_test_support import Case, find_build_dir, report  # noqa: E402
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 LAYERS = {"plant": ["plant"], "control": ["plant", "control"],
@@ -143,10 +143,7 @@ def main():
         except Exception as e:  # reported as the case's failure
             case.failure = "%s: %s" % (type(e).__name__, e)
         case.seconds = time.time() - t0
-    write_junit(args.junit, "ros_free_layers", cases)
-    for c in cases:
-        print("%s: %s" % (c.name, "FAILED\n" + c.failure if c.failure else "ok"))
-    return 1 if any(c.failure for c in cases) else 0
+    return report(args.junit, "ros_free_layers", cases)
 
 
 if __name__ == "__main__":

@@ -128,18 +128,26 @@ class ArmStations : public ::testing::Test {
     return station;
   }
 
+  /// The right avatar arm's station, taring over `tare_samples`; `state` is set to its home.
+  std::unique_ptr<AvatarArmStation> avatarStation(int tare_samples, plant::RobotState& state,
+                                                  plant::ArmMode mode) {
+    AvatarArmStationParameters p;
+    p.ft_tare_samples = tare_samples;
+    const int s = static_cast<int>(plant::Side::kRight);
+    state.q_rad = avatar_config_.home_q[s];
+    state.mode = mode;
+    return std::make_unique<AvatarArmStation>(avatar_xml_, plant::Side::kRight,
+                                              avatar_config_.home_q[s], p);
+  }
+
   std::string avatar_xml_, operator_xml_;
   plant::StationSimulatorConfig avatar_config_, operator_config_;
 };
 
 TEST_F(ArmStations, TheAvatarArmAnswersNothingUntilItsTareIsDoneThenNumbersItsFeedbackFrom1) {
-  AvatarArmStationParameters p;
-  p.ft_tare_samples = 20;
-  const int s = static_cast<int>(plant::Side::kRight);
-  AvatarArmStation station(avatar_xml_, plant::Side::kRight, avatar_config_.home_q[s], p);
   plant::RobotState state;
-  state.q_rad = avatar_config_.home_q[s];
-  state.mode = plant::ArmMode::kIdle;
+  const std::unique_ptr<AvatarArmStation> made = avatarStation(20, state, plant::ArmMode::kIdle);
+  AvatarArmStation& station = *made;
   const Vector6d bias = (Vector6d() << 3.0, -2.0, 1.5, 0.2, -0.1, 0.05).finished();
   int answered_at = -1;
   for (int k = 0; k < 60 && answered_at < 0; ++k) {
@@ -218,13 +226,9 @@ TEST(FtTare, APushDuringTheTareIsRefusedAndAnImplausibleBiasNeverAccepted) {
 // feedback says the sensor is stale and carries no wrench, so the operator never feels a
 // phantom push; fresh samples bring it back at once.
 TEST_F(ArmStations, AFrozenAvatarSensorIsReportedStaleAndCarriesNoWrenchWithin10ms) {
-  AvatarArmStationParameters p;
-  p.ft_tare_samples = 1;
-  const int s = static_cast<int>(plant::Side::kRight);
-  AvatarArmStation station(avatar_xml_, plant::Side::kRight, avatar_config_.home_q[s], p);
   plant::RobotState state;
-  state.q_rad = avatar_config_.home_q[s];
-  state.mode = plant::ArmMode::kMoving;
+  const std::unique_ptr<AvatarArmStation> made = avatarStation(1, state, plant::ArmMode::kMoving);
+  AvatarArmStation& station = *made;
   control::ForceTorqueSample raw;
   raw.wrench_in_sensor.setZero();
   station.submitForceTorque(raw);  // the tare's one sample: bias = this reading minus the load
