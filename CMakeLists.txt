@@ -36,7 +36,7 @@ catkin_package(
             avatar_telemanip_system
   CATKIN_DEPENDS roscpp roslib nodelet pluginlib std_msgs std_srvs geometry_msgs sensor_msgs
                  visualization_msgs dynamic_reconfigure diagnostic_updater tf2_ros
-                 message_runtime
+                 rosgraph_msgs message_runtime
   DEPENDS EIGEN3 Simbody urdfdom)
 
 # ---------------------------------------------------------------- ROS-free cores
@@ -114,27 +114,27 @@ foreach(src ${TOOL_SOURCES})
 endforeach()
 
 # ---------------------------------------------------------------- benchmarks
-# Google Benchmark and orocos KDL (the reference the Simbody models are measured against) are for
-# the benchmarks and tests only; no library links them.
+# Google Benchmark and orocos KDL (the reference the Simbody models are measured against) are
+# test dependencies: the benchmarks build with the tests, and no library links them.
 option(AVATAR_TELEMANIP_BENCHMARKS "build the benchmarks in bench/ (Google Benchmark, KDL)" ON)
-if(AVATAR_TELEMANIP_BENCHMARKS OR CATKIN_ENABLE_TESTING)
+if(CATKIN_ENABLE_TESTING)
   find_package(orocos_kdl REQUIRED)
   find_package(kdl_parser REQUIRED)
-endif()
-file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
-if(AVATAR_TELEMANIP_BENCHMARKS AND BENCH_SOURCES)
-  find_package(benchmark REQUIRED)
-  foreach(src ${BENCH_SOURCES})
-    get_filename_component(name ${src} NAME_WE)
-    add_executable(${name} ${src})
-    target_include_directories(${name} SYSTEM PRIVATE ${kdl_parser_INCLUDE_DIRS}
-      ${orocos_kdl_INCLUDE_DIRS})
-    target_link_libraries(${name} ${AT_TOP_LIBRARY} benchmark::benchmark
-      ${kdl_parser_LIBRARIES} ${orocos_kdl_LIBRARIES})
-    target_compile_definitions(${name} PRIVATE
-      AVATAR_TELEMANIP_URDF_DIR="${AVATAR_TELEMANIP_URDF_OUT}")
-    target_compile_options(${name} PRIVATE ${AT_SIMBODY_FLAGS})
-  endforeach()
+  file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+  if(AVATAR_TELEMANIP_BENCHMARKS AND BENCH_SOURCES)
+    find_package(benchmark REQUIRED)
+    foreach(src ${BENCH_SOURCES})
+      get_filename_component(name ${src} NAME_WE)
+      add_executable(${name} ${src})
+      target_include_directories(${name} SYSTEM PRIVATE ${kdl_parser_INCLUDE_DIRS}
+        ${orocos_kdl_INCLUDE_DIRS})
+      target_link_libraries(${name} ${AT_TOP_LIBRARY} benchmark::benchmark
+        ${kdl_parser_LIBRARIES} ${orocos_kdl_LIBRARIES})
+      target_compile_definitions(${name} PRIVATE
+        AVATAR_TELEMANIP_URDF_DIR="${AVATAR_TELEMANIP_URDF_OUT}")
+      target_compile_options(${name} PRIVATE ${AT_SIMBODY_FLAGS})
+    endforeach()
+  endif()
 endif()
 
 # ---------------------------------------------------------------- tests

@@ -8,26 +8,30 @@
 namespace avatar_telemanip {
 namespace station {
 
+void AvatarArmStationParameters::validate() const {
+  const char* o = "AvatarArmStationParameters";
+  requireStationRange(o, "ft_tare_samples", ft_tare_samples, 1, 100000, "samples");
+  requireStationRange(o, "max_ft_age_s", max_ft_age_s, 0.002, 1.0, "s");
+}
+
 void loadAvatarArmStationParameters(const ParameterSource& source, AvatarArmStationParameters& p) {
   control::AvatarArmParameters& c = p.controller;
-  readChecked(source, "reflex_wait_s", c, c.reflex_wait_s);
-  readChecked(source, "recover_retry_s", c, c.recover_retry_s);
+  readRecoveryAndTuningKeys(source, c);
   readChecked(source, "max_contact_stops", c, c.max_contact_stops);
   readChecked(source, "contact_stop_window_s", c, c.contact_stop_window_s);
   readChecked(source, "max_torque_step_nm", c, c.max_torque_step_nm);
   readChecked(source, "effort_limit_fraction", c, c.effort_limit_fraction);
   readChecked(source, "velocity_feedforward", c, c.velocity_feedforward);
   readChecked(source, "acceleration_feedforward", c, c.acceleration_feedforward);
-  readChecked(source, "tuning_time_constant_s", c, c.tuning_time_constant_s);
   readChecked(source, "future_stamp_tolerance_s", c, c.command.future_stamp_tolerance_s);
   readChecked(source, "max_command_age_s", c, c.command.max_command_age_s);
-  readOptional(source, "ft_tare_samples", p.ft_tare_samples, 1, 100000);
-  readOptional(source, "max_ft_age_s", p.max_ft_age_s, 0.002, 1.0);
+  readWristSensorKeys(source, p);
 }
 
 AvatarArmStation::AvatarArmStation(const std::string& urdf_xml, plant::Side side,
                                    const Vector7d& home_rad,
                                    const AvatarArmStationParameters& parameters) {
+  parameters.validate();
   const std::string prefix = std::string("avatar/") + plant::toString(side) + "/";
   plant::ArmModel model(urdf_xml, prefix + "link0", prefix + "hand");
   control::AvatarArmParameters p = parameters.controller;
@@ -37,9 +41,6 @@ AvatarArmStation::AvatarArmStation(const std::string& urdf_xml, plant::Side side
   wrist_ = std::make_unique<WristSensor>(urdf_xml, model, prefix + "ft_sensor",
                                          parameters.ft_tare_samples);
   controller_ = std::make_unique<control::AvatarArmController>(model, p);
-  if (!(parameters.max_ft_age_s >= 0.002 && parameters.max_ft_age_s <= 1.0))
-    throw std::invalid_argument("AvatarArmStationParameters.max_ft_age_s = " +
-                                std::to_string(parameters.max_ft_age_s) + " outside [0.002, 1] s");
   max_ft_age_s_ = parameters.max_ft_age_s;
   out_.feedback.frame_id = control::FixedName("hand");
   out_.feedback.joint_count = kArmDof;

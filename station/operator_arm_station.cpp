@@ -10,18 +10,22 @@
 namespace avatar_telemanip {
 namespace station {
 
+void OperatorArmStationParameters::validate() const {
+  const char* o = "OperatorArmStationParameters";
+  requireStationRange(o, "ft_tare_samples", ft_tare_samples, 1, 100000, "samples");
+  requireStationRange(o, "max_ft_age_s", max_ft_age_s, 0.002, 1.0, "s");
+  requireStationRange(o, "ft_fade_time_s", ft_fade_time_s, 0.001, 1.0, "s");
+}
+
 void loadOperatorArmStationParameters(const ParameterSource& source,
                                       OperatorArmStationParameters& p) {
   control::OperatorArmControllerParams& c = p.controller;
   readChecked(source, "feedback_timeout_s", c, c.feedback_timeout_s);
   readChecked(source, "torque_rate_limit_nm_per_s", c, c.torque_rate_limit_nm_per_s);
   readChecked(source, "fault_decay_time_s", c, c.fault_decay_time_s);
-  readChecked(source, "tuning_time_constant_s", c, c.tuning_time_constant_s);
-  readChecked(source, "reflex_wait_s", c, c.reflex_wait_s);
-  readChecked(source, "recover_retry_s", c, c.recover_retry_s);
-  readOptional(source, "ft_tare_samples", p.ft_tare_samples, 1, 100000);
-  readOptional(source, "max_ft_age_s", p.max_ft_age_s, 0.002, 1.0);
-  readOptional(source, "ft_fade_time_s", p.ft_fade_time_s, 0.001, 1.0);
+  readRecoveryAndTuningKeys(source, c);
+  readWristSensorKeys(source, p);
+  readChecked(source, "ft_fade_time_s", p, p.ft_fade_time_s);
 }
 
 OperatorArmStation::OperatorArmStation(const std::string& operator_xml,
@@ -29,6 +33,7 @@ OperatorArmStation::OperatorArmStation(const std::string& operator_xml,
                                        const Vector7d& operator_home_rad,
                                        const Vector7d& avatar_home_rad,
                                        const OperatorArmStationParameters& parameters) {
+  parameters.validate();
   const std::string name(plant::toString(side));
   const std::string op = "operator/" + name + "/";
   const std::string av = "avatar/" + name + "/";
@@ -46,16 +51,10 @@ OperatorArmStation::OperatorArmStation(const std::string& operator_xml,
   controller_ = std::make_unique<control::OperatorArmController>(
       operator_model, pose_torso_operator_base, avatar_model, pose_torso_avatar_base,
       avatar_home_rad, p);
-  controller_output_ = &idle_output_;
-  if (!(parameters.max_ft_age_s >= 0.002 && parameters.max_ft_age_s <= 1.0))
-    throw std::invalid_argument("OperatorArmStationParameters.max_ft_age_s = " +
-                                std::to_string(parameters.max_ft_age_s) + " outside [0.002, 1] s");
-  if (!(parameters.ft_fade_time_s >= 0.001 && parameters.ft_fade_time_s <= 1.0))
-    throw std::invalid_argument("OperatorArmStationParameters.ft_fade_time_s = " +
-                                std::to_string(parameters.ft_fade_time_s) +
-                                " outside [0.001, 1] s");
   max_ft_age_s_ = parameters.max_ft_age_s;
-  ft_share_step_ = p.period_s / parameters.ft_fade_time_s;
+  const double step = control::ScalarRateLimiter::ratePerTick(1.0, parameters.ft_fade_time_s,
+                                                              p.period_s);
+  ft_share_.setRates(step, step);
   if (parameters.calibration) {
     calibration_ = control::FtCalibration(*parameters.calibration);
     started_.store(true, std::memory_order_release);  // calibrated: no start-up tare
@@ -109,13 +108,10 @@ const OperatorArmStationOutput& OperatorArmStation::update(
     last_good_wrench_ = control::wrenchAtFrame(pose_hand_sensor_, wrench_in_sensor);
     good = true;
   }
-  ft_share_ = good ? std::min(1.0, ft_share_ + ft_share_step_)
-                   : std::max(0.0, ft_share_ - ft_share_step_);
-  s.ft_wrench_in_hand = ft_share_ * last_good_wrench_;
+  s.ft_wrench_in_hand = ft_share_.update(good ? 1.0 : 0.0) * last_good_wrench_;
   out_.ft_stale = !good;
-  out_.ft_share = ft_share_;
+  out_.ft_share = ft_share_.value();
   const control::OperatorArmOutput& out = controller_->update(s);
-  controller_output_ = &out;
   out_.command_valid = true;
   out_.tau_nm = out.tau_nm;
   out_.request_recover = out.request_recover;

@@ -10,9 +10,6 @@ namespace station {
 WristSensor::WristSensor(const std::string& urdf_xml, const plant::ArmModel& model,
                          const std::string& sensor_link, int tare_samples)
     : model_(model.clone()) {
-  if (tare_samples < 1 || tare_samples > 100000)
-    throw std::invalid_argument("ft_tare_samples = " + std::to_string(tare_samples) +
-                                " outside [1, 100000]");
   sensor_index_ = model_->linkIndex(sensor_link);
   if (sensor_index_ < 0)
     throw std::invalid_argument("the arm chain has no link '" + sensor_link + "'");

@@ -53,9 +53,6 @@ void TeleopSystemConfig::validate() const {
     throw std::invalid_argument(std::string("TeleopSystemConfig (link_cuts, link_drop): ") +
                                 e.what());
   }
-  if (ft_tare_samples && (*ft_tare_samples < 1 || *ft_tare_samples > 100000))
-    throw std::invalid_argument("TeleopSystemConfig.ft_tare_samples = " +
-                                std::to_string(*ft_tare_samples) + " outside [1, 100000]");
   for (int s = 0; s < kNumSides; ++s) {
     const std::string side = plant::toString(static_cast<Side>(s));
     try {

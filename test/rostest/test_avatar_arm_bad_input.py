@@ -603,9 +603,9 @@ class AvatarArmBadInput(unittest.TestCase):
                 kept, rates = s.real_time_kept(start, end)
                 status = s.diagnostics_after(end) or {}
                 if not kept:
-                    self.skipTest("the machine did not keep real time during the bad input "
-                                  "(plant loop %s Hz); the arm's states %s, last stop reason %s"
-                                  % (rates, sorted(during), status.get("last stop reason")))
+                    self.fail("the machine did not keep real time during the bad input "
+                              "(plant loop %s Hz); the arm's states %s, last stop reason %s"
+                              % (rates, sorted(during), status.get("last stop reason")))
                 self.fail("the arm left following during the bad input (%s): states %s, last "
                           "stop reason %s, plant loop %s Hz" % (self.case, sorted(during),
                                                                 status.get("last stop reason"),

@@ -43,6 +43,10 @@ struct AvatarArmStationParameters {
   double max_ft_age_s = 0.01;
   /// A least-squares calibration (tools/ft_calibrate) to use instead of the start-up tare.
   std::optional<control::FtCalibrationResult> calibration;
+
+  /// The station's own fields (the controller's are its validate()); throws
+  /// std::invalid_argument naming the field and its range.
+  void validate() const;
 };
 
 /// Reads the AvatarArm component's keys (the `<side>_arm` section of config/nodelets/avatar.yaml,

@@ -33,5 +33,31 @@ void readChecked(const ParameterSource& source, const std::string& key, Paramete
   }
 }
 
+/// The keys both arm stations' controllers have, read through readChecked.
+template <typename ControllerParameters>
+void readRecoveryAndTuningKeys(const ParameterSource& source, ControllerParameters& c) {
+  readChecked(source, "reflex_wait_s", c, c.reflex_wait_s);
+  readChecked(source, "recover_retry_s", c, c.recover_retry_s);
+  readChecked(source, "tuning_time_constant_s", c, c.tuning_time_constant_s);
+}
+
+/// The keys both arm stations have themselves.
+template <typename StationParameters>
+void readWristSensorKeys(const ParameterSource& source, StationParameters& p) {
+  readChecked(source, "ft_tare_samples", p, p.ft_tare_samples);
+  readChecked(source, "max_ft_age_s", p, p.max_ft_age_s);
+}
+
+/// A field of a station's parameters outside [lo, hi]: std::invalid_argument naming it.
+inline void requireStationRange(const char* owner, const char* name, double value, double lo,
+                                double hi, const char* unit) {
+  if (!(value >= lo && value <= hi)) {
+    std::ostringstream s;
+    s << owner << "." << name << " = " << value << " outside [" << lo << ", " << hi << "] "
+      << unit;
+    throw std::invalid_argument(s.str());
+  }
+}
+
 }  // namespace station
 }  // namespace avatar_telemanip

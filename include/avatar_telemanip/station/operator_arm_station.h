@@ -26,6 +26,7 @@
 
 #include "avatar_telemanip/control/ft_calibration.h"
 #include "avatar_telemanip/control/operator_arm_controller.h"
+#include "avatar_telemanip/control/rate_limiter.h"
 #include "avatar_telemanip/control/realtime_buffer.h"
 #include "avatar_telemanip/plant/arm_model.h"
 #include "avatar_telemanip/plant/side.h"
@@ -47,6 +48,10 @@ struct OperatorArmStationParameters {
   double ft_fade_time_s = 0.05;  // [s], [0.001, 1]
   /// A least-squares calibration (tools/ft_calibrate) to use instead of the start-up tare.
   std::optional<control::FtCalibrationResult> calibration;
+
+  /// The station's own fields (the controller's are its validate()); throws
+  /// std::invalid_argument naming the field and its range.
+  void validate() const;
 };
 
 /// Reads the OperatorArm component's keys (the `<side>_arm` section of
@@ -101,7 +106,7 @@ class OperatorArmStation {
   control::OperatorArmController& controller() { return *controller_; }
   const control::OperatorArmController& controller() const { return *controller_; }
   /// The controller's output of the last answered state.
-  const control::OperatorArmOutput& controllerOutput() const { return *controller_output_; }
+  const control::OperatorArmOutput& controllerOutput() const { return controller_->output(); }
   const OperatorArmStationOutput& output() const { return out_; }
 
  private:
@@ -120,11 +125,8 @@ class OperatorArmStation {
   // The robot's thread.
   control::OperatorRobotState state_scratch_;
   double max_ft_age_s_ = 0.01;             // [s]
-  double ft_share_step_ = 0.02;            // [1 per tick] of the fade
-  double ft_share_ = 1.0;                  // [0, 1]
+  control::ScalarRateLimiter ft_share_{1.0, 1.0, 1.0};  // [0, 1] of the wrench applied
   Vector6d last_good_wrench_ = Vector6d::Zero();  // [N; Nm] hand frame
-  const control::OperatorArmOutput* controller_output_ = nullptr;
-  control::OperatorArmOutput idle_output_;
   OperatorArmStationOutput out_;
 };
 

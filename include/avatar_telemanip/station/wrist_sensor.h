@@ -20,7 +20,8 @@ namespace station {
 class WristSensor {
  public:
   /// model: the arm chain (copied); sensor_link: the sensor's link on it; tare_samples: raw
-  /// readings the tare averages, [1, 100000]. Throws std::invalid_argument naming what is wrong.
+  /// readings the tare averages (at least 1; the stations' parameters validate it). Throws
+  /// std::invalid_argument naming what is wrong.
   WristSensor(const std::string& urdf_xml, const plant::ArmModel& model,
               const std::string& sensor_link, int tare_samples);
 
