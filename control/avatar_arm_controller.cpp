@@ -5,6 +5,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "avatar_telemanip/control/parameter_checks.h"
+#include "avatar_telemanip/plant/enum_names.h"
+
 namespace avatar_telemanip {
 namespace control {
 
@@ -34,11 +37,8 @@ AvatarArmTuning fromVector(const TuningVector& v) {
 }
 
 void requireRange(const char* name, double value, double lo, double hi, const char* unit) {
-  if (!(value >= lo && value <= hi)) {
-    throw std::invalid_argument(std::string(name) + " = " + std::to_string(value) +
-                                " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                                "] " + unit);
-  }
+  if (!(value >= lo && value <= hi))
+    valueOutside(name, value, "[" + std::to_string(lo) + ", " + std::to_string(hi) + "] " + unit);
 }
 
 void requirePose(const char* name, const Eigen::Isometry3d& pose) {
@@ -54,25 +54,16 @@ std::int64_t toNs(double seconds) {
   return static_cast<std::int64_t>(std::llround(seconds * 1e9));
 }
 
-const AvatarArmParameters& validated(const AvatarArmParameters& parameters) {
-  parameters.validate();
-  return parameters;
-}
-
 }  // namespace
 
 const char* toString(AvatarArmState state) {
-  switch (state) {
-    case AvatarArmState::kHolding:
-      return "holding";
-    case AvatarArmState::kFadingIn:
-      return "fading in";
-    case AvatarArmState::kFollowing:
-      return "following";
-    case AvatarArmState::kStopped:
-      return "stopped";
-  }
-  return "unknown";
+  static constexpr EnumName<AvatarArmState> kNames[] = {
+      {AvatarArmState::kHolding, "holding"},
+      {AvatarArmState::kFadingIn, "fading in"},
+      {AvatarArmState::kFollowing, "following"},
+      {AvatarArmState::kStopped, "stopped"},
+  };
+  return nameOf(state, kNames);
 }
 
 SafetyStopKind safetyStopKind(plant::ReflexReason reason) {
@@ -92,19 +83,12 @@ SafetyStopKind safetyStopKind(plant::ReflexReason reason) {
 }
 
 const char* toString(SafetyStopKind kind) {
-  switch (kind) {
-    case SafetyStopKind::kTorque:
-      return "torque";
-    case SafetyStopKind::kVelocity:
-      return "velocity";
-    case SafetyStopKind::kForce:
-      return "force";
-    case SafetyStopKind::kCommunication:
-      return "communication";
-    case SafetyStopKind::kOther:
-      return "other";
-  }
-  return "unknown";
+  static constexpr EnumName<SafetyStopKind> kNames[] = {
+      {SafetyStopKind::kTorque, "torque"}, {SafetyStopKind::kVelocity, "velocity"},
+      {SafetyStopKind::kForce, "force"},   {SafetyStopKind::kCommunication, "communication"},
+      {SafetyStopKind::kOther, "other"},
+  };
+  return nameOf(kind, kNames);
 }
 
 std::uint64_t SafetyStopCounters::total() const {
@@ -116,17 +100,13 @@ std::uint64_t SafetyStopCounters::total() const {
 }
 
 const char* toString(AvatarArmStatus status) {
-  switch (status) {
-    case AvatarArmStatus::kOk:
-      return "ok";
-    case AvatarArmStatus::kInvalidRobotState:
-      return "invalid robot state";
-    case AvatarArmStatus::kModelRefused:
-      return "model refused the joint state";
-    case AvatarArmStatus::kNonFiniteTerm:
-      return "non-finite control term";
-  }
-  return "unknown";
+  static constexpr EnumName<AvatarArmStatus> kNames[] = {
+      {AvatarArmStatus::kOk, "ok"},
+      {AvatarArmStatus::kInvalidRobotState, "invalid robot state"},
+      {AvatarArmStatus::kModelRefused, "model refused the joint state"},
+      {AvatarArmStatus::kNonFiniteTerm, "non-finite control term"},
+  };
+  return nameOf(status, kNames);
 }
 
 void AvatarArmTuning::validate() const {

@@ -7,6 +7,9 @@
 #include <string>
 #include <utility>
 
+#include "avatar_telemanip/control/parameter_checks.h"
+#include "avatar_telemanip/plant/enum_names.h"
+
 namespace avatar_telemanip {
 namespace control {
 
@@ -14,12 +17,11 @@ namespace {
 
 constexpr double kNsPerS = 1e9;
 
+constexpr const char* kOwner = "AvatarHandParameters";
+
 void checkOpenClosed(const char* name, double value, double lo, double hi) {
-  if (!(value > lo && value <= hi)) {
-    throw std::invalid_argument(std::string("AvatarHandParameters: ") + name + " = " +
-                                std::to_string(value) + " must lie in (" + std::to_string(lo) +
-                                ", " + std::to_string(hi) + "]");
-  }
+  if (!(value > lo && value <= hi))
+    valueNotIn(kOwner, name, value, "(" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
 std::int64_t toNs(double seconds) {
@@ -35,65 +37,42 @@ void GloveSample::assign(const double* values, std::size_t count) {
 }
 
 const char* toString(GloveStatus status) {
-  switch (status) {
-    case GloveStatus::kOk:
-      return "ok";
-    case GloveStatus::kWrongJointCount:
-      return "wrong joint count";
-    case GloveStatus::kNonFinite:
-      return "non-finite reading";
-    case GloveStatus::kStale:
-      return "stale stamp";
-    case GloveStatus::kFuture:
-      return "stamp in the future";
-    case GloveStatus::kOutOfOrder:
-      return "out-of-order stamp";
-  }
-  return "unknown";
+  static constexpr EnumName<GloveStatus> kNames[] = {
+      {GloveStatus::kOk, "ok"},
+      {GloveStatus::kWrongJointCount, "wrong joint count"},
+      {GloveStatus::kNonFinite, "non-finite reading"},
+      {GloveStatus::kStale, "stale stamp"},
+      {GloveStatus::kFuture, "stamp in the future"},
+      {GloveStatus::kOutOfOrder, "out-of-order stamp"},
+  };
+  return nameOf(status, kNames);
 }
 
 const char* toString(AvatarHandState state) {
-  switch (state) {
-    case AvatarHandState::kWaiting:
-      return "waiting for the glove";
-    case AvatarHandState::kFollowing:
-      return "following the glove";
-    case AvatarHandState::kHolding:
-      return "holding (no glove samples)";
-  }
-  return "unknown";
+  static constexpr EnumName<AvatarHandState> kNames[] = {
+      {AvatarHandState::kWaiting, "waiting for the glove"},
+      {AvatarHandState::kFollowing, "following the glove"},
+      {AvatarHandState::kHolding, "holding (no glove samples)"},
+  };
+  return nameOf(state, kNames);
 }
 
 void AvatarHandParameters::validate() const {
   checkOpenClosed("comm_timeout_s", comm_timeout_s, 0.0, 10.0);
   checkOpenClosed("max_sample_age_s", max_sample_age_s, 0.0, 10.0);
-  if (!(future_stamp_tolerance_s >= 0.0 && future_stamp_tolerance_s <= 1.0)) {
-    throw std::invalid_argument("AvatarHandParameters: future_stamp_tolerance_s = " +
-                                std::to_string(future_stamp_tolerance_s) + " must lie in [0, 1]");
-  }
+  if (!(future_stamp_tolerance_s >= 0.0 && future_stamp_tolerance_s <= 1.0))
+    valueNotIn(kOwner, "future_stamp_tolerance_s", future_stamp_tolerance_s, "[0, 1]");
   for (int f = 0; f < kGloveFingers; ++f) {
     const double on = brake_on_current_a[f], off = brake_off_current_a[f];
-    if (!(std::isfinite(on) && on > 0.0 && on <= 100.0)) {
-      throw std::invalid_argument("AvatarHandParameters: brake_on_current_a[" + std::to_string(f) +
-                                  "] = " + std::to_string(on) + " must lie in (0, 100] A");
-    }
+    if (!(std::isfinite(on) && on > 0.0 && on <= 100.0))
+      valueNotIn(kOwner, "brake_on_current_a[" + std::to_string(f) + "]", on, "(0, 100] A");
     if (!(std::isfinite(off) && off >= 0.0 && off <= on)) {
-      throw std::invalid_argument("AvatarHandParameters: brake_off_current_a[" + std::to_string(f) +
-                                  "] = " + std::to_string(off) +
-                                  " must lie in [0, brake_on_current_a[" + std::to_string(f) +
-                                  "] = " + std::to_string(on) + "] A");
+      valueNotIn(
+          kOwner, "brake_off_current_a[" + std::to_string(f) + "]", off,
+          "[0, brake_on_current_a[" + std::to_string(f) + "] = " + std::to_string(on) + "] A");
     }
   }
 }
-
-namespace {
-
-const AvatarHandParameters& validated(const AvatarHandParameters& p) {
-  p.validate();
-  return p;
-}
-
-}  // namespace
 
 AvatarHandController::AvatarHandController(HandMapping mapping,
                                            const AvatarHandParameters& parameters)

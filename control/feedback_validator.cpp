@@ -3,41 +3,31 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "avatar_telemanip/control/parameter_checks.h"
+#include "avatar_telemanip/plant/enum_names.h"
+
 namespace avatar_telemanip {
 namespace control {
 
 const char* toString(FeedbackStatus status) {
-  switch (status) {
-    case FeedbackStatus::kOk:
-      return "ok";
-    case FeedbackStatus::kWrongJointCount:
-      return "wrong joint count";
-    case FeedbackStatus::kWrongFrame:
-      return "wrong frame";
-    case FeedbackStatus::kNonFinite:
-      return "non-finite value";
-    case FeedbackStatus::kOutOfOrder:
-      return "sequence not newer than the last accepted";
-    case FeedbackStatus::kJointsOutOfRange:
-      return "avatar joints beyond their limits";
-    case FeedbackStatus::kWrenchTooLarge:
-      return "implausible wrench";
-  }
-  return "unknown";
+  static constexpr EnumName<FeedbackStatus> kNames[] = {
+      {FeedbackStatus::kOk, "ok"},
+      {FeedbackStatus::kWrongJointCount, "wrong joint count"},
+      {FeedbackStatus::kWrongFrame, "wrong frame"},
+      {FeedbackStatus::kNonFinite, "non-finite value"},
+      {FeedbackStatus::kOutOfOrder, "sequence not newer than the last accepted"},
+      {FeedbackStatus::kJointsOutOfRange, "avatar joints beyond their limits"},
+      {FeedbackStatus::kWrenchTooLarge, "implausible wrench"},
+  };
+  return nameOf(status, kNames);
 }
 
 void FeedbackValidatorParams::validate() const {
-  if (!(std::isfinite(joint_margin_rad) && joint_margin_rad >= 0.0)) {
-    throw std::invalid_argument(
-        "FeedbackValidatorParams.joint_margin_rad must be finite and >= 0 [rad]");
-  }
-  if (!(std::isfinite(max_force_n) && max_force_n > 0.0)) {
-    throw std::invalid_argument("FeedbackValidatorParams.max_force_n must be finite and > 0 [N]");
-  }
-  if (!(std::isfinite(max_torque_nm) && max_torque_nm > 0.0)) {
-    throw std::invalid_argument(
-        "FeedbackValidatorParams.max_torque_nm must be finite and > 0 [Nm]");
-  }
+  const char* o = "FeedbackValidatorParams";
+  require(std::isfinite(joint_margin_rad) && joint_margin_rad >= 0.0, o, "joint_margin_rad",
+          "finite and >= 0 [rad]");
+  require(finitePositive(max_force_n), o, "max_force_n", "finite and > 0 [N]");
+  require(finitePositive(max_torque_nm), o, "max_torque_nm", "finite and > 0 [Nm]");
   if (expected_frame.empty() || expected_frame.size() > FixedName::kCapacity) {
     throw std::invalid_argument(
         "FeedbackValidatorParams.expected_frame must have 1 to 63 characters");

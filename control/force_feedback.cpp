@@ -4,16 +4,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "avatar_telemanip/control/parameter_checks.h"
+
 namespace avatar_telemanip {
 namespace control {
 
 namespace {
-
-void require(bool ok, const char* name, const char* range) {
-  if (!ok) {
-    throw std::invalid_argument(std::string("ForceFeedbackParams.") + name + " must be " + range);
-  }
-}
 
 // Scales v so that its norm is at most max_norm.
 template <typename Derived>
@@ -33,25 +29,23 @@ double displayCutoff(const ForceFeedbackParams& p) {
 }  // namespace
 
 void ForceFeedbackParams::validate() const {
-  require(std::isfinite(period_s) && period_s > 0.0, "period_s", "finite and > 0 [s]");
-  require(std::isfinite(feedback_gain) && feedback_gain >= 0.0 && feedback_gain <= 10.0,
-          "feedback_gain", "in [0, 10]");
-  require(std::isfinite(torque_scale) && torque_scale >= 0.0 && torque_scale <= 1.0,
-          "torque_scale", "in [0, 1]");
-  require(std::isfinite(diff_cutoff_hz) && diff_cutoff_hz > 0.0 && diff_cutoff_hz < 0.5 / period_s,
-          "diff_cutoff_hz", "in (0, 0.5 / period_s) [Hz]");
+  const char* o = "ForceFeedbackParams";
+  require(finitePositive(period_s), o, "period_s", "finite and > 0 [s]");
+  require(finiteIn(feedback_gain, 0.0, 10.0), o, "feedback_gain", "in [0, 10]");
+  require(finiteIn(torque_scale, 0.0, 1.0), o, "torque_scale", "in [0, 1]");
+  require(finitePositive(diff_cutoff_hz) && diff_cutoff_hz < 0.5 / period_s, o, "diff_cutoff_hz",
+          "in (0, 0.5 / period_s) [Hz]");
   require(std::isfinite(sensor_cutoff_hz) && sensor_cutoff_hz >= 0.0 &&
               sensor_cutoff_hz < 0.5 / period_s,
-          "sensor_cutoff_hz", "0 (none) or in (0, 0.5 / period_s) [Hz]");
-  require(std::isfinite(diff_deadband_n) && diff_deadband_n >= 0.0, "diff_deadband_n",
+          o, "sensor_cutoff_hz", "0 (none) or in (0, 0.5 / period_s) [Hz]");
+  require(std::isfinite(diff_deadband_n) && diff_deadband_n >= 0.0, o, "diff_deadband_n",
           "finite and >= 0 [N]");
-  require(std::isfinite(max_force_n) && max_force_n > 0.0, "max_force_n", "finite and > 0 [N]");
-  require(std::isfinite(max_torque_nm) && max_torque_nm > 0.0, "max_torque_nm",
-          "finite and > 0 [Nm]");
+  require(finitePositive(max_force_n), o, "max_force_n", "finite and > 0 [N]");
+  require(finitePositive(max_torque_nm), o, "max_torque_nm", "finite and > 0 [Nm]");
 }
 
 ForceFeedback::ForceFeedback(const ForceFeedbackParams& params)
-    : params_((params.validate(), params)),
+    : params_(validated(params)),
       panda_force_filter_(params.diff_cutoff_hz, params.period_s),
       sensor_force_filter_(params.diff_cutoff_hz, params.period_s),
       display_filter_(displayCutoff(params), params.period_s) {}

@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "avatar_telemanip/plant/enum_names.h"
+
 namespace avatar_telemanip {
 namespace control {
 
@@ -65,17 +67,13 @@ HandChannel makeChannel(const std::string& name,
 }  // namespace
 
 const char* toString(MapStatus status) {
-  switch (status) {
-    case MapStatus::kOk:
-      return "ok";
-    case MapStatus::kWrongSize:
-      return "wrong number of values";
-    case MapStatus::kWrongTargetSize:
-      return "wrong number of targets";
-    case MapStatus::kNonFinite:
-      return "non-finite value";
-  }
-  return "unknown";
+  static constexpr EnumName<MapStatus> kNames[] = {
+      {MapStatus::kOk, "ok"},
+      {MapStatus::kWrongSize, "wrong number of values"},
+      {MapStatus::kWrongTargetSize, "wrong number of targets"},
+      {MapStatus::kNonFinite, "non-finite value"},
+  };
+  return nameOf(status, kNames);
 }
 
 HandMapping::HandMapping(std::vector<HandChannel> channels) : channels_(std::move(channels)) {

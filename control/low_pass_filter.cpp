@@ -1,8 +1,8 @@
 #include "avatar_telemanip/control/low_pass_filter.h"
 
 #include <cmath>
-#include <sstream>
-#include <stdexcept>
+
+#include "avatar_telemanip/control/parameter_checks.h"
 
 namespace avatar_telemanip {
 namespace control {
@@ -10,16 +10,10 @@ namespace control {
 namespace detail {
 
 double lowPassAlpha(const char* owner, double cutoff_hz, double period_s) {
-  if (!(std::isfinite(cutoff_hz) && cutoff_hz > 0.0)) {
-    std::ostringstream msg;
-    msg << owner << ": cutoff_hz = " << cutoff_hz << " must be finite and > 0 [Hz]";
-    throw std::invalid_argument(msg.str());
-  }
-  if (!(std::isfinite(period_s) && period_s > 0.0)) {
-    std::ostringstream msg;
-    msg << owner << ": period_s = " << period_s << " must be finite and > 0 [s]";
-    throw std::invalid_argument(msg.str());
-  }
+  if (!finitePositive(cutoff_hz))
+    invalidValue(owner, "cutoff_hz", cutoff_hz, "finite and > 0 [Hz]");
+  if (!finitePositive(period_s))
+    invalidValue(owner, "period_s", period_s, "finite and > 0 [s]");
   return -std::expm1(-2.0 * M_PI * cutoff_hz * period_s);
 }
 

@@ -8,20 +8,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "avatar_telemanip/control/parameter_checks.h"
+#include "avatar_telemanip/plant/enum_names.h"
+
 namespace avatar_telemanip {
 namespace control {
 
 namespace {
-
-void require(bool ok, const char* owner, const char* name, const char* range) {
-  if (!ok) {
-    throw std::invalid_argument(std::string(owner) + "." + name + " must be " + range);
-  }
-}
-
-bool inRange(double x, double lo, double hi) {
-  return std::isfinite(x) && x >= lo && x <= hi;
-}
 
 // Reduces the magnitude of v by deadband (zero inside it): continuous, direction kept; then
 // bounds it to max_norm.
@@ -47,49 +40,48 @@ double smoothstep(double x) {
 }  // namespace
 
 const char* toString(OperatorControllerStatus status) {
-  switch (status) {
-    case OperatorControllerStatus::kOk:
-      return "ok";
-    case OperatorControllerStatus::kRobotNotMoving:
-      return "robot not moving (ready or reflex): zero torque";
-    case OperatorControllerStatus::kBadState:
-      return "robot state refused: holding the last torque, decaying";
-    case OperatorControllerStatus::kNonFiniteTerm:
-      return "non-finite torque term: holding the last torque, decaying";
-  }
-  return "unknown";
+  static constexpr EnumName<OperatorControllerStatus> kNames[] = {
+      {OperatorControllerStatus::kOk, "ok"},
+      {OperatorControllerStatus::kRobotNotMoving,
+       "robot not moving (ready or reflex): zero torque"},
+      {OperatorControllerStatus::kBadState,
+       "robot state refused: holding the last torque, decaying"},
+      {OperatorControllerStatus::kNonFiniteTerm,
+       "non-finite torque term: holding the last torque, decaying"},
+  };
+  return nameOf(status, kNames);
 }
 
 void OperatorArmTuning::validate(int dft_size) const {
   const char* o = "OperatorArmTuning";
-  require(inRange(command_gain, 0.0, 10.0), o, "command_gain", "in [0, 10]");
-  require(inRange(feedback_gain, 0.0, 10.0), o, "feedback_gain", "in [0, 10]");
-  require(inRange(torque_feedback_scale, 0.0, 1.0), o, "torque_feedback_scale", "in [0, 1]");
-  require(inRange(feedback_cutoff_hz, 0.0, 0.5 / kControlPeriodS) &&
+  require(finiteIn(command_gain, 0.0, 10.0), o, "command_gain", "in [0, 10]");
+  require(finiteIn(feedback_gain, 0.0, 10.0), o, "feedback_gain", "in [0, 10]");
+  require(finiteIn(torque_feedback_scale, 0.0, 1.0), o, "torque_feedback_scale", "in [0, 1]");
+  require(finiteIn(feedback_cutoff_hz, 0.0, 0.5 / kControlPeriodS) &&
               feedback_cutoff_hz < 0.5 / kControlPeriodS,
           o, "feedback_cutoff_hz", "0 (none) or in (0, 500) [Hz]");
-  require(inRange(operator_position_threshold_rad, 1e-6, 0.5), o, "operator_position_threshold_rad",
-          "in (0, 0.5] [rad]");
-  require(inRange(operator_velocity_threshold_rad_per_s, 1e-6, 2.0), o,
+  require(finiteIn(operator_position_threshold_rad, 1e-6, 0.5), o,
+          "operator_position_threshold_rad", "in (0, 0.5] [rad]");
+  require(finiteIn(operator_velocity_threshold_rad_per_s, 1e-6, 2.0), o,
           "operator_velocity_threshold_rad_per_s", "in (0, 2] [rad/s]");
-  require(inRange(operator_limit_gain_scale, 0.0, 10.0), o, "operator_limit_gain_scale",
+  require(finiteIn(operator_limit_gain_scale, 0.0, 10.0), o, "operator_limit_gain_scale",
           "in [0, 10]");
-  require(inRange(avatar_position_threshold_rad, 1e-6, 0.5), o, "avatar_position_threshold_rad",
+  require(finiteIn(avatar_position_threshold_rad, 1e-6, 0.5), o, "avatar_position_threshold_rad",
           "in (0, 0.5] [rad]");
-  require(inRange(avatar_velocity_threshold_rad_per_s, 1e-6, 2.0), o,
+  require(finiteIn(avatar_velocity_threshold_rad_per_s, 1e-6, 2.0), o,
           "avatar_velocity_threshold_rad_per_s", "in (0, 2] [rad/s]");
-  require(inRange(avatar_limit_gain_scale, 0.0, 10.0), o, "avatar_limit_gain_scale", "in [0, 10]");
-  require(inRange(observer_amplitude_max, 0.0, 1e6), o, "observer_amplitude_max",
+  require(finiteIn(avatar_limit_gain_scale, 0.0, 10.0), o, "avatar_limit_gain_scale", "in [0, 10]");
+  require(finiteIn(observer_amplitude_max, 0.0, 1e6), o, "observer_amplitude_max",
           "in (observer_amplitude_min, 1e6]");
   require(
-      inRange(observer_amplitude_min, 0.0, 1e6) && observer_amplitude_min < observer_amplitude_max,
+      finiteIn(observer_amplitude_min, 0.0, 1e6) && observer_amplitude_min < observer_amplitude_max,
       o, "observer_amplitude_min", "in [0, observer_amplitude_max)");
-  require(inRange(observer_fall_time_s, 1e-3, 60.0), o, "observer_fall_time_s", "in (0, 60] [s]");
-  require(inRange(observer_rise_time_s, 1e-3, 60.0), o, "observer_rise_time_s", "in (0, 60] [s]");
+  require(finiteIn(observer_fall_time_s, 1e-3, 60.0), o, "observer_fall_time_s", "in (0, 60] [s]");
+  require(finiteIn(observer_rise_time_s, 1e-3, 60.0), o, "observer_rise_time_s", "in (0, 60] [s]");
   require(observer_bin >= 1 && observer_bin <= dft_size / 2 - 1, o, "observer_bin",
           "in [1, dft_size / 2 - 1]");
-  require(inRange(null_space_stiffness_nm_per_rad, 0.0, 50.0), o, "null_space_stiffness_nm_per_rad",
-          "in [0, 50] [Nm/rad]");
+  require(finiteIn(null_space_stiffness_nm_per_rad, 0.0, 50.0), o,
+          "null_space_stiffness_nm_per_rad", "in [0, 50] [Nm/rad]");
 }
 
 OperatorArmTuning OperatorArmControllerParams::initialTuning() const {
@@ -116,13 +108,13 @@ OperatorArmTuning OperatorArmControllerParams::initialTuning() const {
 void OperatorArmControllerParams::validate() const {
   const char* o = "OperatorArmControllerParams";
   require(std::isfinite(period_s) && period_s > 0.0, o, "period_s", "finite and > 0 [s]");
-  require(inRange(command_gain, 0.0, 10.0), o, "command_gain", "in [0, 10]");
-  require(inRange(command_force_deadband_n, 0.0, 1e3), o, "command_force_deadband_n",
+  require(finiteIn(command_gain, 0.0, 10.0), o, "command_gain", "in [0, 10]");
+  require(finiteIn(command_force_deadband_n, 0.0, 1e3), o, "command_force_deadband_n",
           "in [0, 1000] [N]");
-  require(inRange(command_torque_deadband_nm, 0.0, 1e2), o, "command_torque_deadband_nm",
+  require(finiteIn(command_torque_deadband_nm, 0.0, 1e2), o, "command_torque_deadband_nm",
           "in [0, 100] [Nm]");
-  require(inRange(max_command_force_n, 1e-6, 1e4), o, "max_command_force_n", "in (0, 1e4] [N]");
-  require(inRange(max_command_torque_nm, 1e-6, 1e3), o, "max_command_torque_nm",
+  require(finiteIn(max_command_force_n, 1e-6, 1e4), o, "max_command_force_n", "in (0, 1e4] [N]");
+  require(finiteIn(max_command_torque_nm, 1e-6, 1e3), o, "max_command_torque_nm",
           "in (0, 1e3] [Nm]");
   force_feedback.validate();
   observer.validate();
@@ -133,25 +125,25 @@ void OperatorArmControllerParams::validate() const {
               avatar_model.period_s == period_s,
           o, "period_s", "the same in force_feedback, observer and avatar_model");
   require(null_space_q_rad.allFinite(), o, "null_space_q_rad", "finite [rad]");
-  require(inRange(null_space_stiffness_nm_per_rad, 0.0, 50.0), o, "null_space_stiffness_nm_per_rad",
-          "in [0, 50] [Nm/rad]");
-  require(inRange(null_space_damping_nm_s_per_rad, 0.0, 20.0), o, "null_space_damping_nm_s_per_rad",
-          "in [0, 20] [Nm s/rad]");
-  require(inRange(null_space_projector_damping, 1e-9, 1.0), o, "null_space_projector_damping",
+  require(finiteIn(null_space_stiffness_nm_per_rad, 0.0, 50.0), o,
+          "null_space_stiffness_nm_per_rad", "in [0, 50] [Nm/rad]");
+  require(finiteIn(null_space_damping_nm_s_per_rad, 0.0, 20.0), o,
+          "null_space_damping_nm_s_per_rad", "in [0, 20] [Nm s/rad]");
+  require(finiteIn(null_space_projector_damping, 1e-9, 1.0), o, "null_space_projector_damping",
           "in (0, 1]");
-  require(inRange(feedback_timeout_s, 1e-6, 10.0), o, "feedback_timeout_s", "in (0, 10] [s]");
-  require(inRange(feedback_fade_time_s, 1e-6, 10.0), o, "feedback_fade_time_s", "in (0, 10] [s]");
+  require(finiteIn(feedback_timeout_s, 1e-6, 10.0), o, "feedback_timeout_s", "in (0, 10] [s]");
+  require(finiteIn(feedback_fade_time_s, 1e-6, 10.0), o, "feedback_fade_time_s", "in (0, 10] [s]");
   require(std::isfinite(torque_rate_limit_nm_per_s) && torque_rate_limit_nm_per_s > 0.0, o,
           "torque_rate_limit_nm_per_s", "finite and > 0 [Nm/s]");
-  require(inRange(fault_decay_time_s, 1e-6, 10.0), o, "fault_decay_time_s", "in (0, 10] [s]");
-  require(inRange(reflex_wait_s, 1e-3, 60.0), o, "reflex_wait_s", "in (0, 60] [s]");
-  require(inRange(recover_retry_s, 1e-3, 60.0), o, "recover_retry_s", "in (0, 60] [s]");
-  require(inRange(resume_time_s, 1e-3, 10.0), o, "resume_time_s", "in (0, 10] [s]");
-  require(inRange(avatar_velocity_share_fall_s, 1e-3, 10.0), o, "avatar_velocity_share_fall_s",
+  require(finiteIn(fault_decay_time_s, 1e-6, 10.0), o, "fault_decay_time_s", "in (0, 10] [s]");
+  require(finiteIn(reflex_wait_s, 1e-3, 60.0), o, "reflex_wait_s", "in (0, 60] [s]");
+  require(finiteIn(recover_retry_s, 1e-3, 60.0), o, "recover_retry_s", "in (0, 60] [s]");
+  require(finiteIn(resume_time_s, 1e-3, 10.0), o, "resume_time_s", "in (0, 10] [s]");
+  require(finiteIn(avatar_velocity_share_fall_s, 1e-3, 10.0), o, "avatar_velocity_share_fall_s",
           "in (0, 10] [s]");
-  require(inRange(avatar_velocity_share_rise_s, 1e-3, 10.0), o, "avatar_velocity_share_rise_s",
+  require(finiteIn(avatar_velocity_share_rise_s, 1e-3, 10.0), o, "avatar_velocity_share_rise_s",
           "in (0, 10] [s]");
-  require(inRange(tuning_time_constant_s, 0.0, 10.0), o, "tuning_time_constant_s",
+  require(finiteIn(tuning_time_constant_s, 0.0, 10.0), o, "tuning_time_constant_s",
           "in [0, 10] [s]");
   require(!pose_frame_id.empty() && pose_frame_id.size() <= FixedName::kCapacity, o,
           "pose_frame_id", "1 to 63 characters");
@@ -174,7 +166,7 @@ OperatorArmController::OperatorArmController(const plant::ArmModel& operator_mod
                                              const Eigen::Isometry3d& pose_torso_avatar_base,
                                              const Vector7d& avatar_home_q_rad,
                                              const OperatorArmControllerParams& params)
-    : params_((params.validate(), params)),
+    : params_(validated(params)),
       pose_torso_base_(pose_torso_operator_base),
       observer_(params.observer),
       force_feedback_(params.force_feedback),

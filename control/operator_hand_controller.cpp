@@ -4,16 +4,16 @@
 #include <stdexcept>
 #include <string>
 
+#include "avatar_telemanip/control/parameter_checks.h"
+
 namespace avatar_telemanip {
 namespace control {
 
 namespace {
 
 void checkRange(const char* name, double value) {
-  if (!(value > 0.0 && value <= 10.0)) {
-    throw std::invalid_argument(std::string("OperatorHandParameters: ") + name + " = " +
-                                std::to_string(value) + " must lie in (0, 10] s");
-  }
+  if (!(value > 0.0 && value <= 10.0))
+    valueNotIn("OperatorHandParameters", name, value, "(0, 10] s");
 }
 
 std::int64_t toNs(double seconds) {

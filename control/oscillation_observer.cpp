@@ -3,23 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-#include <stdexcept>
+
+#include "avatar_telemanip/control/parameter_checks.h"
 
 namespace avatar_telemanip {
 namespace control {
 
 namespace {
 
-[[noreturn]] void invalid(const char* name, double value, const char* range) {
-  std::ostringstream msg;
-  msg << "OscillationObserverParams: " << name << " = " << value << " must be " << range;
-  throw std::invalid_argument(msg.str());
-}
-
-const OscillationObserverParams& validated(const OscillationObserverParams& params) {
-  params.validate();
-  return params;
-}
+constexpr const char* kOwner = "OscillationObserverParams";
 
 // Complex product written out: std::complex's operator* guards against NaN/inf products with a
 // library call; the operands here are always finite.
@@ -31,28 +23,28 @@ inline std::complex<double> multiply(const std::complex<double>& a, const std::c
 
 void OscillationObserverParams::validate() const {
   if (dft_size < 16 || dft_size > 65536)
-    invalid("dft_size", dft_size, "in [16, 65536]");
+    invalidValue(kOwner, "dft_size", dft_size, "in [16, 65536]");
   if (bin < 1 || bin > dft_size / 2 - 1) {
     std::ostringstream range;
     range << "in [1, dft_size / 2 - 1 = " << dft_size / 2 - 1 << "]";
-    invalid("bin", bin, range.str().c_str());
+    invalidValue(kOwner, "bin", bin, range.str());
   }
   if (!(std::isfinite(amplitude_min) && amplitude_min >= 0.0)) {
-    invalid("amplitude_min", amplitude_min, "finite and >= 0");
+    invalidValue(kOwner, "amplitude_min", amplitude_min, "finite and >= 0");
   }
   if (!(std::isfinite(amplitude_max) && amplitude_max > amplitude_min)) {
     std::ostringstream range;
     range << "finite and > amplitude_min = " << amplitude_min;
-    invalid("amplitude_max", amplitude_max, range.str().c_str());
+    invalidValue(kOwner, "amplitude_max", amplitude_max, range.str());
   }
   if (!(std::isfinite(period_s) && period_s > 0.0 && period_s <= 1.0)) {
-    invalid("period_s", period_s, "in (0, 1] [s]");
+    invalidValue(kOwner, "period_s", period_s, "in (0, 1] [s]");
   }
-  if (!(std::isfinite(fall_time_s) && fall_time_s > 0.0)) {
-    invalid("fall_time_s", fall_time_s, "finite and > 0 [s]");
+  if (!finitePositive(fall_time_s)) {
+    invalidValue(kOwner, "fall_time_s", fall_time_s, "finite and > 0 [s]");
   }
-  if (!(std::isfinite(rise_time_s) && rise_time_s > 0.0)) {
-    invalid("rise_time_s", rise_time_s, "finite and > 0 [s]");
+  if (!finitePositive(rise_time_s)) {
+    invalidValue(kOwner, "rise_time_s", rise_time_s, "finite and > 0 [s]");
   }
 }
 

@@ -4,31 +4,25 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "avatar_telemanip/control/parameter_checks.h"
+#include "avatar_telemanip/plant/enum_names.h"
+
 namespace avatar_telemanip {
 namespace control {
 
 const char* toString(CommandStatus status) {
-  switch (status) {
-    case CommandStatus::kAccepted:
-      return "accepted";
-    case CommandStatus::kNonFinite:
-      return "non-finite value";
-    case CommandStatus::kQuaternionNotUnit:
-      return "quaternion far from unit length";
-    case CommandStatus::kWrongFrame:
-      return "wrong frame";
-    case CommandStatus::kMultiplePublishers:
-      return "more than one publisher";
-    case CommandStatus::kDuplicateSequence:
-      return "duplicate sequence number";
-    case CommandStatus::kStampOlderThanLastAccepted:
-      return "stamp older than the last accepted";
-    case CommandStatus::kStampInFuture:
-      return "stamp in the future";
-    case CommandStatus::kStampTooOld:
-      return "stamp older than the maximum age";
-  }
-  return "unknown";
+  static constexpr EnumName<CommandStatus> kNames[] = {
+      {CommandStatus::kAccepted, "accepted"},
+      {CommandStatus::kNonFinite, "non-finite value"},
+      {CommandStatus::kQuaternionNotUnit, "quaternion far from unit length"},
+      {CommandStatus::kWrongFrame, "wrong frame"},
+      {CommandStatus::kMultiplePublishers, "more than one publisher"},
+      {CommandStatus::kDuplicateSequence, "duplicate sequence number"},
+      {CommandStatus::kStampOlderThanLastAccepted, "stamp older than the last accepted"},
+      {CommandStatus::kStampInFuture, "stamp in the future"},
+      {CommandStatus::kStampTooOld, "stamp older than the maximum age"},
+  };
+  return nameOf(status, kNames);
 }
 
 std::uint64_t CommandCounters::rejected() const {
@@ -44,22 +38,14 @@ void PoseCommandValidatorParameters::validate() const {
     throw std::invalid_argument("expected_frame must be a non-empty frame id of at most " +
                                 std::to_string(FixedName::kCapacity) + " characters");
   }
-  if (!(quaternion_norm_tolerance > 0.0 && quaternion_norm_tolerance <= 0.1)) {
-    throw std::invalid_argument("quaternion_norm_tolerance = " +
-                                std::to_string(quaternion_norm_tolerance) + " is outside (0, 0.1]");
-  }
-  if (!(future_stamp_tolerance_s >= 0.0 && future_stamp_tolerance_s <= 10.0)) {
-    throw std::invalid_argument("future_stamp_tolerance_s = " +
-                                std::to_string(future_stamp_tolerance_s) + " is outside [0, 10] s");
-  }
-  if (!(max_command_age_s > 0.0 && max_command_age_s <= 10.0)) {
-    throw std::invalid_argument("max_command_age_s = " + std::to_string(max_command_age_s) +
-                                " is outside (0, 10] s");
-  }
-  if (!(publisher_silence_s > 0.0 && publisher_silence_s <= 60.0)) {
-    throw std::invalid_argument("publisher_silence_s = " + std::to_string(publisher_silence_s) +
-                                " is outside (0, 60] s");
-  }
+  if (!(quaternion_norm_tolerance > 0.0 && quaternion_norm_tolerance <= 0.1))
+    valueOutside("quaternion_norm_tolerance", quaternion_norm_tolerance, "(0, 0.1]");
+  if (!(future_stamp_tolerance_s >= 0.0 && future_stamp_tolerance_s <= 10.0))
+    valueOutside("future_stamp_tolerance_s", future_stamp_tolerance_s, "[0, 10] s");
+  if (!(max_command_age_s > 0.0 && max_command_age_s <= 10.0))
+    valueOutside("max_command_age_s", max_command_age_s, "(0, 10] s");
+  if (!(publisher_silence_s > 0.0 && publisher_silence_s <= 60.0))
+    valueOutside("publisher_silence_s", publisher_silence_s, "(0, 60] s");
 }
 
 PoseCommandValidator::PoseCommandValidator(const PoseCommandValidatorParameters& parameters)

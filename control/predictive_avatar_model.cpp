@@ -7,21 +7,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "avatar_telemanip/control/parameter_checks.h"
+#include "avatar_telemanip/plant/enum_names.h"
+
 namespace avatar_telemanip {
 namespace control {
 
 namespace {
-
-void require(bool ok, const char* name, const char* range) {
-  if (!ok) {
-    throw std::invalid_argument(std::string("PredictiveAvatarModelParams.") + name + " must be " +
-                                range);
-  }
-}
-
-bool finitePositive(double x) {
-  return std::isfinite(x) && x > 0.0;
-}
 
 plant::IkOptions ikOptions(const PredictiveAvatarModelParams& params) {
   plant::IkOptions options;
@@ -39,39 +31,39 @@ Vector7d fixedVector(const Eigen::VectorXd& v) {
 }  // namespace
 
 const char* toString(PredictionStatus status) {
-  switch (status) {
-    case PredictionStatus::kOk:
-      return "ok";
-    case PredictionStatus::kIkNotConverged:
-      return "IK not converged (best solution used)";
-    case PredictionStatus::kNonFinite:
-      return "non-finite prediction (tau_la = 0)";
-  }
-  return "unknown";
+  static constexpr EnumName<PredictionStatus> kNames[] = {
+      {PredictionStatus::kOk, "ok"},
+      {PredictionStatus::kIkNotConverged, "IK not converged (best solution used)"},
+      {PredictionStatus::kNonFinite, "non-finite prediction (tau_la = 0)"},
+  };
+  return nameOf(status, kNames);
 }
 
 void PredictiveAvatarModelParams::validate() const {
   limits.validate();
-  require(finitePositive(period_s), "period_s", "finite and > 0 [s]");
-  require(finitePositive(velocity_cutoff_hz) && velocity_cutoff_hz < 0.5 / period_s,
+  const char* o = "PredictiveAvatarModelParams";
+  require(finitePositive(period_s), o, "period_s", "finite and > 0 [s]");
+  require(finitePositive(velocity_cutoff_hz) && velocity_cutoff_hz < 0.5 / period_s, o,
           "velocity_cutoff_hz", "in (0, 0.5 / period_s) [Hz]");
-  require(std::isfinite(jump_velocity_factor) && jump_velocity_factor >= 1.0,
+  require(std::isfinite(jump_velocity_factor) && jump_velocity_factor >= 1.0, o,
           "jump_velocity_factor", "finite and >= 1");
-  require(ik_max_iterations > 0 && ik_max_iterations <= 1000, "ik_max_iterations", "in [1, 1000]");
-  require(finitePositive(ik_position_tolerance_m), "ik_position_tolerance_m", "finite and > 0 [m]");
-  require(finitePositive(ik_orientation_tolerance_rad), "ik_orientation_tolerance_rad",
+  require(ik_max_iterations > 0 && ik_max_iterations <= 1000, o, "ik_max_iterations",
+          "in [1, 1000]");
+  require(finitePositive(ik_position_tolerance_m), o, "ik_position_tolerance_m",
+          "finite and > 0 [m]");
+  require(finitePositive(ik_orientation_tolerance_rad), o, "ik_orientation_tolerance_rad",
           "finite and > 0 [rad]");
-  require(finitePositive(singular_threshold), "singular_threshold", "finite and > 0");
-  require(finitePositive(max_damping), "max_damping", "finite and > 0");
-  require(finitePositive(max_force_n), "max_force_n", "finite and > 0 [N]");
-  require(finitePositive(max_torque_nm), "max_torque_nm", "finite and > 0 [Nm]");
+  require(finitePositive(singular_threshold), o, "singular_threshold", "finite and > 0");
+  require(finitePositive(max_damping), o, "max_damping", "finite and > 0");
+  require(finitePositive(max_force_n), o, "max_force_n", "finite and > 0 [N]");
+  require(finitePositive(max_torque_nm), o, "max_torque_nm", "finite and > 0 [Nm]");
 }
 
 PredictiveAvatarModel::PredictiveAvatarModel(const plant::ArmModel& avatar_model,
                                              const Eigen::Isometry3d& pose_torso_base,
                                              const Vector7d& initial_q_rad,
                                              const PredictiveAvatarModelParams& params)
-    : params_((params.validate(), params)),
+    : params_(validated(params)),
       velocity_filter_(params.velocity_cutoff_hz, params.period_s),
       pose_torso_base_(pose_torso_base),
       pose_base_torso_(pose_torso_base.inverse()),

@@ -1,9 +1,9 @@
 #include "avatar_telemanip/control/rate_limiter.h"
 
 #include <cmath>
-#include <sstream>
-#include <stdexcept>
 #include <utility>
+
+#include "avatar_telemanip/control/parameter_checks.h"
 
 namespace avatar_telemanip {
 namespace control {
@@ -15,11 +15,8 @@ namespace {
 constexpr double kLastStepSlack = 1e-9;
 
 void requirePositive(const char* name, double value) {
-  if (!(std::isfinite(value) && value > 0.0)) {
-    std::ostringstream msg;
-    msg << "ScalarRateLimiter: " << name << " = " << value << " must be finite and > 0";
-    throw std::invalid_argument(msg.str());
-  }
+  if (!finitePositive(value))
+    invalidValue("ScalarRateLimiter", name, value, "finite and > 0");
 }
 
 }  // namespace
@@ -37,12 +34,8 @@ double ScalarRateLimiter::ratePerTick(double range, double time_s, double period
   for (const auto& [name, value] : {std::pair<const char*, double>{"range", range},
                                     {"time_s", time_s},
                                     {"period_s", period_s}}) {
-    if (!(std::isfinite(value) && value > 0.0)) {
-      std::ostringstream msg;
-      msg << "ScalarRateLimiter::ratePerTick: " << name << " = " << value
-          << " must be finite and > 0";
-      throw std::invalid_argument(msg.str());
-    }
+    if (!finitePositive(value))
+      invalidValue("ScalarRateLimiter::ratePerTick", name, value, "finite and > 0");
   }
   return range * period_s / time_s;
 }

@@ -1,8 +1,8 @@
 #include "avatar_telemanip/control/smooth_parameter.h"
 
 #include <cmath>
-#include <sstream>
-#include <stdexcept>
+
+#include "avatar_telemanip/control/parameter_checks.h"
 
 namespace avatar_telemanip {
 namespace control {
@@ -10,16 +10,10 @@ namespace control {
 namespace detail {
 
 double smoothingFactor(const char* owner, double time_constant_s, double period_s) {
-  if (!(std::isfinite(time_constant_s) && time_constant_s >= 0.0)) {
-    std::ostringstream msg;
-    msg << owner << ": time_constant_s = " << time_constant_s << " must be finite and >= 0 [s]";
-    throw std::invalid_argument(msg.str());
-  }
-  if (!(std::isfinite(period_s) && period_s > 0.0)) {
-    std::ostringstream msg;
-    msg << owner << ": period_s = " << period_s << " must be finite and > 0 [s]";
-    throw std::invalid_argument(msg.str());
-  }
+  if (!(std::isfinite(time_constant_s) && time_constant_s >= 0.0))
+    invalidValue(owner, "time_constant_s", time_constant_s, "finite and >= 0 [s]");
+  if (!finitePositive(period_s))
+    invalidValue(owner, "period_s", period_s, "finite and > 0 [s]");
   if (time_constant_s == 0.0)
     return 1.0;
   return -std::expm1(-period_s / time_constant_s);

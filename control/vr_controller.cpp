@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "avatar_telemanip/plant/enum_names.h"
+
 namespace avatar_telemanip {
 namespace control {
 
@@ -61,15 +63,12 @@ void VrControllerParameters::validate() const {
 }
 
 const char* toString(VrInputStatus status) {
-  switch (status) {
-    case VrInputStatus::kAccepted:
-      return "accepted";
-    case VrInputStatus::kNonFinite:
-      return "non-finite pose";
-    case VrInputStatus::kQuaternionNotUnit:
-      return "quaternion not unit";
-  }
-  return "unknown";
+  static constexpr EnumName<VrInputStatus> kNames[] = {
+      {VrInputStatus::kAccepted, "accepted"},
+      {VrInputStatus::kNonFinite, "non-finite pose"},
+      {VrInputStatus::kQuaternionNotUnit, "quaternion not unit"},
+  };
+  return nameOf(status, kNames);
 }
 
 VrController::VrController(const VrControllerParameters& parameters,

@@ -74,7 +74,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle input_nh = inputs_.handle(nh);  // ordered in the synchronized simulation
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    try {
+    configureOrFail(getName(), "AvatarArm", [&] {
       side_ = readSide(pnh);
       const std::string prefix = "avatar/" + side_ + "/";
       const std::string urdf_xml = readRequired<std::string>(nh, "robot_description");
@@ -88,15 +88,10 @@ class AvatarArmNodelet : public nodelet::Nodelet {
         p.calibration = loadCalibration(pnh, calibration_file, prefix + "ft_sensor");
       station_ = std::make_unique<station::AvatarArmStation>(
           urdf_xml, side_ == "left" ? plant::Side::kLeft : plant::Side::kRight, home, p);
-    } catch (const std::exception& e) {
-      NODELET_FATAL("AvatarArm: %s", e.what());
-      throw;
-    }
+    });
 
     // --- preallocate ---------------------------------------------------------------------
-    ArmCommand command_prototype;
-    command_prototype.tau.assign(kArmDof, 0.0);
-    command_pool_.init(32, command_prototype);
+    command_pool_.init(32, commandPrototype());
     AvatarFeedback feedback_prototype;
     feedback_prototype.header.frame_id = "hand";
     feedback_pool_.init(32, feedback_prototype);
@@ -145,10 +140,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
       tare_done_at_ = ros::WallTime::now();
 
     boost::shared_ptr<ArmCommand> command = command_pool_.acquire();
-    command->header.stamp = msg->header.stamp;
-    command->tick = msg->tick;
-    for (int j = 0; j < kArmDof; ++j)
-      command->tau[j] = out.tau_nm[j];
+    answerState(*msg, out.tau_nm, *command);
     command_pub_.publish(boost::shared_ptr<const ArmCommand>(command));
     if (out.request_recover)
       recover_caller_.request();

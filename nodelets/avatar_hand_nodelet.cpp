@@ -57,7 +57,7 @@ class AvatarHandNodelet : public nodelet::Nodelet {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle input_nh = inputs_.handle(nh);  // ordered in the synchronized simulation
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    try {
+    configureOrFail(getName(), "AvatarHand", [&] {
       side_ = readSide(pnh);
       const std::string hand_param = "station/arms/" + side_ + "/end_effector";
       hand_ = readRequired<std::string>(nh, hand_param);
@@ -70,10 +70,7 @@ class AvatarHandNodelet : public nodelet::Nodelet {
       calibrated_ = p.calibration.has_value();
       controller_ = std::make_unique<control::AvatarHandController>(
           station::avatarHandMapping(hand_, p), p.controller);
-    } catch (const std::exception& e) {
-      NODELET_FATAL("AvatarHand: %s", e.what());
-      throw;
-    }
+    });
 
     // --- preallocate ---------------------------------------------------------------------
     const int channels = controller_->channels();

@@ -50,6 +50,7 @@
 #include "avatar_telemanip/ArmState.h"
 #include "avatar_telemanip/AvatarFeedback.h"
 #include "avatar_telemanip/HandPoseCommand.h"
+#include "avatar_telemanip/nodelets/fixed_rate_schedule.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
 
@@ -57,8 +58,6 @@ namespace avatar_telemanip {
 namespace nodelets {
 
 namespace {
-
-using SteadyClock = std::chrono::steady_clock;
 
 constexpr int kNumTopics = 3;
 constexpr std::array<const char*, kNumTopics> kTopicNames = {"arm_state", "hand_pose_command",
@@ -157,17 +156,14 @@ class LatencyPublisher : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    try {
+    configureOrFail(getName(), "LatencyPublisher", [&] {
       readOptional(pnh, "rate_hz", rate_hz_);
       checkRange(pnh, "rate_hz", rate_hz_, 1.0, 10000.0);
       readOptional(pnh, "overrun_resync", overrun_resync_s_);
       checkRange(pnh, "overrun_resync", overrun_resync_s_, 0.001, 1.0);
       readSampleCounts(pnh, warmup_, samples_);
       readOptional(pnh, "output", output_);
-    } catch (const std::exception& e) {
-      NODELET_FATAL("LatencyPublisher: %s", e.what());
-      throw;
-    }
+    });
 
     // --- preallocate ---------------------------------------------------------------------
     // More slots than a subscriber queue holds, so a slow callback thread never forces a copy.
@@ -230,32 +226,20 @@ class LatencyPublisher : public nodelet::Nodelet {
 
   // --- the loop thread -------------------------------------------------------------------
   void loop() {
-    const auto period = std::chrono::duration_cast<SteadyClock::duration>(
-        std::chrono::duration<double>(1.0 / rate_hz_));
-    const auto resync = std::chrono::duration_cast<SteadyClock::duration>(
-        std::chrono::duration<double>(overrun_resync_s_));
+    FixedRateSchedule schedule(steadyDuration(1.0 / rate_hz_), steadyDuration(overrun_resync_s_));
     const std::int64_t period_ns =
-        std::chrono::duration_cast<std::chrono::nanoseconds>(period).count();
-    auto next = SteadyClock::now();
-    auto last_wake = next;
+        std::chrono::duration_cast<std::chrono::nanoseconds>(schedule.period()).count();
+    auto last_wake = schedule.start();
     int warm_ticks = 0;
     while (running_.load(std::memory_order_relaxed) && ros::ok()) {
-      next += period;
-      const auto now = SteadyClock::now();
-      if (now > next + resync) {
-        // Too far behind (the machine was busy): drop the backlog instead of racing through it.
-        next = now;
-        resyncs_.fetch_add(1, std::memory_order_relaxed);
-      }
-      std::this_thread::sleep_until(next);
-      const auto wake = SteadyClock::now();
+      const auto wake = schedule.sleep(resyncs_);
       const bool record = recording_;
       if (record) {
         const std::int64_t actual_ns =
             std::chrono::duration_cast<std::chrono::nanoseconds>(wake - last_wake).count();
         period_error_.push(std::abs(actual_ns - period_ns));
         wake_lateness_.push(
-            std::chrono::duration_cast<std::chrono::nanoseconds>(wake - next).count());
+            std::chrono::duration_cast<std::chrono::nanoseconds>(wake - schedule.target()).count());
       } else if (!done_.load(std::memory_order_relaxed) &&
                  connected_.load(std::memory_order_relaxed) && ++warm_ticks > warmup_) {
         recording_ = true;  // from the next tick, which has a previous wake-up to compare with
@@ -328,7 +312,7 @@ class LatencySubscriber : public nodelet::Nodelet {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     int queue_size = 100;
-    try {
+    configureOrFail(getName(), "LatencySubscriber", [&] {
       readOptional(pnh, "transport", transport_);
       if (transport_ != "tcp_nodelay" && transport_ != "tcp" && transport_ != "udp") {
         throw ParameterError("parameter '" + qualified(pnh, "transport") + "' = '" + transport_ +
@@ -338,10 +322,7 @@ class LatencySubscriber : public nodelet::Nodelet {
       checkRange(pnh, "queue_size", queue_size, 1, 10000);
       readSampleCounts(pnh, warmup_, samples_);
       readOptional(pnh, "output", output_);
-    } catch (const std::exception& e) {
-      NODELET_FATAL("LatencySubscriber: %s", e.what());
-      throw;
-    }
+    });
 
     // --- preallocate ---------------------------------------------------------------------
     for (DurationRecord& record : latency_)

@@ -136,7 +136,7 @@ class LinkRelayNodelet : public nodelet::Nodelet {
     station::LinkModelParameters link;
     link.delay_s = 0.0;
     std::string from_ns, to_ns;
-    try {
+    configureOrFail(getName(), "LinkRelay", [&] {
       direction_ = readRequired<std::string>(pnh, "direction");
       if (direction_ != "to_avatar" && direction_ != "to_operator") {
         throw ParameterError("parameter '" + qualified(pnh, "direction") + "' = '" + direction_ +
@@ -149,10 +149,7 @@ class LinkRelayNodelet : public nodelet::Nodelet {
       to_ns = to_avatar ? "/avatar" : "/operator/link";
       readOptional(pnh, "from_ns", from_ns);
       readOptional(pnh, "to_ns", to_ns);
-    } catch (const std::exception& e) {
-      NODELET_FATAL("LinkRelay: %s", e.what());
-      throw;
-    }
+    });
     delay_ms_ = link.delay_s * 1000.0;
     const auto delay = std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(link.delay_s));

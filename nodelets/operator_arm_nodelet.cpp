@@ -84,7 +84,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     ros::NodeHandle input_nh = inputs_.handle(nh);  // ordered in the synchronized simulation
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     std::string avatar_ns = "/avatar";
-    try {
+    configureOrFail(getName(), "OperatorArm", [&] {
       side_ = readSide(pnh);
       readOptional(pnh, "avatar_ns", avatar_ns);
       readOptional(pnh, "telemetry_rate", telemetry_rate_hz_);
@@ -106,15 +106,10 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       station_ = std::make_unique<station::OperatorArmStation>(
           operator_xml, avatar_xml, side_ == "left" ? plant::Side::kLeft : plant::Side::kRight,
           operator_home, avatar_home, p);
-    } catch (const std::exception& e) {
-      NODELET_FATAL("OperatorArm: %s", e.what());
-      throw;
-    }
+    });
 
     // --- preallocate ---------------------------------------------------------------------
-    ArmCommand command_prototype;
-    command_prototype.tau.assign(kArmDof, 0.0);
-    command_pool_.init(32, command_prototype);
+    command_pool_.init(32, commandPrototype());
     HandPoseCommand pose_prototype;
     pose_prototype.header.frame_id = station_->controller().params().pose_frame_id;
     pose_pool_.init(32, pose_prototype);
@@ -170,10 +165,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       recover_caller_.request();
 
     boost::shared_ptr<ArmCommand> command = command_pool_.acquire();
-    command->header.stamp = msg->header.stamp;
-    command->tick = msg->tick;
-    for (int j = 0; j < kArmDof; ++j)
-      command->tau[j] = out.tau_nm[j];
+    answerState(*msg, out.tau_nm, *command);
     command_pub_.publish(boost::shared_ptr<const ArmCommand>(command));
 
     if (out.pose_command_valid) {

@@ -50,16 +50,13 @@ class OperatorHandNodelet : public nodelet::Nodelet {
     ros::NodeHandle input_nh = inputs_.handle(nh);  // ordered in the synchronized simulation
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     std::string avatar_ns = "/avatar";
-    try {
+    configureOrFail(getName(), "OperatorHand", [&] {
       side_ = readSide(pnh);
       readOptional(pnh, "avatar_ns", avatar_ns);
       control::OperatorHandParameters p;
       station::loadOperatorHandParameters(RosParameterSource(pnh), p);
       controller_ = std::make_unique<control::OperatorHandController>(p);
-    } catch (const std::exception& e) {
-      NODELET_FATAL("OperatorHand: %s", e.what());
-      throw;
-    }
+    });
 
     // --- preallocate ---------------------------------------------------------------------
     FingerBrakes prototype;

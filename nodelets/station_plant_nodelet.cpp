@@ -82,12 +82,7 @@ StationPlantNodelet::~StationPlantNodelet() {
 void StationPlantNodelet::onInit() {
   ros::NodeHandle& nh = getNodeHandle();
   ros::NodeHandle& pnh = getPrivateNodeHandle();
-  try {
-    configure(nh, pnh);
-  } catch (const std::exception& e) {
-    NODELET_FATAL("StationPlant: %s", e.what());
-    throw;
-  }
+  configureOrFail(getName(), "StationPlant", [&] { configure(nh, pnh); });
   preallocate(pnh);
   advertise(nh, pnh);
   joint_state_every_ = std::max(1, static_cast<int>(1000.0 / joint_state_rate_hz_ + 0.5));

@@ -6,32 +6,22 @@
 #include <chrono>
 #include <cstdlib>
 
+#include "avatar_telemanip/nodelets/fixed_rate_schedule.h"
+
 namespace avatar_telemanip {
 namespace nodelets {
 
 void StationPlantNodelet::loop() {
-  using Clock = std::chrono::steady_clock;
   const auto period = std::chrono::microseconds(1000);
-  const auto resync =
-      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(overrun_resync_s_));
-  const auto min_answer = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(min_answer_time_s_));
-  auto next = Clock::now();
-  auto published = next - period;
-  auto last_wake = next;
+  const auto min_answer = steadyDuration(min_answer_time_s_);
+  FixedRateSchedule schedule(period, steadyDuration(overrun_resync_s_));
+  auto published = schedule.start() - period;
+  auto last_wake = schedule.start();
   std::int64_t ticks = 0;
   while (running_.load(std::memory_order_relaxed) && ros::ok()) {
-    next += period;
-    const auto now = Clock::now();
-    if (now > next + resync) {
-      // Too far behind (the machine was busy): drop the backlog instead of racing through it.
-      next = now;
-      overruns_.fetch_add(1, std::memory_order_relaxed);
-    }
-    std::this_thread::sleep_until(next);
-    const auto wake = Clock::now();
+    const auto wake = schedule.sleep(overruns_);
     wake_lateness_.record(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(wake - next).count());
+        std::chrono::duration_cast<std::chrono::nanoseconds>(wake - schedule.target()).count());
     if (ticks > 0)
       period_error_.record(std::abs(
           std::chrono::duration_cast<std::chrono::nanoseconds>(wake - last_wake - period).count()));
@@ -40,7 +30,7 @@ void StationPlantNodelet::loop() {
     // them: a missing command is this loop's lateness, not the controller's.
     const bool excuse = wake - published < min_answer;
     tick(ticks % joint_state_every_ == 0, ticks % objects_every_ == 0, excuse);
-    published = Clock::now();
+    published = SteadyClock::now();
     ++ticks;
   }
 }

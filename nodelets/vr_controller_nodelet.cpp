@@ -53,6 +53,7 @@
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/control/realtime_buffer.h"
 #include "avatar_telemanip/control/vr_controller.h"
+#include "avatar_telemanip/nodelets/fixed_rate_schedule.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
 
@@ -61,7 +62,6 @@ namespace nodelets {
 
 namespace {
 
-using SteadyClock = std::chrono::steady_clock;
 using visualization_msgs::InteractiveMarkerFeedback;
 constexpr int kSides = 2;
 const char* const kSideNames[kSides] = {"left", "right"};
@@ -87,6 +87,18 @@ visualization_msgs::InteractiveMarkerControl axisControl(const std::string& name
   return c;
 }
 
+/// A control that always shows `shape` and moves as `mode` says.
+visualization_msgs::InteractiveMarkerControl shapeControl(const std::string& name,
+                                                          std::uint8_t mode,
+                                                          const visualization_msgs::Marker& shape) {
+  visualization_msgs::InteractiveMarkerControl c;
+  c.name = name;
+  c.interaction_mode = mode;
+  c.always_visible = true;
+  c.markers.push_back(shape);
+  return c;
+}
+
 }  // namespace
 
 class VrControllerNodelet : public nodelet::Nodelet {
@@ -105,7 +117,7 @@ class VrControllerNodelet : public nodelet::Nodelet {
     std::string avatar_ns = "/avatar";
     std::string server_ns = "vr_controller";
     double marker_scale_m = 0.2;
-    try {
+    configureOrFail(getName(), "VrController", [&] {
       readOptional(pnh, "avatar_ns", avatar_ns);
       readOptional(pnh, "server_ns", server_ns);
       readOptional(pnh, "marker_frame", marker_frame_);
@@ -143,10 +155,7 @@ class VrControllerNodelet : public nodelet::Nodelet {
         inputs_[s].orientation_at_press = q;
         buffers_[s].write(inputs_[s]);
       }
-    } catch (const std::exception& e) {
-      NODELET_FATAL("VrController: %s", e.what());
-      throw;
-    }
+    });
 
     // --- preallocate ---------------------------------------------------------------------
     HandPoseCommand pose_prototype;
@@ -209,11 +218,8 @@ class VrControllerNodelet : public nodelet::Nodelet {
     m.pose.orientation.x = q.x();
     m.pose.orientation.y = q.y();
     m.pose.orientation.z = q.z();
+    using C = visualization_msgs::InteractiveMarkerControl;
     // Free 3D drag on a box (the controller's body).
-    visualization_msgs::InteractiveMarkerControl body;
-    body.name = "drag";
-    body.interaction_mode = visualization_msgs::InteractiveMarkerControl::MOVE_ROTATE_3D;
-    body.always_visible = true;
     visualization_msgs::Marker box;
     box.type = visualization_msgs::Marker::CUBE;
     box.scale.x = 0.35 * scale_m;
@@ -223,13 +229,8 @@ class VrControllerNodelet : public nodelet::Nodelet {
     box.color.g = 0.5f;
     box.color.b = s == 0 ? 0.9f : 0.2f;
     box.color.a = 0.8f;
-    body.markers.push_back(box);
-    m.controls.push_back(body);
+    m.controls.push_back(shapeControl("drag", C::MOVE_ROTATE_3D, box));
     // The button: a sphere at the controller's tip.
-    visualization_msgs::InteractiveMarkerControl button;
-    button.name = "toggle_hand";
-    button.interaction_mode = visualization_msgs::InteractiveMarkerControl::BUTTON;
-    button.always_visible = true;
     visualization_msgs::Marker sphere;
     sphere.type = visualization_msgs::Marker::SPHERE;
     sphere.pose.position.x = 0.25 * scale_m;
@@ -237,10 +238,8 @@ class VrControllerNodelet : public nodelet::Nodelet {
     sphere.scale.x = sphere.scale.y = sphere.scale.z = 0.08 * scale_m;
     sphere.color.r = sphere.color.g = sphere.color.b = 0.95f;
     sphere.color.a = 1.0f;
-    button.markers.push_back(sphere);
-    m.controls.push_back(button);
+    m.controls.push_back(shapeControl("toggle_hand", C::BUTTON, sphere));
     // Six axis controls.
-    using C = visualization_msgs::InteractiveMarkerControl;
     m.controls.push_back(axisControl("move_x", 1, 0, 0, C::MOVE_AXIS));
     m.controls.push_back(axisControl("rotate_x", 1, 0, 0, C::ROTATE_AXIS));
     m.controls.push_back(axisControl("move_y", 0, 0, 1, C::MOVE_AXIS));
@@ -310,20 +309,12 @@ class VrControllerNodelet : public nodelet::Nodelet {
 
   // --- the loop thread -------------------------------------------------------------------
   void loop() {
-    const auto period = std::chrono::duration_cast<SteadyClock::duration>(
-        std::chrono::duration<double>(1.0 / rate_hz_));
-    const auto resync = std::chrono::milliseconds(10);
-    auto next = SteadyClock::now();
-    auto last = next;
+    FixedRateSchedule schedule(steadyDuration(1.0 / rate_hz_), std::chrono::milliseconds(10));
+    auto last = schedule.start();
     ros::Time last_stamp;
     std::array<control::VrControllerInput, kSides> in;
     while (running_.load(std::memory_order_relaxed) && ros::ok()) {
-      next += period;
-      const auto now = SteadyClock::now();
-      if (now > next + resync)
-        next = now;  // far behind (a busy machine): drop the backlog
-      std::this_thread::sleep_until(next);
-      const auto wake = SteadyClock::now();
+      const auto wake = schedule.sleep();
       const double dt_s = std::min(std::chrono::duration<double>(wake - last).count(), 0.02);
       last = wake;
       for (int s = 0; s < kSides; ++s) {

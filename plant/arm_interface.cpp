@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "avatar_telemanip/plant/enum_names.h"
+
 namespace avatar_telemanip {
 namespace plant {
 namespace {
@@ -27,47 +29,34 @@ void requireEach(const Vector& v,
 }  // namespace
 
 const char* toString(ArmMode mode) {
-  switch (mode) {
-    case ArmMode::kIdle:
-      return "idle";
-    case ArmMode::kMoving:
-      return "moving";
-    case ArmMode::kReflex:
-      return "reflex";
-  }
-  return "unknown";
+  static constexpr EnumName<ArmMode> kNames[] = {
+      {ArmMode::kIdle, "idle"},
+      {ArmMode::kMoving, "moving"},
+      {ArmMode::kReflex, "reflex"},
+  };
+  return nameOf(mode, kNames);
 }
 
 const char* toString(ReflexReason reason) {
-  switch (reason) {
-    case ReflexReason::kNone:
-      return "none";
-    case ReflexReason::kCommunication:
-      return "communication_constraints_violation";
-    case ReflexReason::kJointPosition:
-      return "joint_position_limits_violation";
-    case ReflexReason::kJointVelocity:
-      return "joint_velocity_violation";
-    case ReflexReason::kJointTorque:
-      return "joint_reflex";
-    case ReflexReason::kCartesianForce:
-      return "cartesian_reflex_force";
-    case ReflexReason::kCartesianTorque:
-      return "cartesian_reflex_torque";
-  }
-  return "unknown";
+  static constexpr EnumName<ReflexReason> kNames[] = {
+      {ReflexReason::kNone, "none"},
+      {ReflexReason::kCommunication, "communication_constraints_violation"},
+      {ReflexReason::kJointPosition, "joint_position_limits_violation"},
+      {ReflexReason::kJointVelocity, "joint_velocity_violation"},
+      {ReflexReason::kJointTorque, "joint_reflex"},
+      {ReflexReason::kCartesianForce, "cartesian_reflex_force"},
+      {ReflexReason::kCartesianTorque, "cartesian_reflex_torque"},
+  };
+  return nameOf(reason, kNames);
 }
 
 const char* toString(TorqueCommandStatus status) {
-  switch (status) {
-    case TorqueCommandStatus::kAccepted:
-      return "accepted";
-    case TorqueCommandStatus::kWrongSize:
-      return "wrong_size";
-    case TorqueCommandStatus::kNonFinite:
-      return "non_finite";
-  }
-  return "unknown";
+  static constexpr EnumName<TorqueCommandStatus> kNames[] = {
+      {TorqueCommandStatus::kAccepted, "accepted"},
+      {TorqueCommandStatus::kWrongSize, "wrong_size"},
+      {TorqueCommandStatus::kNonFinite, "non_finite"},
+  };
+  return nameOf(status, kNames);
 }
 
 Vector7d GazFriction::torque(const Vector7d& qd) const {

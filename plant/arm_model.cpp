@@ -6,23 +6,20 @@
 
 #include <Simbody.h>
 
+#include "avatar_telemanip/plant/enum_names.h"
 #include "avatar_telemanip/plant/urdf_chain.h"
 
 namespace avatar_telemanip {
 namespace plant {
 
 const char* toString(StateStatus status) {
-  switch (status) {
-    case StateStatus::kOk:
-      return "ok";
-    case StateStatus::kWrongSize:
-      return "wrong size";
-    case StateStatus::kNonFinite:
-      return "non-finite value";
-    case StateStatus::kOutOfLimits:
-      return "joint position out of limits";
-  }
-  return "unknown";
+  static constexpr EnumName<StateStatus> kNames[] = {
+      {StateStatus::kOk, "ok"},
+      {StateStatus::kWrongSize, "wrong size"},
+      {StateStatus::kNonFinite, "non-finite value"},
+      {StateStatus::kOutOfLimits, "joint position out of limits"},
+  };
+  return nameOf(status, kNames);
 }
 
 namespace {

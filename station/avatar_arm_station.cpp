@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "avatar_telemanip/station/arm_station_keys.h"
 #include "avatar_telemanip/station/checked_read.h"
 #include "avatar_telemanip/station/station_description.h"
 
@@ -10,8 +11,7 @@ namespace station {
 
 void loadAvatarArmStationParameters(const ParameterSource& source, AvatarArmStationParameters& p) {
   control::AvatarArmParameters& c = p.controller;
-  readChecked(source, "reflex_wait_s", c, c.reflex_wait_s);
-  readChecked(source, "recover_retry_s", c, c.recover_retry_s);
+  readReflexRecoveryKeys(source, c);
   readChecked(source, "max_torque_step_nm", c, c.max_torque_step_nm);
   readChecked(source, "effort_limit_fraction", c, c.effort_limit_fraction);
   readChecked(source, "velocity_feedforward", c, c.velocity_feedforward);
@@ -19,7 +19,7 @@ void loadAvatarArmStationParameters(const ParameterSource& source, AvatarArmStat
   readChecked(source, "tuning_time_constant_s", c, c.tuning_time_constant_s);
   readChecked(source, "future_stamp_tolerance_s", c, c.command.future_stamp_tolerance_s);
   readChecked(source, "max_command_age_s", c, c.command.max_command_age_s);
-  readOptional(source, "ft_tare_samples", p.ft_tare_samples, 1, 100000);
+  readTareSamples(source, p.ft_tare_samples);
 }
 
 AvatarArmStation::AvatarArmStation(const std::string& urdf_xml, plant::Side side,

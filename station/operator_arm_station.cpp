@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "avatar_telemanip/control/ft_calibration.h"
+#include "avatar_telemanip/station/arm_station_keys.h"
 #include "avatar_telemanip/station/checked_read.h"
 #include "avatar_telemanip/station/station_description.h"
 
@@ -17,9 +18,8 @@ void loadOperatorArmStationParameters(const ParameterSource& source,
   readChecked(source, "torque_rate_limit_nm_per_s", c, c.torque_rate_limit_nm_per_s);
   readChecked(source, "fault_decay_time_s", c, c.fault_decay_time_s);
   readChecked(source, "tuning_time_constant_s", c, c.tuning_time_constant_s);
-  readChecked(source, "reflex_wait_s", c, c.reflex_wait_s);
-  readChecked(source, "recover_retry_s", c, c.recover_retry_s);
-  readOptional(source, "ft_tare_samples", p.ft_tare_samples, 1, 100000);
+  readReflexRecoveryKeys(source, c);
+  readTareSamples(source, p.ft_tare_samples);
 }
 
 OperatorArmStation::OperatorArmStation(const std::string& operator_xml,

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "avatar_telemanip/plant/enum_names.h"
+
 namespace avatar_telemanip {
 namespace system {
 
@@ -293,19 +295,12 @@ std::vector<Vector7d> generateFtCalibrationPoses(const plant::ArmModel& model_to
 }
 
 const char* toString(FtCalibrationPhase phase) {
-  switch (phase) {
-    case FtCalibrationPhase::kMoving:
-      return "moving";
-    case FtCalibrationPhase::kSettling:
-      return "settling";
-    case FtCalibrationPhase::kAveraging:
-      return "averaging";
-    case FtCalibrationPhase::kCollected:
-      return "collected";
-    case FtCalibrationPhase::kFailed:
-      return "failed";
-  }
-  return "unknown";
+  static constexpr EnumName<FtCalibrationPhase> kNames[] = {
+      {FtCalibrationPhase::kMoving, "moving"},       {FtCalibrationPhase::kSettling, "settling"},
+      {FtCalibrationPhase::kAveraging, "averaging"}, {FtCalibrationPhase::kCollected, "collected"},
+      {FtCalibrationPhase::kFailed, "failed"},
+  };
+  return nameOf(phase, kNames);
 }
 
 FtCalibrationProcedure::FtCalibrationProcedure(const plant::ArmModel& model_to_hand,

@@ -1,10 +1,12 @@
 // Message <-> struct conversions the arm nodelets share: wrenches (geometry_msgs/Wrench, force
-// then torque) and the robot state's joints. Allocation-free (the 1 kHz path uses them).
+// then torque), the robot state's joints and the command that answers a state. Allocation-free
+// (the 1 kHz path uses them), but for the command's pool prototype.
 #pragma once
 
 #include <Eigen/Core>
 #include <geometry_msgs/Wrench.h>
 
+#include "avatar_telemanip/ArmCommand.h"
 #include "avatar_telemanip/ArmState.h"
 #include "avatar_telemanip/plant/types.h"
 
@@ -32,6 +34,22 @@ inline void jointsFromMsg(const ArmState& msg, Vector7d& q_rad, Vector7d& qd_rad
     q_rad[j] = msg.q[j];
     qd_rad_per_s[j] = msg.dq[j];
   }
+}
+
+/// An ArmCommand with room for the arm's torques: the prototype of a command pool.
+inline ArmCommand commandPrototype() {
+  ArmCommand command;
+  command.tau.assign(kArmDof, 0.0);
+  return command;
+}
+
+/// `command` (from commandPrototype()) as the answer to `state`: its stamp and tick, by which the
+/// plant pairs the two, and the torques [Nm].
+inline void answerState(const ArmState& state, const Vector7d& tau_nm, ArmCommand& command) {
+  command.header.stamp = state.header.stamp;
+  command.tick = state.tick;
+  for (int j = 0; j < kArmDof; ++j)
+    command.tau[j] = tau_nm[j];
 }
 
 }  // namespace nodelets

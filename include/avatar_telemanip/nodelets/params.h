@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include <ros/console.h>
 #include <ros/node_handle.h>
 
 #include <Eigen/Core>
@@ -76,6 +77,19 @@ void readOptionalVector(const ros::NodeHandle& nh, const std::string& name,
                          std::to_string(N) + " values, has " + std::to_string(v.size()));
   }
   for (int i = 0; i < N; ++i) value[i] = v[static_cast<size_t>(i)];
+}
+
+/// Runs a nodelet's configuration step (reading its parameters and building what they describe).
+/// What it throws is logged as fatal under the nodelet's name (its getName()), prefixed with
+/// `label`, and thrown on, so that the manager refuses the nodelet with the reason in the log.
+template <typename Configure>
+void configureOrFail(const std::string& nodelet_name, const char* label, Configure&& configure) {
+  try {
+    configure();
+  } catch (const std::exception& e) {
+    ROS_FATAL_NAMED(nodelet_name, "%s: %s", label, e.what());
+    throw;
+  }
 }
 
 }  // namespace nodelets
