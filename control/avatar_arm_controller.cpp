@@ -5,6 +5,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "avatar_telemanip/control/parameter_checks.h"
+#include "avatar_telemanip/plant/enum_names.h"
+
 namespace avatar_telemanip {
 namespace control {
 
@@ -34,11 +37,8 @@ AvatarArmTuning fromVector(const TuningVector& v) {
 }
 
 void requireRange(const char* name, double value, double lo, double hi, const char* unit) {
-  if (!(value >= lo && value <= hi)) {
-    throw std::invalid_argument(std::string(name) + " = " + std::to_string(value) +
-                                " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                                "] " + unit);
-  }
+  if (!(value >= lo && value <= hi))
+    valueOutside(name, value, "[" + std::to_string(lo) + ", " + std::to_string(hi) + "] " + unit);
 }
 
 void requirePose(const char* name, const Eigen::Isometry3d& pose) {
@@ -54,25 +54,16 @@ std::int64_t toNs(double seconds) {
   return static_cast<std::int64_t>(std::llround(seconds * 1e9));
 }
 
-const AvatarArmParameters& validated(const AvatarArmParameters& parameters) {
-  parameters.validate();
-  return parameters;
-}
-
 }  // namespace
 
 const char* toString(AvatarArmState state) {
-  switch (state) {
-    case AvatarArmState::kHolding:
-      return "holding";
-    case AvatarArmState::kFadingIn:
-      return "fading in";
-    case AvatarArmState::kFollowing:
-      return "following";
-    case AvatarArmState::kStopped:
-      return "stopped";
-  }
-  return "unknown";
+  static constexpr EnumName<AvatarArmState> kNames[] = {
+      {AvatarArmState::kHolding, "holding"},
+      {AvatarArmState::kFadingIn, "fading in"},
+      {AvatarArmState::kFollowing, "following"},
+      {AvatarArmState::kStopped, "stopped"},
+  };
+  return nameOf(state, kNames);
 }
 
 SafetyStopKind safetyStopKind(plant::ReflexReason reason) {
@@ -92,19 +83,12 @@ SafetyStopKind safetyStopKind(plant::ReflexReason reason) {
 }
 
 const char* toString(SafetyStopKind kind) {
-  switch (kind) {
-    case SafetyStopKind::kTorque:
-      return "torque";
-    case SafetyStopKind::kVelocity:
-      return "velocity";
-    case SafetyStopKind::kForce:
-      return "force";
-    case SafetyStopKind::kCommunication:
-      return "communication";
-    case SafetyStopKind::kOther:
-      return "other";
-  }
-  return "unknown";
+  static constexpr EnumName<SafetyStopKind> kNames[] = {
+      {SafetyStopKind::kTorque, "torque"}, {SafetyStopKind::kVelocity, "velocity"},
+      {SafetyStopKind::kForce, "force"},   {SafetyStopKind::kCommunication, "communication"},
+      {SafetyStopKind::kOther, "other"},
+  };
+  return nameOf(kind, kNames);
 }
 
 std::uint64_t SafetyStopCounters::total() const {
@@ -116,17 +100,13 @@ std::uint64_t SafetyStopCounters::total() const {
 }
 
 const char* toString(AvatarArmStatus status) {
-  switch (status) {
-    case AvatarArmStatus::kOk:
-      return "ok";
-    case AvatarArmStatus::kInvalidRobotState:
-      return "invalid robot state";
-    case AvatarArmStatus::kModelRefused:
-      return "model refused the joint state";
-    case AvatarArmStatus::kNonFiniteTerm:
-      return "non-finite control term";
-  }
-  return "unknown";
+  static constexpr EnumName<AvatarArmStatus> kNames[] = {
+      {AvatarArmStatus::kOk, "ok"},
+      {AvatarArmStatus::kInvalidRobotState, "invalid robot state"},
+      {AvatarArmStatus::kModelRefused, "model refused the joint state"},
+      {AvatarArmStatus::kNonFiniteTerm, "non-finite control term"},
+  };
+  return nameOf(status, kNames);
 }
 
 void AvatarArmTuning::validate() const {
@@ -159,6 +139,14 @@ void AvatarArmParameters::validate() const {
   requireRange("max_command_angular_speed_rad_per_s", max_command_angular_speed_rad_per_s, 0.1,
                1000.0, "rad/s");
   requireRange("goal_acceleration_cutoff_hz", goal_acceleration_cutoff_hz, 1.0, 200.0, "Hz");
+  goal_limits.validate();
+  for (int i = 0; i < 3; ++i) {
+    requireRange("workspace_min_m", workspace_min_m[i], -10.0, 10.0, "m");
+    requireRange("workspace_max_m", workspace_max_m[i], workspace_min_m[i] + 0.01, 10.0,
+                 "m (and at least 1 cm above workspace_min_m)");
+  }
+  requireRange("max_position_error_m", max_position_error_m, 1e-3, 1.0, "m");
+  requireRange("max_orientation_error_rad", max_orientation_error_rad, 1e-3, M_PI, "rad");
   requireRange("extrapolation_time_constant_s", extrapolation_time_constant_s, 0.002, 0.1, "s");
   requireRange("extrapolation_coast_s", extrapolation_coast_s, 0.0, 0.05, "s");
   requireRange("cartesian_mass_regularisation", cartesian_mass_regularisation, 0.0, 1e-2, "");
@@ -185,6 +173,7 @@ AvatarArmController::AvatarArmController(const plant::ArmModel& model,
       pose_base_torso_(parameters.pose_torso_base.inverse()),
       validator_(parameters.command),
       impedance_(parameters.cartesian_mass_regularisation),
+      limiter_(parameters.goal_limits),
       tuning_(parameters.tuning_time_constant_s,
               parameters.control_period_s,
               toVector(parameters.tuning)),
@@ -218,6 +207,8 @@ AvatarArmController::AvatarArmController(const plant::ArmModel& model,
                                   std::to_string(hi) + "] rad");
     }
   }
+  impedance_.setErrorLimits(parameters_.max_position_error_m,
+                            parameters_.max_orientation_error_rad);
   output_stage_.emplace(effort_limit_nm_, parameters_.max_torque_step_nm,
                         parameters_.fault_decay_time_s, parameters_.control_period_s);
   law_input_.nullspace_goal_rad = parameters_.nullspace_posture_rad;
@@ -408,6 +399,8 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
   out_.tau_na_nm = impedance_.nullspaceTorque();
   out_.tau_ca_nm = coriolis_nm_;
   out_.pose_error = impedance_.poseError();
+  if (impedance_.errorSaturated())
+    ++diagnostics_.error_saturated_ticks;
   out_.status = AvatarArmStatus::kOk;
   finish(tau_nm);
   fillFeedback(state);
@@ -426,7 +419,13 @@ void AvatarArmController::takeCommand(std::int64_t now_ns) {
     diagnostics_.last_rejection = status;
     return;
   }
-  const Eigen::Vector3d position_m = pose_base_torso_ * command_scratch_.position_torso_hand_m;
+  const Eigen::Vector3d& commanded = command_scratch_.position_torso_hand_m;
+  const Eigen::Vector3d in_box =
+      commanded.cwiseMax(parameters_.workspace_min_m).cwiseMin(parameters_.workspace_max_m);
+  diagnostics_.last_command_clamped = in_box != commanded;
+  if (diagnostics_.last_command_clamped)
+    ++diagnostics_.commands_clamped;
+  const Eigen::Vector3d position_m = pose_base_torso_ * in_box;
   Eigen::Quaterniond orientation =
       Eigen::Quaterniond(pose_base_torso_.linear()) * command_scratch_.orientation_torso_hand;
   orientation.normalize();
@@ -492,6 +491,7 @@ void AvatarArmController::enterHolding(const Eigen::Vector3d& position_m,
   hold_feedforward_scale_ = 0.0;
   goal_position_m_ = position_m;
   goal_orientation_ = orientation;
+  limiter_.reset(position_m, orientation);
 }
 
 void AvatarArmController::enterFade(const Eigen::Vector3d& position_m,
@@ -500,6 +500,7 @@ void AvatarArmController::enterFade(const Eigen::Vector3d& position_m,
   fade_.start(position_m, orientation);
   goal_position_m_ = position_m;
   goal_orientation_ = orientation;
+  limiter_.reset(position_m, orientation);
   ++diagnostics_.fades_started;
 }
 
@@ -555,6 +556,29 @@ void AvatarArmController::updateGoal(std::int64_t now_ns, double dt_s) {
       break;
     case AvatarArmState::kStopped:
       break;
+  }
+  const bool was_limited = limited_;
+  limited_ = false;
+  if (state_ == AvatarArmState::kFollowing) {
+    // The goal's own motion as the commands give it (zero for steps faster than a hand).
+    const Vector6d commanded_twist =
+        extrapolating_ ? extrapolated_twist_
+                       : Vector6d(command_twist_filter_.value() +
+                                  derivative_lag_s_ * command_acceleration_filter_.value());
+    limited_ = limiter_.update(goal_position_m_, goal_orientation_, commanded_twist, dt_s);
+    goal_position_m_ = limiter_.position();
+    goal_orientation_ = limiter_.orientation();
+    if (limited_) {
+      ++diagnostics_.goal_limited_ticks;
+      if (!was_limited)
+        ++diagnostics_.goal_limit_episodes;
+    }
+  } else {
+    // Holding, or fading in: the fade is its own bounded path (from the held pose to the
+    // target over fade_time_s); the limiter starts from its goal when following begins. (Limiting
+    // the fade too held back the fade after a reflex while the operator waved, the target
+    // turning at over 2.5 rad/s, and cost the prediction its effect: test_teleop_operator.)
+    limiter_.reset(goal_position_m_, goal_orientation_);
   }
   if (state_ == AvatarArmState::kFadingIn || state_ == AvatarArmState::kFollowing) {
     feedback_.has_applied_command = true;
@@ -675,6 +699,19 @@ void AvatarArmController::fillFeedForward(double dt_s) {
     // 1 up to second order in s tau.
     acceleration = command_acceleration_filter_.value();
     twist = command_twist_filter_.value() + derivative_lag_s_ * acceleration;
+  }
+  // Where the limiter holds the goal back, the goal's motion is its path's. (Elsewhere the
+  // commands' twist is bounded by max_command_speed_m_per_s and ..._angular_speed; bounding it and
+  // its acceleration also by the limiter's passing bounds cost accuracy in contact and at the
+  // avatar's velocity limits: main job 1.420 -> 1.432 mm, waving at 1 ms each way 1 -> 2 avatar
+  // velocity reflexes with the prediction, test_teleop_operator.)
+  if (limited_ && limiter_.translationLimited()) {
+    twist.head<3>() = limiter_.twist().head<3>();
+    acceleration.head<3>() = limiter_.acceleration().head<3>();
+  }
+  if (limited_ && limiter_.rotationLimited()) {
+    twist.tail<3>() = limiter_.twist().tail<3>();
+    acceleration.tail<3>() = limiter_.acceleration().tail<3>();
   }
   law_input_.goal_twist = (feedforward_scale_ * parameters_.velocity_feedforward) * twist;
   law_input_.goal_acceleration =

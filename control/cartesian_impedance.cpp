@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -55,11 +56,25 @@ bool inverseSpd(const Eigen::Matrix<double, N, N>& a, Eigen::Matrix<double, N, N
 
 }  // namespace
 
-CartesianImpedance::CartesianImpedance(double regularisation) : regularisation_(regularisation) {
+CartesianImpedance::CartesianImpedance(double regularisation)
+    : regularisation_(regularisation),
+      max_position_error_m_(std::numeric_limits<double>::infinity()),
+      max_orientation_error_rad_(std::numeric_limits<double>::infinity()) {
   if (!(regularisation >= 0.0 && std::isfinite(regularisation))) {
     throw std::invalid_argument("CartesianImpedance regularisation = " +
                                 std::to_string(regularisation) + " must be finite and >= 0");
   }
+}
+
+void CartesianImpedance::setErrorLimits(double max_position_error_m,
+                                        double max_orientation_error_rad) {
+  if (!(max_position_error_m > 0.0) || !(max_orientation_error_rad > 0.0)) {
+    throw std::invalid_argument("CartesianImpedance error limits " +
+                                std::to_string(max_position_error_m) + " m, " +
+                                std::to_string(max_orientation_error_rad) + " rad must be > 0");
+  }
+  max_position_error_m_ = max_position_error_m;
+  max_orientation_error_rad_ = max_orientation_error_rad;
 }
 
 Eigen::Vector3d CartesianImpedance::orientationError(const Eigen::Quaterniond& current,
@@ -118,8 +133,22 @@ bool CartesianImpedance::compute(const CartesianImpedanceInput& in,
     damping_[i] = 2.0 * gains.damping_ratio * std::sqrt(std::max(0.0, stiffness[i] * axis_mass));
   }
 
+  // The error the stiffness acts on, each part shortened to its limit.
+  Vector6d spring_error = pose_error_;
+  error_saturated_ = false;
+  const double position_error = pose_error_.head<3>().norm();
+  if (position_error > max_position_error_m_) {
+    spring_error.head<3>() *= max_position_error_m_ / position_error;
+    error_saturated_ = true;
+  }
+  const double orientation_error = pose_error_.tail<3>().norm();
+  if (orientation_error > max_orientation_error_rad_) {
+    spring_error.tail<3>() *= max_orientation_error_rad_ / orientation_error;
+    error_saturated_ = true;
+  }
+
   // Eq. (10), with the goal's motion fed forward.
-  wrench_ = -stiffness.cwiseProduct(pose_error_) - damping_.cwiseProduct(twist_ - in.goal_twist);
+  wrench_ = -stiffness.cwiseProduct(spring_error) - damping_.cwiseProduct(twist_ - in.goal_twist);
   wrench_.noalias() += lambda_ * (in.goal_acceleration - in.hand_bias_acceleration);
   tau_task_nm_.noalias() = in.jacobian.transpose() * wrench_;
 

@@ -76,7 +76,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle input_nh = inputs_.handle(nh);  // ordered in the synchronized simulation
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    try {
+    configureOrFail(getName(), "AvatarArm", [&] {
       side_ = readSide(pnh);
       const std::string prefix = "avatar/" + side_ + "/";
       const std::string urdf_xml = readRequired<std::string>(nh, "robot_description");
@@ -84,21 +84,20 @@ class AvatarArmNodelet : public nodelet::Nodelet {
       readOptionalVector<7>(nh, "station/arms/" + side_ + "/home", home);
       station::AvatarArmStationParameters p;
       station::loadAvatarArmStationParameters(RosParameterSource(pnh), p);
+      // The workspace box (torso frame) of the station file, when it has one.
+      const std::string box = "station/arms/" + side_ + "/workspace/";
+      readOptionalVector<3>(nh, box + "min", p.controller.workspace_min_m);
+      readOptionalVector<3>(nh, box + "max", p.controller.workspace_max_m);
       std::string calibration_file;
       readOptional(pnh, "ft_calibration_file", calibration_file);
       if (!calibration_file.empty())
         p.calibration = loadCalibration(pnh, calibration_file, prefix + "ft_sensor");
       station_ = std::make_unique<station::AvatarArmStation>(
           urdf_xml, side_ == "left" ? plant::Side::kLeft : plant::Side::kRight, home, p);
-    } catch (const std::exception& e) {
-      NODELET_FATAL("AvatarArm: %s", e.what());
-      throw;
-    }
+    });
 
     // --- preallocate ---------------------------------------------------------------------
-    ArmCommand command_prototype;
-    command_prototype.tau.assign(kArmDof, 0.0);
-    command_pool_.init(32, command_prototype);
+    command_pool_.init(32, commandPrototype());
     AvatarFeedback feedback_prototype;
     feedback_prototype.header.frame_id = "hand";
     feedback_pool_.init(32, feedback_prototype);
@@ -148,10 +147,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
       tare_done_at_ = ros::WallTime::now();
 
     boost::shared_ptr<ArmCommand> command = command_pool_.acquire();
-    command->header.stamp = msg->header.stamp;
-    command->tick = msg->tick;
-    for (int j = 0; j < kArmDof; ++j)
-      command->tau[j] = out.tau_nm[j];
+    answerState(*msg, out.tau_nm, *command);
     command_pub_.publish(boost::shared_ptr<const ArmCommand>(command));
     if (out.request_recover)
       recover_caller_.request();
@@ -266,6 +262,10 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     status.add("model refusals", d.model_refusals);
     status.add("non-finite terms", d.non_finite_terms);
     status.add("command timeouts", d.command_timeouts);
+    status.add("commands outside the workspace (clamped)", d.commands_clamped);
+    status.add("goal limited: episodes", d.goal_limit_episodes);
+    status.add("goal limited: ticks", d.goal_limited_ticks);
+    status.add("pose error saturated: ticks", d.error_saturated_ticks);
     status.add("recover requests", d.recover_requests);
     status.add("automatic recovery capped", d.recovery_capped);
     status.add("F/T samples rejected", d.sensor_samples_rejected);
@@ -280,6 +280,9 @@ class AvatarArmNodelet : public nodelet::Nodelet {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "stopped by a safety reflex");
     } else if (d.publisher_conflict) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "two publishers command the arm");
+    } else if (d.last_command_clamped) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                     "the commanded hand pose is outside the workspace box (clamped)");
     } else if (rate_hz < 900.0) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "robot states below 1 kHz");
     } else {

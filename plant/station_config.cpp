@@ -92,6 +92,13 @@ StationSimulatorConfig StationSimulatorConfig::load(StationKind kind,
     }
     c.home_q[s] = readVector7(home, station_file + ": " + where);
     c.end_effector[s] = arm["end_effector"] ? arm["end_effector"].as<std::string>() : "";
+    if (const YAML::Node box = arm["workspace"]) {
+      const std::string what = station_file + ": arms." + side + ".workspace";
+      c.workspace_min_m[s] = readVector3(box["min"], what + ".min");
+      c.workspace_max_m[s] = readVector3(box["max"], what + ".max");
+      if (!((c.workspace_max_m[s] - c.workspace_min_m[s]).array() >= 0.01).all())
+        throw std::invalid_argument(what + ": max must exceed min by at least 1 cm on every axis");
+    }
     c.ft[s].seed =
         1000 + 17 * static_cast<std::uint64_t>(s) + (kind == StationKind::kAvatar ? 0 : 5);
   }

@@ -25,6 +25,14 @@ void loadAvatarArmStationParameters(const ParameterSource& source, AvatarArmStat
   readChecked(source, "acceleration_feedforward", c, c.acceleration_feedforward);
   readChecked(source, "future_stamp_tolerance_s", c, c.command.future_stamp_tolerance_s);
   readChecked(source, "max_command_age_s", c, c.command.max_command_age_s);
+  readChecked(source, "goal_max_speed_m_per_s", c, c.goal_limits.max_speed_m_per_s);
+  readChecked(source, "goal_max_acceleration_m_per_s2", c, c.goal_limits.max_acceleration_m_per_s2);
+  readChecked(source, "goal_max_angular_speed_rad_per_s", c,
+              c.goal_limits.max_angular_speed_rad_per_s);
+  readChecked(source, "goal_max_angular_acceleration_rad_per_s2", c,
+              c.goal_limits.max_angular_acceleration_rad_per_s2);
+  readChecked(source, "max_position_error_m", c, c.max_position_error_m);
+  readChecked(source, "max_orientation_error_rad", c, c.max_orientation_error_rad);
   readWristSensorKeys(source, p);
 }
 

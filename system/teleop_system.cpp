@@ -159,6 +159,8 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
     // Avatar arm: the station the AvatarArm nodelet runs, with the same parameters.
     station::AvatarArmStationParameters ap;
     ap.controller = config_.avatar_arm;
+    ap.controller.workspace_min_m = avatar_config.workspace_min_m[s];
+    ap.controller.workspace_max_m = avatar_config.workspace_max_m[s];
     if (config_.use_station_config)
       station::loadAvatarArmStationParameters(*avatar_params.section(name + "_arm"), ap);
     if (config_.avatar_velocity_feedforward)

@@ -61,15 +61,23 @@ torso:
 # 0.45 m in front the fingers of the right hand reached into the vase where the vase tasks place
 # it (0.58 m, 0.27 m right). The joints are the inverse-kinematics solution farthest from the
 # limits for the hand 0.45 m in front and 0.30 m below, moved with it by warm-started solves.
+#
+# workspace: the box the arm's hand commands are clamped to, in avatar/torso [m] (the avatar
+# controllers; a command outside is clamped onto it and counted in diagnostics). It holds every
+# hand pose of the recorded operator workspace (config/workspace/: x 0.07-0.65, y -0.26-0.83 for
+# the left hand, z -0.60-0.52) with 5-15 cm to spare, and keeps the hand out of the space behind
+# the shoulders and across the other arm's side.
 arms:
   left:
     end_effector: sih
     mount: {xyz: [0.0, 0.10, 0.0], rpy: [0.0, 1.3089969389957472, 1.3089969389957472]}
     home: [0.6369, 0.9776, -0.8024, -2.5228, -1.5997, 1.9579, 0.6833]  # [rad], joint1..joint7
+    workspace: {min: [-0.05, -0.35, -0.65], max: [0.80, 0.90, 0.60]}
   right:
     end_effector: svh
     mount: {xyz: [0.0, -0.10, 0.0], rpy: [0.0, 1.3089969389957472, -1.3089969389957472]}
     home: [-0.6369, 0.9776, 0.8024, -2.5228, 1.5997, 1.9579, -0.6833]
+    workspace: {min: [-0.05, -0.90, -0.65], max: [0.80, 0.35, 0.60]}
 
 table:
   # A table in front of the robot, in avatar/world [m]: the top's centre and its size. The top

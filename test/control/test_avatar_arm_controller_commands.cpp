@@ -93,10 +93,17 @@ class BadCommandTest : public ::testing::Test {
 };
 
 // A 3 cm step of the command in one tick (below the 5 cm jump threshold, 30 m/s if it were
-// motion): the impedance takes the hand over to it; nothing is fed forward from it. With the
-// speed bound lifted the differentiated step drives the hand faster (the torque's rate limit
-// bounds how much: 0.32 against 0.25 m/s on the model plant).
-double peakSpeedAfterAStep(double max_command_speed_m_per_s, bool* followed) {
+// motion): nothing is fed forward from it as motion; the goal limiter takes the goal over to it
+// on a path within its speed and acceleration bounds, which is what is fed forward. With the
+// commands' speed bound lifted (the step differentiated as motion), the feed-forward is still
+// bounded by the limiter's bounds.
+struct StepResult {
+  double peak_speed_m_per_s = 0.0;
+  bool followed = true;
+  std::uint64_t limit_episodes = 0;
+};
+
+StepResult peakSpeedAfterAStep(double max_command_speed_m_per_s) {
   Loop loop("left", [&](control::AvatarArmParameters& p) {
     p.max_command_speed_m_per_s = max_command_speed_m_per_s;
   });
@@ -109,31 +116,37 @@ double peakSpeedAfterAStep(double max_command_speed_m_per_s, bool* followed) {
     loop.submit(makeCommand(goal.position_m, goal.orientation, loop.plant().stampNs(), ++sequence));
     loop.tick(false);
   }
+  const std::uint64_t episodes_before = loop.controller().diagnostics().goal_limit_episodes;
   goal.position_m += Eigen::Vector3d(0.0, 0.03, 0.0);
   Eigen::Vector3d previous = loop.handInTorso().translation();
-  double peak = 0.0;
-  *followed = true;
+  StepResult r;
   for (int i = 0; i < 1000; ++i) {
     loop.submit(makeCommand(goal.position_m, goal.orientation, loop.plant().stampNs(), ++sequence));
-    *followed = *followed && loop.tick(false).state == AvatarArmState::kFollowing;
+    r.followed = r.followed && loop.tick(false).state == AvatarArmState::kFollowing;
     const Eigen::Vector3d hand = loop.handInTorso().translation();
-    peak = std::max(peak, (hand - previous).norm() / kControlPeriodS);
+    r.peak_speed_m_per_s = std::max(r.peak_speed_m_per_s, (hand - previous).norm() / kControlPeriodS);
     previous = hand;
   }
-  *followed = *followed && (loop.handInTorso().translation() - goal.position_m).norm() < 3e-3;
-  return peak;
+  r.followed = r.followed && (loop.handInTorso().translation() - goal.position_m).norm() < 3e-3;
+  r.limit_episodes = loop.controller().diagnostics().goal_limit_episodes - episodes_before;
+  return r;
 }
 
-TEST(CommandStep, AStepFasterThanAHandIsNotFedForward) {
-  bool bounded_followed = false, unbounded_followed = false;
-  const double bounded = peakSpeedAfterAStep(3.0, &bounded_followed);
-  const double unbounded = peakSpeedAfterAStep(100.0, &unbounded_followed);
+TEST(CommandStep, AStepFasterThanAHandIsFollowedWithinTheGoalBounds) {
+  const StepResult bounded = peakSpeedAfterAStep(3.0);
+  const StepResult unbounded = peakSpeedAfterAStep(100.0);
   std::printf(
-      "FIGURE: 3 cm command step: hand peak speed %.3f m/s (feed-forward from it: %.3f "
-      "m/s)\n",
-      bounded, unbounded);
-  EXPECT_TRUE(bounded_followed) << "the arm did not follow to the step's goal";
-  EXPECT_LT(bounded, 0.9 * unbounded);
+      "FIGURE: 3 cm command step: hand peak speed %.3f m/s (the step differentiated as motion: "
+      "%.3f m/s); goal limiter episodes %llu / %llu\n",
+      bounded.peak_speed_m_per_s, unbounded.peak_speed_m_per_s,
+      static_cast<unsigned long long>(bounded.limit_episodes),
+      static_cast<unsigned long long>(unbounded.limit_episodes));
+  const double bound = 1.1 * control::GoalLimiterParameters{}.catch_up_speed_m_per_s;
+  EXPECT_TRUE(bounded.followed) << "the arm did not follow to the step's goal";
+  EXPECT_TRUE(unbounded.followed) << "the arm did not follow to the step's goal";
+  EXPECT_EQ(bounded.limit_episodes, 1u);
+  EXPECT_LT(bounded.peak_speed_m_per_s, bound);
+  EXPECT_LT(unbounded.peak_speed_m_per_s, bound);
 }
 
 // A link outage of 1 s while the operator's hand moved 5 cm, then the link delivers its buffer

@@ -110,6 +110,40 @@ TEST(CartesianImpedance, AtRestTheTaskTorqueIsJacobianTransposeOfMinusStiffnessT
   }
 }
 
+TEST(CartesianImpedance, TheStiffnessActsOnTheErrorSaturatedAtItsLimits) {
+  // A goal 1 m and 1 rad away, the limits 5 cm and 0.3 rad: the spring force is the stiffness
+  // times the limit along the error; poseError() reports the whole error.
+  RandomArm arm(5);
+  for (int trial = 0; trial < 50; ++trial) {
+    CartesianImpedanceInput in = arm.input();
+    in.qd_rad_per_s.setZero();
+    const Eigen::Vector3d direction = (in.goal_position_m - in.position_m).normalized();
+    in.goal_position_m = in.position_m + 1.0 * direction;
+    in.goal_orientation =
+        Eigen::Quaterniond(Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitX())) * in.orientation;
+    CartesianImpedance law;
+    law.setErrorLimits(0.05, 0.3);
+    ASSERT_TRUE(law.compute(in, gains()));
+    EXPECT_TRUE(law.errorSaturated());
+    EXPECT_NEAR(law.poseError().head<3>().norm(), 1.0, 1e-12);
+    EXPECT_NEAR(law.wrench().head<3>().norm(), 2000.0 * 0.05, 1e-9);
+    EXPECT_NEAR(law.wrench().tail<3>().norm(), 80.0 * 0.3, 1e-9);
+    EXPECT_NEAR(law.wrench().head<3>().normalized().dot(direction), 1.0, 1e-12);
+    // Within the limits nothing changes.
+    CartesianImpedance unlimited;
+    in.goal_position_m = in.position_m + 0.04 * direction;
+    in.goal_orientation =
+        Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX())) * in.orientation;
+    ASSERT_TRUE(law.compute(in, gains()));
+    ASSERT_TRUE(unlimited.compute(in, gains()));
+    EXPECT_FALSE(law.errorSaturated());
+    EXPECT_EQ(law.taskTorque(), unlimited.taskTorque());
+  }
+  CartesianImpedance law;
+  EXPECT_THROW(law.setErrorLimits(0.0, 0.3), std::invalid_argument);
+  EXPECT_THROW(law.setErrorLimits(0.05, NAN), std::invalid_argument);
+}
+
 TEST(CartesianImpedance, DampingIsTheRatioTimesCriticalDampingOfTheMassEachAxisMoves) {
   RandomArm arm(3);
   CartesianImpedanceInput in = arm.input();

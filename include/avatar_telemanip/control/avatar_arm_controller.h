@@ -41,6 +41,16 @@
 // of its twist, 5 % with the defaults, then decays in the hold instead of vanishing). The next
 // command replaces the extrapolation.
 //
+// Goal bounds (what a runaway goal meets; the operator's own motion passes them unaltered):
+//  - a command outside the arm's workspace box (torso frame, from the station file) is clamped
+//    onto the box, and counted;
+//  - the goal of each tick while following passes the GoalLimiter (goal_limiter.h; the fade-in
+//    is a bounded path of its own, and a jump restarts it): a goal that moves faster
+//    than its speed bound (a step below the jump threshold, a stream of them, a re-targeting
+//    publisher) is followed on a speed- and acceleration-bounded path, which is then what is fed
+//    forward;
+//  - the stiffness acts on a saturated pose error (max_position_error_m, max_orientation_error_rad).
+//
 // Output: clamped to the effort limits, changed by at most max_torque_step_nm per tick, never
 // non-finite. A robot state that is not finite or not newer than the last one, a model refusal
 // or a non-finite term holds the last output, decaying linearly to zero over
@@ -76,6 +86,7 @@
 #include "avatar_telemanip/control/feedback_validator.h"
 #include "avatar_telemanip/control/fixed_name.h"
 #include "avatar_telemanip/control/ft_calibration.h"
+#include "avatar_telemanip/control/goal_limiter.h"
 #include "avatar_telemanip/control/low_pass_filter.h"
 #include "avatar_telemanip/control/pose_command_validator.h"
 #include "avatar_telemanip/control/pose_interpolation.h"
@@ -165,6 +176,17 @@ struct AvatarArmParameters {
   double max_command_speed_m_per_s = 3.0;
   double max_command_angular_speed_rad_per_s = 10.0;
   double goal_acceleration_cutoff_hz = 20.0;
+  /// Speed and acceleration bounds of the goal (and of what is fed forward).
+  GoalLimiterParameters goal_limits;
+  /// The box the hand commands are clamped to, in the torso frame of the commands [m]; the
+  /// station file's arms/<side>/workspace. The default box holds every pose a Panda reaches.
+  Eigen::Vector3d workspace_min_m = Eigen::Vector3d::Constant(-2.0);
+  Eigen::Vector3d workspace_max_m = Eigen::Vector3d::Constant(2.0);
+  /// The largest pose error the stiffness acts on: with the default gains 100 N and 45 Nm, above
+  /// what the tracking needs (errors of a few mm) and below the arm's effort limits, (0, 1] m,
+  /// (0, pi] rad.
+  double max_position_error_m = 0.05;
+  double max_orientation_error_rad = 0.3;
   /// [s] T of the goal's stop between commands: 15 ms slows a goal moving at 0.3 m/s to 16 mm/s
   /// (5 %) by the 100 ms timeout, 14 mm past the last command, the torque changing by under
   /// 0.75 Nm per tick while it brakes (tests' plant).
@@ -263,6 +285,11 @@ struct AvatarArmDiagnostics {
   std::uint64_t command_timeouts = 0;  // following/fading -> holding for lack of commands
   std::uint64_t fades_started = 0;
   std::uint64_t goal_jumps = 0;  // fades started by a jump while following
+  std::uint64_t commands_clamped = 0;      // commands outside the workspace box
+  bool last_command_clamped = false;       // the latest accepted command was
+  std::uint64_t goal_limited_ticks = 0;    // ticks the goal limiter held the goal back
+  std::uint64_t goal_limit_episodes = 0;   // times it began to
+  std::uint64_t error_saturated_ticks = 0; // ticks the pose error was saturated
   std::uint64_t recover_requests = 0;
   bool recovery_capped = false;  // contact stops reached max_contact_stops: stopped until released
   std::uint64_t tunings_applied = 0;
@@ -345,6 +372,8 @@ class AvatarArmController {
   PoseCommandValidator validator_;
   CartesianImpedance impedance_;
   PoseInterpolation fade_;
+  GoalLimiter limiter_;
+  bool limited_ = false;  // the limiter held the goal back on the last tick
 
   RealtimeBuffer<PoseCommand> command_buffer_;
   RealtimeBuffer<ForceTorqueSample> sensor_buffer_;

@@ -7,7 +7,9 @@
 //
 //  - J: zero Jacobian of the hand frame (rows: linear, angular; base frame), M: joint mass matrix.
 //  - dp = [p - p_goal; log(R R_goal^T)]: position error and rotation vector, base frame.
-//  - S = diag(k_t, k_t, k_t, k_r, k_r, k_r).
+//  - S = diag(k_t, k_t, k_t, k_r, k_r, k_r). S acts on dp saturated (its translation and its
+//    rotation each shortened to at most the error limits, setErrorLimits(); none by default):
+//    a goal far from the hand pulls with at most S times the limit.
 //  - Lambda = (J M^-1 J^T)^-1, the Cartesian mass (a small diagonal regularisation keeps it finite
 //    near a singularity).
 //  - D: per Cartesian axis, the critical damping of that axis' mass-spring pair scaled by the
@@ -67,6 +69,10 @@ class CartesianImpedance {
   /// >= 0 and finite; throws std::invalid_argument otherwise.
   explicit CartesianImpedance(double regularisation = 1e-6);
 
+  /// The largest position error [m] and rotation error [rad] the stiffness acts on, both > 0
+  /// (infinity: none); throws std::invalid_argument otherwise.
+  void setErrorLimits(double max_position_error_m, double max_orientation_error_rad);
+
   /// One tick. Returns false (all outputs zero) when an input or a result is not finite.
   bool compute(const CartesianImpedanceInput& input, const CartesianImpedanceGains& gains);
 
@@ -77,6 +83,7 @@ class CartesianImpedance {
   const Vector7d& taskTorque() const { return tau_task_nm_; }       // J^T F [Nm]
   const Vector7d& nullspaceTorque() const { return tau_null_nm_; }  // [Nm]
   const Vector6d& poseError() const { return pose_error_; }         // dp [m; rad]
+  bool errorSaturated() const { return error_saturated_; }  // dp was shortened this tick
   const Vector6d& wrench() const { return wrench_; }                // F [N; Nm], base frame
   const Vector6d& twist() const { return twist_; }                  // J qd [m/s; rad/s]
   const Matrix6d& cartesianMass() const { return lambda_; }         // Lambda
@@ -84,6 +91,9 @@ class CartesianImpedance {
 
  private:
   double regularisation_;
+  double max_position_error_m_;
+  double max_orientation_error_rad_;
+  bool error_saturated_ = false;
   Matrix7d mass_inverse_ = Matrix7d::Identity();
   Eigen::Matrix<double, 7, 6> minv_jt_ = Eigen::Matrix<double, 7, 6>::Zero();
   Matrix6d lambda_ = Matrix6d::Zero();

@@ -157,6 +157,13 @@ struct StationSimulatorConfig {
   std::string source_dir;                    // package source root (config/stations, config/hands)
   std::array<Vector7d, kNumSides> home_q{};  // [rad] initial joints (from the station file)
   std::array<std::string, kNumSides> end_effector{};  // from the station file
+  /// The box each arm's hand commands are held to, in the torso frame [m] (the station file's
+  /// arms.<side>.workspace {min, max}; read for the avatar's controllers). Without one: a box
+  /// holding every pose a Panda reaches.
+  std::array<Eigen::Vector3d, kNumSides> workspace_min_m{Eigen::Vector3d::Constant(-2.0),
+                                                         Eigen::Vector3d::Constant(-2.0)};
+  std::array<Eigen::Vector3d, kNumSides> workspace_max_m{Eigen::Vector3d::Constant(2.0),
+                                                         Eigen::Vector3d::Constant(2.0)};
   // Avatar table top (station world frame): centre of the top face and size [m].
   Eigen::Vector3d table_top_centre{0.65, 0.0, 0.75};
   Eigen::Vector3d table_size{0.70, 1.20, 0.04};
