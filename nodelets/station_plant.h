@@ -132,6 +132,15 @@ class StationPlantNodelet : public nodelet::Nodelet {
   void applyFingerCommand(int side, const FingerCommand& command);
   // Diagnostics timer.
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
+  // ~inject_step_failure (only with ~fault_injection true): the next step throws.
+  bool onInjectStepFailure(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+
+  /// One simulator step, from the loop thread or the callback queue. An exception from the
+  /// simulator (or an injected one) is caught: the plant stops for good (no further step, no
+  /// state published, so the robot contract's communication reflex and the controllers' holds
+  /// take over), keeps the reason for diagnostics (ERROR, logged once from there) and the manager
+  /// goes on. Returns false once stopped. Allocates nothing.
+  bool guardedStep();
 
   // --- station_plant_real_time.cpp: the loop thread --------------------------------------------
   void loop();
@@ -207,6 +216,12 @@ class StationPlantNodelet : public nodelet::Nodelet {
   double overrun_resync_s_ = 0.01;     // [s]
   double min_answer_time_s_ = 0.0002;  // [s]
   std::atomic<std::uint64_t> overruns_{0};
+  // guardedStep(): the simulator failed (for good), and why.
+  std::atomic<bool> step_failed_{false};
+  std::atomic<bool> inject_step_failure_{false};
+  std::array<char, 256> step_failure_what_{};
+  bool step_failure_logged_ = false;  // the diagnostics thread's
+  ros::ServiceServer inject_failure_srv_;
   std::atomic<std::uint64_t> late_ticks_{0};  // ticks too soon after the last states
   // Written by the loop thread, read by the diagnostics timer: |wake-up interval - 1 ms| and how
   // late sleep_until() returned [ns].

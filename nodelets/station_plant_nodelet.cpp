@@ -259,6 +259,14 @@ void StationPlantNodelet::advertise(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
   if (simulator_->objectCount() > 0)
     objects_pub_ = nh.advertise<geometry_msgs::PoseArray>("objects", 10);
 
+  bool fault_injection = false;
+  readOptional(pnh, "fault_injection", fault_injection);
+  if (fault_injection) {
+    // For the tests of what follows a simulator failure; off unless asked for.
+    inject_failure_srv_ =
+        pnh.advertiseService("inject_step_failure", &StationPlantNodelet::onInjectStepFailure, this);
+  }
+
   diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
   diagnostics_->setHardwareID(station_ + "_plant");
   diagnostics_->add("plant", this, &StationPlantNodelet::diagnose);
@@ -357,7 +365,25 @@ void StationPlantNodelet::applyFingerCommand(int side, const FingerCommand& comm
 }
 
 // --- diagnostics (timer thread) --------------------------------------------------------------
+bool StationPlantNodelet::onInjectStepFailure(std_srvs::Trigger::Request&,
+                                              std_srvs::Trigger::Response& res) {
+  inject_step_failure_.store(true);
+  res.success = true;
+  res.message = "the next simulator step throws";
+  return true;
+}
+
 void StationPlantNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  const bool failed = step_failed_.load(std::memory_order_acquire);
+  if (failed && !step_failure_logged_) {
+    NODELET_ERROR("StationPlant: the simulator failed, the plant has stopped (no more states; "
+                  "the arms' controllers hold): %s",
+                  step_failure_what_.data());
+    step_failure_logged_ = true;
+  }
+  status.add("simulator failed", failed);
+  if (failed)
+    status.add("simulator failure", step_failure_what_.data());
   const std::uint64_t ticks = ticks_done_.load();
   const double rate_hz = loop_rate_.update(ticks, ros::WallTime::now().toSec());
   bool reflex = false;
@@ -423,7 +449,10 @@ void StationPlantNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& 
   }
   const bool new_stalls = stalls.missed_ticks > last_diag_stalled_;
   last_diag_stalled_ = stalls.missed_ticks;
-  if (reflex) {
+  if (failed) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
+                   std::string("simulator failed, plant stopped: ") + step_failure_what_.data());
+  } else if (reflex) {
     status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "an arm is stopped by a reflex");
   } else if (sync_ && new_stalls) {
     status.summary(diagnostic_msgs::DiagnosticStatus::WARN,

@@ -5,6 +5,8 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
+#include <stdexcept>
 
 #include "avatar_telemanip/nodelets/fixed_rate_schedule.h"
 
@@ -42,8 +44,29 @@ void StationPlantNodelet::tick(bool publish_joints, bool publish_objects, bool e
     for (int s = 0; s < plant::kNumSides; ++s)
       simulator_->arm(static_cast<plant::Side>(s)).excuseMissedCommand();
   }
-  simulator_->step();
+  if (!guardedStep())
+    return;
   publishState(ros::Time::now(), publish_joints, publish_objects);
+}
+
+bool StationPlantNodelet::guardedStep() {
+  if (step_failed_.load(std::memory_order_acquire))
+    return false;
+  const char* what = nullptr;
+  try {
+    if (inject_step_failure_.exchange(false))
+      throw std::runtime_error("injected step failure (~inject_step_failure)");
+    simulator_->step();
+    return true;
+  } catch (const std::exception& e) {
+    what = e.what();
+  } catch (...) {
+    what = "an exception that is not a std::exception";
+  }
+  std::strncpy(step_failure_what_.data(), what, step_failure_what_.size() - 1);
+  step_failure_what_.back() = '\0';
+  step_failed_.store(true, std::memory_order_release);
+  return false;
 }
 
 void StationPlantNodelet::takeRealTimeInputs() {

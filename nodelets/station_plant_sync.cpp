@@ -240,7 +240,8 @@ void StationPlantNodelet::syncTick(std::int64_t k) {
       if (arms_[s].glove_state_pub && gate_.answers(s, station::SyncInput::kGloveBrakes, answered))
         simulator_->setGloveBrakes(static_cast<plant::Side>(s), in.brakes);
     }
-    simulator_->step();
+    if (!guardedStep())
+      return;  // the clock and the states stop: the run waits, the controllers hold
   }
   const std::int64_t tick = simulator_->tick();
   ros::Time stamp;

@@ -4,6 +4,8 @@
        one manager with the simulated plant and the AvatarArm nodelet of one side. -->
   <arg name="side" default="right"/>
   <arg name="output" default="log"/>
+  <!-- The plant's ~inject_step_failure service (plant_step_failure.test). -->
+  <arg name="fault_injection" default="false"/>
   <!-- The manager's launch-prefix. AVATAR_TELEMANIP_TEST_MANAGER_PREFIX, e.g. "chrt -r 80"
        (scripts/test.sh sets it where permitted): its 1 kHz loop at SCHED_RR, as on a station
        computer. -->
@@ -22,7 +24,9 @@
       <param name="num_worker_threads" value="4"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="plant" output="$(arg output)"
-          args="load avatar_telemanip/StationPlant manager"/>
+          args="load avatar_telemanip/StationPlant manager">
+      <param name="fault_injection" value="$(arg fault_injection)"/>
+    </node>
     <node pkg="nodelet" type="nodelet" name="$(arg side)_arm" output="$(arg output)"
           args="load avatar_telemanip/AvatarArm manager"/>
   </group>
