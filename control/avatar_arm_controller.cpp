@@ -240,7 +240,11 @@ bool AvatarArmController::validState(const plant::RobotState& state) const {
       static_cast<int>(state.reflex) > static_cast<int>(plant::ReflexReason::kCartesianTorque)) {
     return false;
   }
-  return !started_ || state.stamp_ns > last_state_stamp_ns_;
+  if (!started_)
+    return true;
+  // Ordered by the robot's tick where it gives one (a clock step changes no tick).
+  return state.tick >= 0 && last_state_tick_ >= 0 ? state.tick > last_state_tick_
+                                                  : state.stamp_ns > last_state_stamp_ns_;
 }
 
 void AvatarArmController::applyTuningStep() {
@@ -270,13 +274,20 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
     publishDiagnostics();
     return out_;
   }
+  // now_ns: the stations' clock, against which the commands' stamps are checked; local_ns: the
+  // robot's ticks (the stamps where it has none), which time this controller's own timeouts,
+  // recovery and dt.
   const std::int64_t now_ns = state.stamp_ns;
+  const std::int64_t local_ns =
+      state.tick >= 0 ? state.tick * toNs(parameters_.control_period_s) : state.stamp_ns;
   double dt_s = parameters_.control_period_s;
   if (started_) {
     // A missed robot tick lets real time pass; a gap of more than 0.1 s counts as 0.1 s.
-    dt_s = std::min(0.1, static_cast<double>(now_ns - last_state_stamp_ns_) * 1e-9);
+    dt_s = std::max(0.0, std::min(0.1, static_cast<double>(local_ns - last_local_ns_) * 1e-9));
   }
   last_state_stamp_ns_ = now_ns;
+  last_state_tick_ = state.tick;
+  last_local_ns_ = local_ns;
 
   // Model quantities of this tick: one realize, then the queries of the law.
   if (model_->setState(state.q_rad, state.qd_rad_per_s, false) != plant::StateStatus::kOk) {
@@ -320,7 +331,7 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
   has_previous_hand_velocity_ = true;
 
   applyTuningStep();
-  takeCommand(now_ns);
+  takeCommand(now_ns, local_ns);
   if (has_command_ && !command_new_) {
     extrapolateCommand(dt_s);
   }
@@ -332,11 +343,12 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
       const SafetyStopKind kind = safetyStopKind(state.reflex);
       ++feedback_.safety_stops.by_kind[static_cast<std::size_t>(kind)];
       feedback_.last_stop_reason = state.reflex;
-      recovery_.begin(now_ns, kind == SafetyStopKind::kForce || kind == SafetyStopKind::kTorque);
+      recovery_.begin(local_ns,
+                      kind == SafetyStopKind::kForce || kind == SafetyStopKind::kTorque);
     }
     if (release_requested_.exchange(false, std::memory_order_acq_rel))
       recovery_.release();
-    if (recovery_.due(now_ns)) {
+    if (recovery_.due(local_ns)) {
       out_.request_recover = true;
       ++diagnostics_.recover_requests;
     }
@@ -364,7 +376,7 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
     enterHolding(law_input_.position_m, law_input_.orientation);
   }
 
-  updateGoal(now_ns, dt_s);
+  updateGoal(local_ns, dt_s);
   fillFeedForward(dt_s);
   if (parameters_.engage_time_s > 0.0) {
     engagement_ = std::min(1.0, engagement_ + dt_s / parameters_.engage_time_s);
@@ -408,13 +420,14 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
   return out_;
 }
 
-void AvatarArmController::takeCommand(std::int64_t now_ns) {
+void AvatarArmController::takeCommand(std::int64_t now_ns, std::int64_t local_ns) {
   command_jumped_ = false;
   command_new_ = false;
   if (!command_buffer_.read(command_scratch_)) {
     return;
   }
   const CommandStatus status = validator_.check(command_scratch_, now_ns);
+  diagnostics_.clock_steps = validator_.clockSteps();
   if (status != CommandStatus::kAccepted) {
     diagnostics_.last_rejection = status;
     return;
@@ -450,7 +463,7 @@ void AvatarArmController::takeCommand(std::int64_t now_ns) {
   target_orientation_ = orientation;
   command_stamp_ns_ = command_scratch_.stamp_ns;
   command_sequence_ = command_scratch_.sequence;
-  command_arrival_ns_ = now_ns;
+  command_arrival_ns_ = local_ns;
 }
 
 void AvatarArmController::takeSensorSample() {
@@ -504,11 +517,11 @@ void AvatarArmController::enterFade(const Eigen::Vector3d& position_m,
   ++diagnostics_.fades_started;
 }
 
-void AvatarArmController::updateGoal(std::int64_t now_ns, double dt_s) {
+void AvatarArmController::updateGoal(std::int64_t local_ns, double dt_s) {
   const AvatarArmTuning& tuning = diagnostics_.tuning_applied;
   const bool conflict = validator_.publisherConflict();
-  const bool fresh =
-      has_command_ && !conflict && now_ns - command_arrival_ns_ <= toNs(tuning.command_timeout_s);
+  const bool fresh = has_command_ && !conflict &&
+                     local_ns - command_arrival_ns_ <= toNs(tuning.command_timeout_s);
   switch (state_) {
     case AvatarArmState::kHolding:
       if (fresh) {

@@ -152,6 +152,16 @@ const Eigen::VectorXd& AvatarHandController::update(
   if (!hand_ok)
     ++d.invalid_hand_states;
 
+  // 0. A step back of the clock (the history lies ahead of now): the stamp order starts again
+  // and the link's last fresh sample counts as now, so the watchdog times out within
+  // comm_timeout_s instead of seeing a negative age as alive.
+  const std::int64_t ahead = stamp_ns + toNs(parameters_.future_stamp_tolerance_s);
+  if ((have_sample_ && last_stamp_ns_ > ahead) || (ever_fresh_ && last_fresh_ns_ > ahead)) {
+    ++d.clock_steps;
+    last_stamp_ns_ = std::numeric_limits<std::int64_t>::min();
+    last_fresh_ns_ = std::min(last_fresh_ns_, stamp_ns);
+  }
+
   // 1. The newest glove sample, if any.
   if (glove_buffer_.pull()) {
     const GloveSample& sample = glove_buffer_.latest();

@@ -131,6 +131,10 @@ void OperatorArmControllerParams::validate() const {
           "null_space_damping_nm_s_per_rad", "in [0, 20] [Nm s/rad]");
   require(finiteIn(null_space_projector_damping, 1e-9, 1.0), o, "null_space_projector_damping",
           "in (0, 1]");
+  require(finiteIn(sensor_hold_stiffness_nm_per_rad, 0.0, 200.0), o,
+          "sensor_hold_stiffness_nm_per_rad", "in [0, 200] [Nm/rad]");
+  require(finiteIn(sensor_hold_damping_nm_s_per_rad, 0.0, 20.0), o,
+          "sensor_hold_damping_nm_s_per_rad", "in [0, 20] [Nm s/rad]");
   require(finiteIn(feedback_timeout_s, 1e-6, 10.0), o, "feedback_timeout_s", "in (0, 10] [s]");
   require(finiteIn(feedback_fade_time_s, 1e-6, 10.0), o, "feedback_fade_time_s", "in (0, 10] [s]");
   require(finiteIn(torque_rate_limit_nm_per_s, 1e-6, 1000.0), o, "torque_rate_limit_nm_per_s",
@@ -232,10 +236,11 @@ bool OperatorArmController::validState(const OperatorRobotState& state) const {
       !state.ft_wrench_in_hand.allFinite()) {
     return false;
   }
-  if (has_stamp_ && state.stamp_ns <= last_stamp_ns_) {
-    return false;
-  }
-  return true;
+  if (!has_stamp_)
+    return true;
+  // Ordered by the robot's tick where it gives one (a clock step changes no tick).
+  return state.tick >= 0 && last_tick_ >= 0 ? state.tick > last_tick_
+                                            : state.stamp_ns > last_stamp_ns_;
 }
 
 void OperatorArmController::applyTuning(const OperatorArmTuning& t) {
@@ -303,7 +308,7 @@ void OperatorArmController::stepTuning() {
   applyTuning(t);
 }
 
-void OperatorArmController::takeFeedback(std::int64_t now_ns) {
+void OperatorArmController::takeFeedback(std::int64_t local_ns) {
   OperatorArmTelemetry& tm = out_.telemetry;
   new_feedback_joints_ = false;
   if (feedback_buffer_.pull()) {
@@ -312,7 +317,7 @@ void OperatorArmController::takeFeedback(std::int64_t now_ns) {
     if (tm.last_feedback_status == FeedbackStatus::kOk) {
       const bool was_fresh = feedback_was_fresh_;
       feedback_ = sample;
-      feedback_time_ns_ = now_ns;
+      feedback_time_ns_ = local_ns;
       new_feedback_joints_ = true;
       ++tm.feedback_accepted;
       if (!has_feedback_ || !was_fresh) {
@@ -324,7 +329,7 @@ void OperatorArmController::takeFeedback(std::int64_t now_ns) {
       ++tm.feedback_rejected;
     }
   }
-  tm.feedback_age_s = has_feedback_ ? 1e-9 * static_cast<double>(now_ns - feedback_time_ns_)
+  tm.feedback_age_s = has_feedback_ ? 1e-9 * static_cast<double>(local_ns - feedback_time_ns_)
                                     : std::numeric_limits<double>::infinity();
   tm.feedback_fresh = has_feedback_ && tm.feedback_age_s <= params_.feedback_timeout_s;
   if (feedback_was_fresh_ && !tm.feedback_fresh) {
@@ -352,15 +357,21 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
   }
   has_stamp_ = true;
   last_stamp_ns_ = state.stamp_ns;
+  last_tick_ = state.tick;
+  // The robot's ticks (the stamps where it has none) time this controller's own timeouts and
+  // recovery; the stamps go into the pose commands, on the stations' clock.
+  const std::int64_t local_ns =
+      state.tick >= 0 ? state.tick * static_cast<std::int64_t>(std::llround(params_.period_s * 1e9))
+                      : state.stamp_ns;
   // Reflex stop: wait, then ask for recovery (repeated while it lasts).
   out_.request_recover = false;
   if (state.mode == plant::ArmMode::kReflex) {
     if (!in_reflex_) {
       in_reflex_ = true;
       ++tm.reflex_stops;
-      recovery_.begin(state.stamp_ns);
+      recovery_.begin(local_ns);
     }
-    if (recovery_.due(state.stamp_ns)) {
+    if (recovery_.due(local_ns)) {
       out_.request_recover = true;
       ++tm.recover_requests;
     }
@@ -407,7 +418,7 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
   tm.tau_cmd_nm = (resume_share_ * tuning_applied_.command_gain) * tm.alpha.cwiseProduct(tau_cmd);
 
   // beta * tau_f, Eq. (3), (4), with the fade for missing or disabled feedback.
-  takeFeedback(state.stamp_ns);
+  takeFeedback(local_ns);
   const bool show_feedback = tm.feedback_fresh && tm.force_feedback_enabled;
   const double fade_step = params_.period_s / params_.feedback_fade_time_s;
   fade_ramp_ =
@@ -485,9 +496,24 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
     tm.tau_co_nm = coriolis_;
   }
 
-  // Eq. (1).
-  tm.tau_sum_nm =
-      tm.tau_cmd_nm + tm.tau_f_nm + tm.tau_lo_nm + tm.tau_la_nm + tm.tau_no_nm + tm.tau_co_nm;
+  // The sensor hold: the wrench is faded out (a stale sensor), so the arm holds where it was.
+  const double hold_share = 1.0 - std::clamp(state.ft_share, 0.0, 1.0);
+  tm.tau_hold_nm.setZero();
+  if (hold_share > 0.0) {
+    if (!sensor_holding_) {
+      sensor_holding_ = true;
+      sensor_hold_q_ = state.q_rad;
+    }
+    tm.tau_hold_nm = hold_share * (params_.sensor_hold_stiffness_nm_per_rad *
+                                       (sensor_hold_q_ - state.q_rad) -
+                                   params_.sensor_hold_damping_nm_s_per_rad * state.qd_rad_per_s);
+  } else {
+    sensor_holding_ = false;
+  }
+
+  // Eq. (1), with the sensor hold.
+  tm.tau_sum_nm = tm.tau_cmd_nm + tm.tau_f_nm + tm.tau_lo_nm + tm.tau_la_nm + tm.tau_no_nm +
+                  tm.tau_co_nm + tm.tau_hold_nm;
   if (!tm.tau_sum_nm.allFinite()) {
     ++tm.non_finite_terms;
     holdDecaying(OperatorControllerStatus::kNonFiniteTerm);

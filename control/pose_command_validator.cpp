@@ -79,7 +79,21 @@ CommandStatus PoseCommandValidator::check(PoseCommand& command, std::int64_t now
   return status;
 }
 
+void PoseCommandValidator::followClockStep(std::int64_t now_ns) {
+  const std::int64_t ahead = now_ns + future_tolerance_ns_;
+  const bool stepped = (has_last_accepted_ && last_accepted_stamp_ns_ > ahead) ||
+                       (has_active_publisher_ && active_seen_ns_ > ahead) ||
+                       (has_other_publisher_ && other_seen_ns_ > ahead);
+  if (!stepped)
+    return;
+  ++clock_steps_;
+  has_last_accepted_ = false;  // the stamp order starts again; the sequence with it
+  active_seen_ns_ = std::min(active_seen_ns_, now_ns);
+  other_seen_ns_ = std::min(other_seen_ns_, now_ns);
+}
+
 CommandStatus PoseCommandValidator::evaluate(PoseCommand& command, std::int64_t now_ns) {
+  followClockStep(now_ns);
   if (!command.position_torso_hand_m.allFinite() ||
       !command.orientation_torso_hand.coeffs().allFinite()) {
     return CommandStatus::kNonFinite;

@@ -1,5 +1,6 @@
 # Avatar -> operator, 1 kHz, per arm, everything in the common hand frame.
 Header header
+uint64 session                             # drawn at the avatar arm station's start (nonzero)
 geometry_msgs/Wrench wrench_sensor_hand    # F/T sensor, bias- and load-corrected [N, Nm]
 geometry_msgs/Wrench wrench_estimate_hand  # the arm's own external-wrench estimate [N, Nm]
 bool sensor_stale                          # the F/T sample is too old or invalid: feel nothing

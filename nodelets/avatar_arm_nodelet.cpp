@@ -131,6 +131,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   void onState(const ArmState::ConstPtr& msg) {
     plant::RobotState& state = state_scratch_;
     state.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
+    state.tick = static_cast<std::int64_t>(msg->tick);
     jointsFromMsg(*msg, state.q_rad, state.qd_rad_per_s);
     for (int j = 0; j < kArmDof; ++j)
       state.tau_measured_nm[j] = msg->tau_measured[j];
@@ -160,6 +161,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     wrenchToMsg(fb.sensor_wrench_in_hand, feedback->wrench_sensor_hand);
     wrenchToMsg(fb.panda_wrench_in_hand, feedback->wrench_estimate_hand);
     feedback->sensor_stale = fb.sensor_stale;
+    feedback->session = fb.session;
     feedback->sensor_age = fb.sensor_age_s;
     for (int j = 0; j < kArmDof; ++j)
       feedback->q[j] = fb.q_rad[j];
@@ -263,6 +265,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     status.add("non-finite terms", d.non_finite_terms);
     status.add("command timeouts", d.command_timeouts);
     status.add("commands outside the workspace (clamped)", d.commands_clamped);
+    status.add("clock steps back (command order restarted)", d.clock_steps);
     status.add("goal limited: episodes", d.goal_limit_episodes);
     status.add("goal limited: ticks", d.goal_limited_ticks);
     status.add("pose error saturated: ticks", d.error_saturated_ticks);

@@ -18,8 +18,8 @@
 // seq +1 per pose), <side>/telemetry (std_msgs/Float64MultiArray, rate-gated; the layout's label
 // names the fields).
 //
-// Feedback connections: each new connection on the feedback topic (the avatar station
-// restarted) is counted and handed to the station with the sample (its numbering rule).
+// Feedback connections: each new connection on the feedback topic is counted for diagnostics; a
+// restarted avatar is told by the session its feedback carries (the station's numbering rule).
 //
 // Threading model: arm_state on the nodelet's single-threaded queue runs update() and publishes
 // from message pools (no allocation, no lock, no strings); ft_raw and feedback arrive on the
@@ -152,6 +152,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   void onState(const ArmState::ConstPtr& msg) {
     control::OperatorRobotState& state = state_scratch_;
     state.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
+    state.tick = static_cast<std::int64_t>(msg->tick);
     jointsFromMsg(*msg, state.q_rad, state.qd_rad_per_s);
     state.mode = fromMsgMode(msg->mode);
     const auto update_start = std::chrono::steady_clock::now();
@@ -239,6 +240,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     f.frame_id.assign(msg->header.frame_id.data(), msg->header.frame_id.size());
     f.joint_count = kArmDof;
     f.sequence = msg->header.seq;
+    f.session = msg->session;
     f.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
     f.last_command_stamp_ns = static_cast<std::int64_t>(msg->last_command_stamp.toNSec());
     f.sensor_wrench_in_hand = wrenchFromMsg(msg->wrench_sensor_hand);
@@ -249,7 +251,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       f.q_rad[j] = msg->q[j];
     const int stopped = static_cast<int>(AvatarFeedback::STATE_STOPPED);
     f.state = static_cast<control::AvatarArmState>(std::min(static_cast<int>(msg->state), stopped));
-    station_->submitFeedback(f, feedback_connection_count_);
+    station_->submitFeedback(f);
   }
 
   void onReconfigure(OperatorArmConfig& config, std::uint32_t) {

@@ -1,5 +1,7 @@
 #include "avatar_telemanip/station/avatar_arm_station.h"
 
+#include <chrono>
+#include <random>
 #include <stdexcept>
 
 #include "avatar_telemanip/station/checked_read.h"
@@ -36,6 +38,14 @@ void loadAvatarArmStationParameters(const ParameterSource& source, AvatarArmStat
   readWristSensorKeys(source, p);
 }
 
+std::uint64_t AvatarArmStation::drawSession() {
+  std::random_device device;
+  const std::uint64_t drawn =
+      (static_cast<std::uint64_t>(device()) << 32) ^ static_cast<std::uint64_t>(device()) ^
+      static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
+  return drawn == 0 ? 1 : drawn;
+}
+
 AvatarArmStation::AvatarArmStation(const std::string& urdf_xml, plant::Side side,
                                    const Vector7d& home_rad,
                                    const AvatarArmStationParameters& parameters) {
@@ -51,6 +61,7 @@ AvatarArmStation::AvatarArmStation(const std::string& urdf_xml, plant::Side side
   controller_ = std::make_unique<control::AvatarArmController>(model, p);
   max_ft_age_s_ = parameters.max_ft_age_s;
   out_.feedback.frame_id = control::FixedName("hand");
+  out_.feedback.session = drawSession();
   out_.feedback.joint_count = kArmDof;
   if (parameters.calibration) {
     controller_->setForceTorqueCalibration(*parameters.calibration);
@@ -96,7 +107,10 @@ const AvatarArmStationOutput& AvatarArmStation::update(const plant::RobotState& 
   fb.sensor_age_s = f.sensor_wrench_valid ? 1e-9 * static_cast<double>(state.stamp_ns -
                                                                         f.sensor_stamp_ns)
                                           : 0.0;
-  fb.sensor_stale = !f.sensor_wrench_valid || fb.sensor_age_s > max_ft_age_s_;
+  // An age below -max_ft_age_s: the sample lies ahead of the state, the clock stepped back; the
+  // sample is of no known age (stale) until the next one.
+  fb.sensor_stale = !f.sensor_wrench_valid || fb.sensor_age_s > max_ft_age_s_ ||
+                    fb.sensor_age_s < -max_ft_age_s_;
   if (fb.sensor_stale) {
     fb.sensor_wrench_in_hand.setZero();
     fb.panda_wrench_in_hand.setZero();

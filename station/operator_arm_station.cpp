@@ -23,6 +23,8 @@ void loadOperatorArmStationParameters(const ParameterSource& source,
   readChecked(source, "feedback_timeout_s", c, c.feedback_timeout_s);
   readChecked(source, "torque_rate_limit_nm_per_s", c, c.torque_rate_limit_nm_per_s);
   readChecked(source, "fault_decay_time_s", c, c.fault_decay_time_s);
+  readChecked(source, "sensor_hold_stiffness_nm_per_rad", c, c.sensor_hold_stiffness_nm_per_rad);
+  readChecked(source, "sensor_hold_damping_nm_s_per_rad", c, c.sensor_hold_damping_nm_s_per_rad);
   readRecoveryAndTuningKeys(source, c);
   readWristSensorKeys(source, p);
   readChecked(source, "ft_fade_time_s", p, p.ft_fade_time_s);
@@ -61,11 +63,11 @@ OperatorArmStation::OperatorArmStation(const std::string& operator_xml,
   }
 }
 
-void OperatorArmStation::submitFeedback(const control::AvatarFeedback& feedback,
-                                        std::uint64_t connection) {
-  if (!has_connection_ || connection != feedback_connection_) {
-    has_connection_ = true;
-    feedback_connection_ = connection;
+void OperatorArmStation::submitFeedback(const control::AvatarFeedback& feedback) {
+  if (!has_session_ || feedback.session != feedback_session_) {
+    has_session_ = true;
+    feedback_session_ = feedback.session;
+    feedback_sessions_.fetch_add(1, std::memory_order_relaxed);
     feedback_sequence_offset_ = feedback_sequence_last_;
   }
   feedback_scratch_ = feedback;
@@ -99,7 +101,9 @@ const OperatorArmStationOutput& OperatorArmStation::update(
   s = state;
   // A frozen or failed sensor: the wrench (and the command term it drives) fades out from its
   // last good value, and back in when fresh samples come.
-  const bool fresh = 1e-9 * static_cast<double>(state.stamp_ns - raw.stamp_ns) <= max_ft_age_s_;
+  // (An age below -max_ft_age_s: the clock stepped back behind the sample, whose age is unknown.)
+  const double age_s = 1e-9 * static_cast<double>(state.stamp_ns - raw.stamp_ns);
+  const bool fresh = age_s <= max_ft_age_s_ && age_s >= -max_ft_age_s_;
   Vector6d wrench_in_sensor;
   bool good = false;
   if (fresh && have_gravity &&
@@ -111,6 +115,7 @@ const OperatorArmStationOutput& OperatorArmStation::update(
   s.ft_wrench_in_hand = ft_share_.update(good ? 1.0 : 0.0) * last_good_wrench_;
   out_.ft_stale = !good;
   out_.ft_share = ft_share_.value();
+  s.ft_share = out_.ft_share;
   const control::OperatorArmOutput& out = controller_->update(s);
   out_.command_valid = true;
   out_.tau_nm = out.tau_nm;

@@ -336,7 +336,7 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
     AvatarToOperatorMessage in;
     while (p.to_operator.receive(tick, &in)) {
       if (in.feedback_valid)
-        arm_station.submitFeedback(in.feedback, 0);
+        arm_station.submitFeedback(in.feedback);
       if (in.brakes_valid)
         operator_hand_[s]->submitBrakes(in.brakes);
     }
@@ -368,6 +368,7 @@ void TeleopSystem::stepOperator(std::int64_t tick) {
     const plant::ArmState& arm = operator_->armState(side);
     control::OperatorRobotState state;
     state.stamp_ns = now_ns;
+    state.tick = tick;
     state.q_rad = arm.q;
     state.qd_rad_per_s = arm.qd;
     state.mode = arm.mode;
@@ -457,6 +458,7 @@ void TeleopSystem::stepAvatar(std::int64_t tick) {
     const plant::ArmState& arm = avatar_->armState(side);
     plant::RobotState state;
     state.stamp_ns = now_ns;
+    state.tick = tick;
     state.q_rad = arm.q;
     state.qd_rad_per_s = arm.qd;
     state.tau_measured_nm = arm.tauMeasuredWithoutGravity();

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -215,6 +216,36 @@ TEST_F(AvatarHandControllerTest, CommunicationLossAfter100msHoldsWhereTheHandIsA
   tick();
   EXPECT_EQ(controller.state(), AvatarHandState::kFollowing);
   EXPECT_NE(controller.brakeMask(), 0u);
+}
+
+TEST_F(AvatarHandControllerTest, AClockStepBackNeitherLocksOutSamplesNorKeepsALostLinkAlive) {
+  for (int k = 0; k < 50; ++k) {
+    send(gloveAt(0.3));
+    tick();
+  }
+  ASSERT_EQ(controller.state(), AvatarHandState::kFollowing);
+  // The clock steps back 10 s: the next sample, stamped on the stepped clock, is taken at once
+  // (not refused as older than the last one until the clock passes the old value).
+  now_ns -= 10000 * kMs;
+  const std::uint64_t accepted = controller.diagnostics().accepted;
+  send(gloveAt(0.5));
+  tick();
+  EXPECT_EQ(controller.diagnostics().accepted, accepted + 1);
+  EXPECT_EQ(controller.diagnostics().clock_steps, 1u);
+  EXPECT_EQ(controller.state(), AvatarHandState::kFollowing);
+  // Samples stop at a second step back: the link is lost after comm_timeout_s (100 ms), not
+  // after the 10 s the clock went back.
+  now_ns -= 10000 * kMs;
+  int ticks_to_hold = 0;
+  while (controller.state() == AvatarHandState::kFollowing && ticks_to_hold < 20000) {
+    tick();
+    ++ticks_to_hold;
+  }
+  std::printf("FIGURE: hand watchdog after a 10 s clock step back with the samples stopped: holds "
+              "after %d ticks\n", ticks_to_hold);
+  EXPECT_EQ(controller.state(), AvatarHandState::kHolding);
+  EXPECT_LE(ticks_to_hold, 102);  // 100 ms after the step's tick, which is the last fresh one
+  EXPECT_EQ(controller.diagnostics().clock_steps, 2u);
 }
 
 TEST_F(AvatarHandControllerTest, StaleSamplesDoNotKeepTheLinkAliveButNonFiniteOnesDo) {

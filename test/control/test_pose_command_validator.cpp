@@ -112,6 +112,41 @@ TEST_F(ValidatorTest, RejectsAStampOlderThanTheLastAcceptedAndCountsIt) {
   EXPECT_EQ(next(c), CommandStatus::kAccepted);
 }
 
+TEST_F(ValidatorTest, AClockStepBackIsFollowedAtOnceNotAfterTheClockPassesTheOldValue) {
+  // The receiver's clock (and the stamps, one clock) goes back 10 s: the next command, stamped
+  // on the stepped clock, is taken at once.
+  now_ -= 10000 * kMs;
+  const std::uint64_t accepted = validator_.counters().accepted();
+  EXPECT_EQ(next(good()), CommandStatus::kAccepted);
+  EXPECT_EQ(validator_.clockSteps(), 1u);
+  EXPECT_EQ(validator_.counters().accepted(), accepted + 1);
+  // The order holds again from there.
+  PoseCommand late = command(validator_.lastAcceptedStampNs() - 1, ++sequence_);
+  EXPECT_EQ(next(late), CommandStatus::kStampOlderThanLastAccepted);
+  // A step forward needs nothing: the stamps are newer.
+  now_ += 10000 * kMs;
+  EXPECT_EQ(next(good()), CommandStatus::kAccepted);
+  EXPECT_EQ(validator_.clockSteps(), 1u);
+  // A far-future stamp is refused and leaves no trace in the history.
+  PoseCommand far = command(now_ + 1000000 * kMs, ++sequence_);
+  EXPECT_EQ(next(far), CommandStatus::kStampInFuture);
+  now_ += kMs;
+  EXPECT_EQ(next(good()), CommandStatus::kAccepted);
+}
+
+TEST_F(ValidatorTest, AnIntruderSeenBeforeAClockStepBackIsGoneAfterTheSilenceNotAfterTheStep) {
+  PoseCommand intruder = command(now_, 99, "/intruder");
+  EXPECT_EQ(next(intruder), CommandStatus::kMultiplePublishers);
+  now_ -= 10000 * kMs;
+  // Seen "now" on the stepped clock: the conflict lasts publisher_silence_s from here (without
+  // the step's correction it would last the 10 s back as well).
+  EXPECT_EQ(next(good()), CommandStatus::kMultiplePublishers);
+  EXPECT_EQ(validator_.clockSteps(), 1u);
+  now_ += static_cast<std::int64_t>(validator_.parameters().publisher_silence_s * 1e9) + kMs;
+  EXPECT_EQ(next(good()), CommandStatus::kAccepted);
+  EXPECT_FALSE(validator_.publisherConflict());
+}
+
 TEST_F(ValidatorTest, RejectsAStampInTheFutureBeyondTheToleranceAndCountsIt) {
   const std::int64_t tolerance_ns = 20 * kMs;  // the default 0.02 s
   PoseCommand c = command(now_ + tolerance_ns + 1, ++sequence_);

@@ -290,7 +290,17 @@ TEST_F(ArmStations, AFrozenOperatorSensorFadesTheWrenchToZeroWithin50ms) {
   EXPECT_NEAR(pushed_n, 8.0, 0.5);
   // Fresh until 60 ms (the 50 ms sample is 10 ms old), then 50 ticks of fade.
   EXPECT_EQ(zero_at_ms, 110);
-  for (int ms = 201; ms <= 260; ++ms) {
+  // Faded out, the arm is held where the fade began: pushed 0.1 rad at the elbow, it pushes back
+  // with the hold's stiffness (not zero torque).
+  const double k_hold = station.controller().params().sensor_hold_stiffness_nm_per_rad;
+  const Vector7d q_held = state.q_rad;
+  state.q_rad[3] += 0.1;
+  state.stamp_ns += 1000000LL;
+  station.update(state);
+  EXPECT_NEAR(station.controllerOutput().telemetry.tau_hold_nm[3], -0.1 * k_hold, 1e-9);
+  EXPECT_NEAR(station.controllerOutput().telemetry.tau_hold_nm.norm(), 0.1 * k_hold, 1e-9);
+  state.q_rad = q_held;
+  for (int ms = 202; ms <= 260; ++ms) {
     state.stamp_ns = ms * 1000000LL;
     raw.stamp_ns = state.stamp_ns;
     station.submitForceTorque(raw);
@@ -298,9 +308,10 @@ TEST_F(ArmStations, AFrozenOperatorSensorFadesTheWrenchToZeroWithin50ms) {
   }
   EXPECT_NEAR(station.output().wrench_in_hand.head<3>().norm(), pushed_n, 1e-9);
   EXPECT_EQ(station.output().ft_share, 1.0);
+  EXPECT_EQ(station.controllerOutput().telemetry.tau_hold_nm, Vector7d::Zero());  // released
 }
 
-TEST_F(ArmStations, ARestartedAvatarsFeedbackIsTakenOnItsNewConnection) {
+TEST_F(ArmStations, ARestartedAvatarsFeedbackIsKnownByItsSessionWhateverTheTransport) {
   control::OperatorRobotState state;
   const std::unique_ptr<OperatorArmStation> tared = taredOperatorStation(state, 1000000);
   OperatorArmStation& station = *tared;
@@ -309,23 +320,80 @@ TEST_F(ArmStations, ARestartedAvatarsFeedbackIsTakenOnItsNewConnection) {
   f.frame_id = control::FixedName("hand");
   f.q_rad = avatar_config_.home_q[s];
   f.state = control::AvatarArmState::kFollowing;
-  auto feed = [&](std::uint64_t sequence, std::uint64_t connection) {
+  auto feed = [&](std::uint64_t sequence, std::uint64_t session) {
     f.sequence = sequence;
+    f.session = session;
     f.stamp_ns = state.stamp_ns;
-    station.submitFeedback(f, connection);
+    station.submitFeedback(f);
     state.stamp_ns += 1000000;
+    state.tick += 1;
     station.update(state);
     return station.controllerOutput().telemetry;
   };
+  state.tick = 1;
   for (std::uint64_t k = 1; k <= 500; ++k)
-    feed(k, 7);
+    feed(k, 0x1234);
   const std::uint64_t accepted = station.controllerOutput().telemetry.feedback_accepted;
   EXPECT_EQ(accepted, 500u);
-  // The same connection going back is out of order ...
-  EXPECT_EQ(feed(3, 7).feedback_accepted, accepted);
-  // ... a new connection (the avatar restarted, numbering from 1) is taken at once.
-  EXPECT_EQ(feed(1, 8).feedback_accepted, accepted + 1);
-  EXPECT_EQ(feed(2, 8).feedback_accepted, accepted + 2);
+  // The same session going back is out of order (a replay, or a reconnection of the same
+  // avatar, whatever the connection it comes on) ...
+  EXPECT_EQ(feed(3, 0x1234).feedback_accepted, accepted);
+  // ... a new session (the avatar restarted behind a relay, numbering from 1 on the relay's
+  // unchanged connection) is taken at once, and ordered from there.
+  EXPECT_EQ(feed(1, 0x9876).feedback_accepted, accepted + 1);
+  EXPECT_EQ(feed(2, 0x9876).feedback_accepted, accepted + 2);
+  EXPECT_EQ(feed(2, 0x9876).feedback_accepted, accepted + 2);
+  EXPECT_TRUE(station.controllerOutput().telemetry.feedback_fresh);
+  EXPECT_EQ(station.feedbackSessions(), 2u);
+}
+
+TEST_F(ArmStations, AClockStepNeitherStopsTheOperatorArmNorKeepsStaleFeedbackFresh) {
+  // The station's clock steps back 10 s (NTP) while the robot's ticks go on: every state is
+  // still answered; feedback that stops right then times out after feedback_timeout_s of ticks.
+  auto wrenchAt = [](std::int64_t stamp_ns) {
+    RawWrench r;
+    r.stamp_ns = stamp_ns;
+    return r;
+  };
+  control::OperatorRobotState state;
+  const std::unique_ptr<OperatorArmStation> tared = taredOperatorStation(state, 20000000000LL);
+  OperatorArmStation& station = *tared;
+  const int s = static_cast<int>(plant::Side::kLeft);
+  control::AvatarFeedback f;
+  f.frame_id = control::FixedName("hand");
+  f.q_rad = avatar_config_.home_q[s];
+  f.state = control::AvatarArmState::kFollowing;
+  f.session = 7;
+  state.tick = 1;
+  std::uint64_t bad = 0;
+  for (int k = 1; k <= 200; ++k) {
+    f.sequence = static_cast<std::uint64_t>(k);
+    f.stamp_ns = state.stamp_ns;
+    station.submitForceTorque(wrenchAt(state.stamp_ns));
+    station.submitFeedback(f);
+    state.stamp_ns += 1000000;
+    state.tick += 1;
+    bad = station.update(state).command_valid ? bad : bad + 1;
+  }
+  ASSERT_TRUE(station.controllerOutput().telemetry.feedback_fresh);
+  state.stamp_ns -= 10000000000LL;  // back 10 s; no more feedback
+  int answered = 0, fresh_ticks = 0;
+  for (int k = 0; k < 500; ++k) {
+    station.submitForceTorque(wrenchAt(state.stamp_ns));
+    state.stamp_ns += 1000000;
+    state.tick += 1;
+    answered += station.update(state).command_valid ? 1 : 0;
+    fresh_ticks += station.controllerOutput().telemetry.feedback_fresh ? 1 : 0;
+  }
+  const double timeout_ms =
+      1e3 * station.controller().params().feedback_timeout_s;
+  std::printf("FIGURE: clock stepped back 10 s: %d of 500 states answered, feedback fresh for %d "
+              "ticks after the step (timeout %.0f ms)\n",
+              answered, fresh_ticks, timeout_ms);
+  EXPECT_EQ(bad, 0u);
+  EXPECT_EQ(answered, 500);
+  EXPECT_LE(fresh_ticks, static_cast<int>(timeout_ms) + 1);
+  EXPECT_GE(fresh_ticks, static_cast<int>(timeout_ms) - 1);
 }
 
 }  // namespace

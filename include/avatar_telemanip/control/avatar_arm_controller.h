@@ -285,6 +285,7 @@ struct AvatarArmDiagnostics {
   std::uint64_t command_timeouts = 0;  // following/fading -> holding for lack of commands
   std::uint64_t fades_started = 0;
   std::uint64_t goal_jumps = 0;  // fades started by a jump while following
+  std::uint64_t clock_steps = 0;           // the clock found stepped back behind the commands
   std::uint64_t commands_clamped = 0;      // commands outside the workspace box
   bool last_command_clamped = false;       // the latest accepted command was
   std::uint64_t goal_limited_ticks = 0;    // ticks the goal limiter held the goal back
@@ -340,17 +341,19 @@ class AvatarArmController {
   AvatarArmState state() const { return state_; }
   const AvatarArmParameters& parameters() const { return parameters_; }
   const plant::ArmModel& model() const { return *model_; }
+  /// Times the station's clock was found stepped back behind the commands' history.
+  std::uint64_t clockSteps() const { return validator_.clockSteps(); }
   /// Gains in use this tick (smoothed toward the tuning target).
   const CartesianImpedanceGains& gains() const { return gains_; }
 
  private:
   bool validState(const plant::RobotState& state) const;
   void applyTuningStep();
-  void takeCommand(std::int64_t now_ns);
+  void takeCommand(std::int64_t now_ns, std::int64_t local_ns);
   void takeSensorSample();
   void enterHolding(const Eigen::Vector3d& position_m, const Eigen::Quaterniond& orientation);
   void enterFade(const Eigen::Vector3d& position_m, const Eigen::Quaterniond& orientation);
-  void updateGoal(std::int64_t now_ns, double dt_s);
+  void updateGoal(std::int64_t local_ns, double dt_s);
   void differentiateCommand(const Eigen::Vector3d& position_m,
                             const Eigen::Quaterniond& orientation,
                             std::int64_t stamp_ns);
@@ -384,6 +387,8 @@ class AvatarArmController {
   AvatarArmState state_ = AvatarArmState::kHolding;
   bool started_ = false;
   std::int64_t last_state_stamp_ns_ = 0;
+  std::int64_t last_state_tick_ = -1;  // the robot's tick of the last state (-1: none)
+  std::int64_t last_local_ns_ = 0;     // its tick time (or stamp without ticks)
   SmoothParameter<8> tuning_;  // AvatarArmTuning's fields, in declaration order
   CartesianImpedanceGains gains_;
   double engagement_ = 0.0;  // [1] posture term ramp
@@ -395,7 +400,7 @@ class AvatarArmController {
   Eigen::Quaterniond command_orientation_ = Eigen::Quaterniond::Identity();
   std::int64_t command_stamp_ns_ = 0;
   std::uint64_t command_sequence_ = 0;
-  std::int64_t command_arrival_ns_ = 0;  // robot time the command was accepted
+  std::int64_t command_arrival_ns_ = 0;  // robot tick time the command was accepted
   bool command_jumped_ = false;          // this tick's command jumped from the previous one
   bool command_new_ = false;             // a command was accepted this tick
   // The command carried on between commands (base frame), and the target of the tick.

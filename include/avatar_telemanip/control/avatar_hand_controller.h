@@ -67,6 +67,7 @@ struct AvatarHandParameters {
 };
 
 struct AvatarHandDiagnostics {
+  std::uint64_t clock_steps = 0;  // the clock found stepped back behind the glove history
   AvatarHandState state = AvatarHandState::kWaiting;
   std::uint64_t ticks = 0;
   std::uint64_t accepted = 0;

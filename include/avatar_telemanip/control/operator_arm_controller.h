@@ -132,6 +132,11 @@ struct OperatorArmControllerParams {
   Vector7d null_space_q_rad = (Vector7d() << 0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.0).finished();
   double null_space_stiffness_nm_per_rad = 2.0;
   double null_space_damping_nm_s_per_rad = 0.5;
+  /// The sensor hold (OperatorRobotState::ft_share): per joint stiffness [Nm/rad], [0, 200], and
+  /// damping [Nm s/rad], [0, 20]. 50 Nm/rad: a 10 N push at the hand (about 5 Nm at the
+  /// shoulder) moves the arm by about 0.1 rad.
+  double sensor_hold_stiffness_nm_per_rad = 50.0;
+  double sensor_hold_damping_nm_s_per_rad = 2.0;
   /// Damping of the pseudo-inverse in the null-space projector [-], (0, 1].
   double null_space_projector_damping = 0.02;
   bool coriolis_enabled = true;
@@ -167,6 +172,11 @@ struct OperatorArmControllerParams {
 /// The robot's state for one tick (the robot contract) and the operator's wrench on the hand.
 struct OperatorRobotState : plant::RobotState {
   Vector6d ft_wrench_in_hand = Vector6d::Zero();  // operator wrench on the hand [N, Nm]
+  /// [0, 1] how much of the sensor is in ft_wrench_in_hand (the station fades it out when the
+  /// sensor is stale). Below 1 the arm is held, with (1 - ft_share) of the sensor hold's joint
+  /// impedance, toward its pose when the share first fell: without the wrench the operator cannot
+  /// move it, and the arm neither floats off nor goes limp.
+  double ft_share = 1.0;
 };
 
 enum class OperatorControllerStatus : std::uint8_t {
@@ -202,6 +212,7 @@ struct OperatorArmTelemetry {
   Vector7d tau_la_nm = Vector7d::Zero();
   Vector7d tau_no_nm = Vector7d::Zero();
   Vector7d tau_co_nm = Vector7d::Zero();
+  Vector7d tau_hold_nm = Vector7d::Zero();  // the sensor hold (ft_share below 1)
   Vector7d tau_sum_nm = Vector7d::Zero();  // before bounds and rate limit
   Eigen::Vector3d f_diff_n = Eigen::Vector3d::Zero();
   // Predicted avatar arm.
@@ -310,13 +321,16 @@ class OperatorArmController {
   bool has_feedback_ = false;
   bool new_feedback_joints_ = false;
   bool feedback_was_fresh_ = false;
-  std::int64_t feedback_time_ns_ = 0;        // robot time at which the last accepted sample came
+  std::int64_t feedback_time_ns_ = 0;        // robot tick time the last accepted sample came
   double fade_ramp_ = 0.0;                   // [0, 1], linear; applied through a smoothstep
   ScalarRateLimiter avatar_velocity_share_;  // [0, 1], linear, toward 1 while the avatar follows
 
   // Output.
   bool has_stamp_ = false;
   std::int64_t last_stamp_ns_ = 0;
+  std::int64_t last_tick_ = -1;  // the robot's tick of the last state (-1: none)
+  bool sensor_holding_ = false;   // ft_share below 1: held toward sensor_hold_q_
+  Vector7d sensor_hold_q_ = Vector7d::Zero();
   std::uint64_t pose_sequence_ = 0;
   // Clamp, rate limit, non-finite guard and the decaying hold of faults.
   std::optional<TorqueOutputStage> output_stage_;

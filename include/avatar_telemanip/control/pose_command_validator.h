@@ -10,6 +10,14 @@
 // and sequence) belongs to one publisher: when a different publisher takes over after the first
 // has been silent, the history starts again.
 //
+// A step of the clock: when the receiver's clock has gone back behind the history (the last
+// accepted stamp, or a publisher last seen, lies ahead of now by more than the future
+// tolerance), the history is of another timeline: the stamp order starts again from the next
+// command, the publishers' last-seen times are taken as now, and the step is counted
+// (clockSteps()). Commands stamped on the stepped clock are then accepted at once, where they
+// would otherwise be refused as older than the last accepted until the clock passed the old
+// value.
+//
 // Real time: check() allocates nothing, takes no lock and builds no string; toString() returns
 // a literal for the diagnostics outside the loop. Not thread-safe: one thread calls check().
 #pragma once
@@ -84,6 +92,8 @@ class PoseCommandValidator {
   void resetHistory();
 
   const CommandCounters& counters() const { return counters_; }
+  /// Times the receiver's clock was found stepped back behind the history.
+  std::uint64_t clockSteps() const { return clock_steps_; }
   /// True while a second publisher is active on the stream.
   bool publisherConflict() const { return has_other_publisher_ || conflict_by_count_; }
   /// The publisher whose commands are accepted, and the last other one seen (for diagnostics).
@@ -97,6 +107,7 @@ class PoseCommandValidator {
  private:
   CommandStatus evaluate(PoseCommand& command, std::int64_t now_ns);
   bool trackPublisher(const PoseCommand& command, std::int64_t now_ns);
+  void followClockStep(std::int64_t now_ns);
 
   PoseCommandValidatorParameters parameters_;
   FixedName expected_frame_;
@@ -105,6 +116,7 @@ class PoseCommandValidator {
   std::int64_t publisher_silence_ns_ = 0;
 
   CommandCounters counters_;
+  std::uint64_t clock_steps_ = 0;
   bool has_last_accepted_ = false;
   std::int64_t last_accepted_stamp_ns_ = 0;
   std::uint64_t last_accepted_sequence_ = 0;

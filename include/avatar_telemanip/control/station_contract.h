@@ -70,6 +70,9 @@ struct AvatarFeedback {
   FixedName frame_id;                      // frame of the wrenches (the hand frame)
   int joint_count = kArmDof;               // joints the message carried (q_rad holds kArmDof)
   std::uint64_t sequence = 0;              // avatar's sample counter, increasing
+  /// Drawn by the avatar arm station at its start (nonzero): a restart is told by it, whatever
+  /// the transport (a new connection, or a relay that keeps its own).
+  std::uint64_t session = 0;
   std::int64_t stamp_ns = 0;               // avatar sample time [ns] (avatar clock)
   std::int64_t last_command_stamp_ns = 0;  // stamp of the last operator pose applied [ns]
   Vector6d sensor_wrench_in_hand = Vector6d::Zero();  // wrist F/T, corrected [N, Nm]

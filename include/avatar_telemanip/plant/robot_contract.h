@@ -42,7 +42,13 @@ const char* toString(TorqueCommandStatus status);
 
 /// One tick's robot state, as a controller reads it.
 struct RobotState {
-  std::int64_t stamp_ns = 0;                            // [ns] robot sample time, increasing
+  /// [ns] the sample time on the station's clock (ROS time: what commands and feedback are
+  /// stamped with, so it may step with the clock).
+  std::int64_t stamp_ns = 0;
+  /// The robot's own control tick counter (1 ms per tick, increasing, never stepped; libfranka's
+  /// robot time), -1 where the robot gives none. The controllers order states and time their own
+  /// timeouts by it, so a step of the station's clock changes neither.
+  std::int64_t tick = -1;
   Vector7d q_rad = Vector7d::Zero();                    // [rad]
   Vector7d qd_rad_per_s = Vector7d::Zero();             // [rad/s]
   Vector7d tau_measured_nm = Vector7d::Zero();          // [Nm] gravity excluded

@@ -86,6 +86,8 @@ class AvatarArmStation {
   const AvatarArmStationOutput& update(const plant::RobotState& state);
 
   bool started() const { return started_.load(std::memory_order_acquire); }
+  /// The session id this station's feedback carries (drawn at construction, nonzero).
+  std::uint64_t session() const { return out_.feedback.session; }
   const FtTare& tare() const { return wrist_->tare(); }
   control::AvatarArmController& controller() { return *controller_; }
   const control::AvatarArmController& controller() const { return *controller_; }
@@ -93,6 +95,7 @@ class AvatarArmStation {
 
  private:
   void tareStep(const plant::RobotState& state);
+  static std::uint64_t drawSession();
 
   std::unique_ptr<control::AvatarArmController> controller_;
   std::unique_ptr<WristSensor> wrist_;  // gravity in the sensor frame, the start-up tare

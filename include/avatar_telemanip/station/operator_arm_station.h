@@ -6,10 +6,12 @@
 // avatar's feedback across reconnections, and the recovery requests. The OperatorArm nodelet
 // converts messages around it and TeleopSystem drives the same object.
 //
-// Feedback numbering: the avatar numbers its feedback from 1 each time it starts. A new
-// connection (the caller says which one a sample came on) continues the numbering after the last
-// sample taken, so the controller's "newer than the last accepted" check holds within a
-// connection without refusing a restarted avatar for as long as the previous one ran.
+// Feedback numbering: the avatar numbers its feedback from 1 each time it starts, and each of its
+// starts draws a session id that every sample carries. A new session continues the numbering
+// after the last sample taken, so the controller's "newer than the last accepted" check holds
+// within a session (across reconnections of the same avatar, and against replays) without
+// refusing a restarted avatar for as long as the previous one ran, whether it comes on a new
+// connection or behind a relay that keeps the old one.
 //
 // Threading: update() on the robot's thread (allocation-free, lock-free); submitForceTorque()
 // and submitFeedback() each from one thread at a time (wait-free hand-overs); submitTuning()
@@ -91,9 +93,10 @@ class OperatorArmStation {
 
   /// One thread at a time; wait-free.
   void submitForceTorque(const RawWrench& raw) { ft_buffer_.write(raw); }
-  /// Avatar feedback that arrived on `connection` (any number that changes when the avatar's
-  /// publisher reconnects). One thread at a time.
-  void submitFeedback(const control::AvatarFeedback& feedback, std::uint64_t connection);
+  /// Avatar feedback (its session tells a restarted avatar). One thread at a time.
+  void submitFeedback(const control::AvatarFeedback& feedback);
+  /// Avatar sessions seen (1 until the avatar restarts). Any thread.
+  std::uint64_t feedbackSessions() const { return feedback_sessions_.load(std::memory_order_relaxed); }
   void submitTuning(const control::OperatorArmTuning& tuning) { controller_->submitTuning(tuning); }
   void setForceFeedbackEnabled(bool enabled) { controller_->setForceFeedbackEnabled(enabled); }
 
@@ -118,8 +121,9 @@ class OperatorArmStation {
   control::RealtimeBuffer<RawWrench> ft_buffer_;
   // Feedback numbering (the feedback thread).
   control::AvatarFeedback feedback_scratch_;
-  bool has_connection_ = false;
-  std::uint64_t feedback_connection_ = 0;
+  bool has_session_ = false;
+  std::uint64_t feedback_session_ = 0;
+  std::atomic<std::uint64_t> feedback_sessions_{0};
   std::uint64_t feedback_sequence_offset_ = 0;
   std::uint64_t feedback_sequence_last_ = 0;
   // The robot's thread.
