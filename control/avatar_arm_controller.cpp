@@ -423,6 +423,10 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
 void AvatarArmController::takeCommand(std::int64_t now_ns, std::int64_t local_ns) {
   command_jumped_ = false;
   command_new_ = false;
+  if (hand_over_requested_.exchange(false, std::memory_order_acq_rel)) {
+    validator_.handOver();
+    diagnostics_.hand_overs = validator_.handOvers();
+  }
   if (!command_buffer_.read(command_scratch_)) {
     return;
   }

@@ -59,6 +59,13 @@ PoseCommandValidator::PoseCommandValidator(const PoseCommandValidatorParameters&
       static_cast<std::int64_t>(std::llround(parameters_.publisher_silence_s * 1e9));
 }
 
+void PoseCommandValidator::handOver() {
+  ++hand_overs_;
+  has_last_accepted_ = false;
+  has_active_publisher_ = false;
+  has_other_publisher_ = false;
+}
+
 void PoseCommandValidator::resetHistory() {
   has_last_accepted_ = false;
   last_accepted_stamp_ns_ = 0;
@@ -144,13 +151,7 @@ bool PoseCommandValidator::trackPublisher(const PoseCommand& command, std::int64
   if (has_other_publisher_ && now_ns - other_seen_ns_ > publisher_silence_ns_) {
     has_other_publisher_ = false;
   }
-  if (has_other_publisher_ && now_ns - active_seen_ns_ > publisher_silence_ns_) {
-    // The first publisher has gone quiet: the stream is the other one's, with a fresh history.
-    active_publisher_ = other_publisher_;
-    active_seen_ns_ = other_seen_ns_;
-    has_other_publisher_ = false;
-    has_last_accepted_ = false;
-  }
+  // The first publisher's silence hands nothing over: another one is refused until handOver().
   return !has_other_publisher_ && !conflict_by_count_;
 }
 

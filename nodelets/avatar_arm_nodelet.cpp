@@ -12,7 +12,9 @@
 // Topics (station namespace): <side>/arm_state (in), <side>/ft_raw (in), <side>/hand_pose_command
 // (in, from the operator; tcp_nodelay), <side>/arm_command (out, one per state),
 // <side>/feedback (out, 1 kHz, AvatarFeedback), <side>/recover (service client); ~resume
-// (std_srvs/Trigger, served: a person's recover after max_contact_stops contact stops).
+// (std_srvs/Trigger, served: a person's recover after max_contact_stops contact stops);
+// ~hand_over (std_srvs/Trigger, served: the next publisher of hand_pose_command commands the arm;
+// without it another publisher is refused however long the first one has been silent).
 //
 // Start-up: the F/T sensor is tared first (the arm stands braked: the plant holds it until the
 // first command): the bias is the mean raw reading minus the weight of the end-effector known from
@@ -123,6 +125,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
 
     recover_caller_.start(nh, side_ + "/recover", "AvatarArm " + side_);
     resume_server_ = pnh.advertiseService("resume", &AvatarArmNodelet::onResume, this);
+    hand_over_server_ = pnh.advertiseService("hand_over", &AvatarArmNodelet::onHandOver, this);
     NODELET_INFO("AvatarArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
                  side_.c_str(), station_->tare().result().mass_kg);
   }
@@ -210,6 +213,16 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     return true;
   }
 
+  /// A person's explicit hand-over of the command stream to the next publisher.
+  bool onHandOver(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    station_->controller().handOverCommand();
+    res.success = true;
+    res.message = "the next publisher of hand_pose_command commands the arm";
+    NODELET_WARN("AvatarArm %s: command stream handed over by a hand_over call: the next "
+                 "publisher commands the arm", side_.c_str());
+    return true;
+  }
+
   void onReconfigure(AvatarArmConfig& config, std::uint32_t) {
     control::AvatarArmTuning t;
     t.translational_stiffness_n_per_m = config.translational_stiffness;
@@ -266,6 +279,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     status.add("command timeouts", d.command_timeouts);
     status.add("commands outside the workspace (clamped)", d.commands_clamped);
     status.add("clock steps back (command order restarted)", d.clock_steps);
+    status.add("command hand-overs", d.hand_overs);
     status.add("goal limited: episodes", d.goal_limit_episodes);
     status.add("goal limited: ticks", d.goal_limited_ticks);
     status.add("pose error saturated: ticks", d.error_saturated_ticks);
@@ -315,6 +329,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   station::RateMeter loop_rate_;  // [Hz] robot states between diagnostics reports
 
   ros::ServiceServer resume_server_;
+  ros::ServiceServer hand_over_server_;
   RecoverCaller recover_caller_;  // last member: its thread stops first
 };
 

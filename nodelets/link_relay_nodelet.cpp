@@ -14,6 +14,12 @@
 // <to_ns>/<side>/... (out). A message goes out delay_ms after it came in, in arrival order per
 // stream; the same message object (zero-copy).
 //
+// One source per stream (nodelets/single_source.h): the first publisher seen is the stream's
+// source, another one's messages are refused (counted, named in diagnostics, logged once per
+// diagnostics period), however long the source has been silent; ~hand_over (std_srvs/Trigger)
+// makes the next publisher of each stream its source. The receiving station sees one publisher
+// (this relay), so the rule is applied here, where the publishers are still told apart.
+//
 // Threading model: the subscription callbacks (the nodelet's single-threaded queue) push each
 // message into its stream's single-producer single-consumer ring (wait-free, preallocated); a
 // relay thread (steady clock) publishes what is due. A full ring drops the message (counted).
@@ -28,8 +34,9 @@
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
-#include <ros/ros.h>
 #include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <std_srvs/Trigger.h>
 
 #include "avatar_telemanip/AvatarFeedback.h"
 #include "avatar_telemanip/FingerBrakes.h"
@@ -37,6 +44,7 @@
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
+#include "avatar_telemanip/nodelets/single_source.h"
 #include "avatar_telemanip/station/link_model.h"
 
 namespace avatar_telemanip {
@@ -54,6 +62,8 @@ class DelayedStreamBase {
   /// Publishes every message due at `now`.
   virtual void flush(Clock::time_point now) = 0;
   std::atomic<std::uint64_t> relayed{0}, dropped{0}, overflow{0};
+  /// The stream's one source (the station that publishes it); others are refused.
+  SingleSource source;
 };
 
 template <typename M>
@@ -69,7 +79,7 @@ class DelayedStream : public DelayedStreamBase {
       : delay_(delay), link_(link), stream_(stream), side_(side) {
     ring_.resize(kRingSize);
     pub_ = nh.advertise<M>(to, 10);
-    sub_ = nh.subscribe<M>(from, 10, &DelayedStream::onMessage, this,
+    sub_ = nh.subscribe(from, 10, &DelayedStream::onMessage, this,
                            ros::TransportHints().tcpNoDelay());
   }
 
@@ -91,7 +101,10 @@ class DelayedStream : public DelayedStreamBase {
     boost::shared_ptr<const M> msg;
   };
 
-  void onMessage(const boost::shared_ptr<const M>& msg) {
+  void onMessage(const ros::MessageEvent<const M>& event) {
+    if (!source.admit(event.getPublisherName()))
+      return;  // not the station this stream comes from: never forwarded
+    const boost::shared_ptr<const M>& msg = event.getConstMessage();
     const std::int64_t tick = station::LinkModel::tickOfStampNs(
         static_cast<std::int64_t>(msg->header.stamp.toNSec()));
     if (!link_.delivers(tick, stream_, side_)) {
@@ -170,6 +183,7 @@ class LinkRelayNodelet : public nodelet::Nodelet {
             nh, from + "finger_brakes", to + "finger_brakes", delay, l, station::LinkStream::kHand, side));
       }
     }
+    hand_over_server_ = pnh.advertiseService("hand_over", &LinkRelayNodelet::onHandOver, this);
     diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
     diagnostics_->setHardwareID("link_" + direction_);
     diagnostics_->add("link " + direction_, this, &LinkRelayNodelet::diagnose);
@@ -180,6 +194,16 @@ class LinkRelayNodelet : public nodelet::Nodelet {
     thread_ = std::thread(&LinkRelayNodelet::loop, this);
     NODELET_INFO("LinkRelay %s: %s -> %s, delay %.1f ms, drop %.3f", direction_.c_str(),
                  from_ns.c_str(), to_ns.c_str(), delay_ms_, link.drop);
+  }
+
+  /// A person's explicit hand-over: on every stream the next publisher seen is the source.
+  bool onHandOver(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    for (auto& stream : streams_)
+      stream->source.handOver();
+    res.success = true;
+    res.message = "the next publisher of each stream is its source";
+    NODELET_WARN("LinkRelay %s: streams handed over by a hand_over call", direction_.c_str());
+    return true;
   }
 
   void loop() {
@@ -195,20 +219,39 @@ class LinkRelayNodelet : public nodelet::Nodelet {
   }
 
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
-    std::uint64_t relayed = 0, dropped = 0, overflow = 0;
+    std::uint64_t relayed = 0, dropped = 0, overflow = 0, refused = 0;
+    std::string source, intruder;
     for (const auto& stream : streams_) {
       relayed += stream->relayed.load();
       dropped += stream->dropped.load();
       overflow += stream->overflow.load();
+      refused += stream->source.refused();
+      if (source.empty())
+        source = stream->source.source();
+      if (intruder.empty())
+        intruder = stream->source.lastRefused();
     }
+    status.add("source", source);
+    status.add("messages refused (not the source)", refused);
+    if (!intruder.empty())
+      status.add("last refused publisher", intruder);
     status.add("delay [ms]", delay_ms_);
     status.add("messages relayed", relayed);
     status.add("messages dropped (as told)", dropped);
     status.add("messages lost (queue full)", overflow);
-    if (overflow > 0)
+    if (refused > last_refused_) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                     "refusing another publisher than the source: " + intruder);
+      NODELET_WARN("LinkRelay %s: refused %llu messages from %s (the source is %s; call "
+                   "~hand_over to hand the streams over)",
+                   direction_.c_str(), static_cast<unsigned long long>(refused - last_refused_),
+                   intruder.c_str(), source.c_str());
+    } else if (overflow > 0) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "delay queue overflowed");
-    else
+    } else {
       status.summary(diagnostic_msgs::DiagnosticStatus::OK, "relaying");
+    }
+    last_refused_ = refused;
   }
 
   std::string direction_;
@@ -217,6 +260,8 @@ class LinkRelayNodelet : public nodelet::Nodelet {
   std::vector<std::unique_ptr<DelayedStreamBase>> streams_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::WallTimer diagnostics_timer_;
+  ros::ServiceServer hand_over_server_;
+  std::uint64_t last_refused_ = 0;  // the diagnostics thread's
   std::atomic<bool> running_{false};
   std::thread thread_;
 };

@@ -18,8 +18,10 @@
 // seq +1 per pose), <side>/telemetry (std_msgs/Float64MultiArray, rate-gated; the layout's label
 // names the fields).
 //
-// Feedback connections: each new connection on the feedback topic is counted for diagnostics; a
-// restarted avatar is told by the session its feedback carries (the station's numbering rule).
+// Feedback source: the first publisher of the feedback is its source (nodelets/single_source.h);
+// another one's samples are refused and counted, however long the source has been silent, until
+// ~hand_over (std_srvs/Trigger). A restarted avatar is told by the session its feedback carries
+// (the station's numbering rule).
 //
 // Threading model: arm_state on the nodelet's single-threaded queue runs update() and publishes
 // from message pools (no allocation, no lock, no strings); ft_raw and feedback arrive on the
@@ -40,6 +42,7 @@
 #include <geometry_msgs/WrenchStamped.h>
 #include <nodelet/nodelet.h>
 #include <ros/ros.h>
+#include <std_srvs/Trigger.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <pluginlib/class_list_macros.hpp>
 
@@ -58,6 +61,7 @@
 #include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
+#include "avatar_telemanip/nodelets/single_source.h"
 #include "avatar_telemanip/station/operator_arm_station.h"
 #include "avatar_telemanip/station/rate_meter.h"
 #include "avatar_telemanip/station/tick_cost_histogram.h"
@@ -142,6 +146,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
                                           boost::placeholders::_1, boost::placeholders::_2));
 
     recover_caller_.start(nh, side_ + "/recover", "OperatorArm " + side_);
+    hand_over_server_ = pnh.advertiseService("hand_over", &OperatorArmNodelet::onHandOver, this);
     diagnostics_.start(nh, pnh, getName(), "operator_" + side_ + "_arm", "operator " + side_ + " arm",
                        [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); });
     NODELET_INFO("OperatorArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
@@ -229,13 +234,9 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   }
 
   void onFeedback(const ros::MessageEvent<const AvatarFeedback>& event) {
+    if (!feedback_source_.admit(event.getPublisherName()))
+      return;  // not the avatar station that feeds this arm back: never felt
     const AvatarFeedback::ConstPtr& msg = event.getConstMessage();
-    const boost::shared_ptr<ros::M_string>& connection = event.getConnectionHeaderPtr();
-    if (connection != feedback_connection_) {
-      // Held, so that a later connection cannot reuse the address.
-      feedback_connection_ = connection;
-      ++feedback_connection_count_;
-    }
     control::AvatarFeedback& f = feedback_scratch_;
     f.frame_id.assign(msg->header.frame_id.data(), msg->header.frame_id.size());
     f.joint_count = kArmDof;
@@ -252,6 +253,15 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     const int stopped = static_cast<int>(AvatarFeedback::STATE_STOPPED);
     f.state = static_cast<control::AvatarArmState>(std::min(static_cast<int>(msg->state), stopped));
     station_->submitFeedback(f);
+  }
+
+  /// A person's explicit hand-over: the next publisher of the feedback is its source.
+  bool onHandOver(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    feedback_source_.handOver();
+    res.success = true;
+    res.message = "the next publisher of the feedback is its source";
+    NODELET_WARN("OperatorArm %s: feedback handed over by a hand_over call", side_.c_str());
+    return true;
   }
 
   void onReconfigure(OperatorArmConfig& config, std::uint32_t) {
@@ -305,6 +315,9 @@ class OperatorArmNodelet : public nodelet::Nodelet {
         "last feedback verdict",
         control::toString(static_cast<control::FeedbackStatus>(last_feedback_status_.load())));
     status.add("feedback timeouts", feedback_timeouts_.load());
+    status.add("feedback source", feedback_source_.source());
+    status.add("feedback refused (not the source)", feedback_source_.refused());
+    status.add("avatar sessions seen", station_->feedbackSessions());
     status.add("bad robot states", bad_states_.load());
     status.add("non-finite terms", non_finite_.load());
     status.add("avatar IK not converged", ik_not_converged_.load());
@@ -345,8 +358,8 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   MessagePool<std_msgs::Float64MultiArray> telemetry_pool_;
   control::OperatorRobotState state_scratch_;
   control::AvatarFeedback feedback_scratch_;
-  boost::shared_ptr<ros::M_string> feedback_connection_;  // of the last feedback sample
-  std::uint64_t feedback_connection_count_ = 0;  // connections seen (the station's numbering)
+  SingleSource feedback_source_;  // the avatar station whose feedback is felt
+  ros::ServiceServer hand_over_server_;
 
   boost::recursive_mutex reconfigure_mutex_;
   OperatorArmConfig last_config_ = OperatorArmConfig::__getDefault__();  // the tuning in force

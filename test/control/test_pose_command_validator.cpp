@@ -226,14 +226,26 @@ TEST_F(ValidatorTest, MoreThanOnePublisherSeenByTheSubscriberIsAConflict) {
   EXPECT_EQ(next(good()), CommandStatus::kAccepted);
 }
 
-TEST_F(ValidatorTest, AnotherPublisherTakesOverWithAFreshHistoryAfterTheFirstFellSilent) {
+TEST_F(ValidatorTest, SilenceHandsNothingOverAnotherPublisherCommandsOnlyAfterAnExplicitHandOver) {
+  now_ += 1500 * kMs;  // the operator fell silent
+  // An intruder is refused however long the operator has been silent ...
+  for (int i = 0; i < 3000; ++i) {
+    now_ += kMs;
+    ASSERT_EQ(next(command(now_, 1000 + i, "/intruder")), CommandStatus::kMultiplePublishers) << i;
+  }
+  EXPECT_STREQ(validator_.activePublisher().c_str(), "/op");
+  // ... until a person hands the stream over: the next publisher commands, with a fresh history
+  // (its counter starts again).
+  validator_.handOver();
   now_ += 1500 * kMs;
-  // The new operator's counter starts again (its stamps are on the shared clock: older ones
-  // than the maximum age would be a backlog).
   PoseCommand c = command(now_, 1, "/operator2");
   EXPECT_EQ(next(c), CommandStatus::kAccepted);
   EXPECT_STREQ(validator_.activePublisher().c_str(), "/operator2");
   EXPECT_FALSE(validator_.publisherConflict());
+  EXPECT_EQ(validator_.handOvers(), 1u);
+  // The first operator is now the intruder.
+  now_ += kMs;
+  EXPECT_EQ(next(command(now_, 5000, "/op")), CommandStatus::kMultiplePublishers);
 }
 
 TEST(PoseCommandValidatorParameters, ValidateNamesTheBadParameter) {

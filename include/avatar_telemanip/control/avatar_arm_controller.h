@@ -286,6 +286,7 @@ struct AvatarArmDiagnostics {
   std::uint64_t fades_started = 0;
   std::uint64_t goal_jumps = 0;  // fades started by a jump while following
   std::uint64_t clock_steps = 0;           // the clock found stepped back behind the commands
+  std::uint64_t hand_overs = 0;            // explicit hand-overs of the command stream
   std::uint64_t commands_clamped = 0;      // commands outside the workspace box
   bool last_command_clamped = false;       // the latest accepted command was
   std::uint64_t goal_limited_ticks = 0;    // ticks the goal limiter held the goal back
@@ -329,6 +330,9 @@ class AvatarArmController {
   /// A person's explicit recover (any thread; taken at the next update()): after
   /// max_contact_stops contact stops the arm is recovered again.
   void releaseRecovery() { release_requested_.store(true, std::memory_order_release); }
+  /// A person's explicit hand-over of the command stream (any thread; taken at the next
+  /// update()): the next publisher seen commands the arm. Silence hands nothing over.
+  void handOverCommand() { hand_over_requested_.store(true, std::memory_order_release); }
   /// Diagnostics thread (one consumer): the latest snapshot, when new. Wait-free.
   bool readDiagnostics(AvatarArmDiagnostics& diagnostics) {
     return diagnostics_buffer_.read(diagnostics);
@@ -435,6 +439,7 @@ class AvatarArmController {
   // Stopped (reflex): when to ask for recovery.
   ReflexRecovery recovery_;
   std::atomic<bool> release_requested_{false};
+  std::atomic<bool> hand_over_requested_{false};
   // Clamp, step limit, non-finite guard and the decaying hold of faults.
   std::optional<TorqueOutputStage> output_stage_;
 

@@ -6,9 +6,11 @@
 // not the expected one, when more than one publisher commands the stream, when it repeats the
 // sequence number of the last accepted command, when its stamp is older than the last accepted
 // one, when its stamp lies in the future (after its receipt) beyond a tolerance, or when it is
-// older than a maximum age (a backlog after a link outage). The stream's history (last stamp
-// and sequence) belongs to one publisher: when a different publisher takes over after the first
-// has been silent, the history starts again.
+// older than a maximum age (a backlog after a link outage). The stream belongs to one publisher,
+// the first seen: another one's commands are refused, and while another one has been seen within
+// publisher_silence_s the first one's are refused too (the arm holds: two commanders). The first
+// publisher's silence hands nothing over; handOver() does (a person's explicit hand-over), and the
+// next publisher seen then commands, with a fresh history.
 //
 // A step of the clock: when the receiver's clock has gone back behind the history (the last
 // accepted stamp, or a publisher last seen, lies ahead of now by more than the future
@@ -59,8 +61,7 @@ struct PoseCommandValidatorParameters {
   /// delivers after an outage (the commands it buffered) is where the operator's hand was, and
   /// following it would replay the past. Above the link's delay and the clock offset.
   double max_command_age_s = 0.25;
-  /// [s] a second publisher counts as gone after this long without a command from it; the same
-  /// silence of the first publisher hands the stream to the second.
+  /// [s] a second publisher counts as gone after this long without a command from it.
   double publisher_silence_s = 1.0;
 
   /// Throws std::invalid_argument naming the parameter and its allowed range.
@@ -90,6 +91,9 @@ class PoseCommandValidator {
 
   /// Forgets the stream's history and publishers (counters stay).
   void resetHistory();
+  /// The explicit hand-over: the next publisher seen commands the stream (counted).
+  void handOver();
+  std::uint64_t handOvers() const { return hand_overs_; }
 
   const CommandCounters& counters() const { return counters_; }
   /// Times the receiver's clock was found stepped back behind the history.
@@ -117,6 +121,7 @@ class PoseCommandValidator {
 
   CommandCounters counters_;
   std::uint64_t clock_steps_ = 0;
+  std::uint64_t hand_overs_ = 0;
   bool has_last_accepted_ = false;
   std::int64_t last_accepted_stamp_ns_ = 0;
   std::uint64_t last_accepted_sequence_ = 0;

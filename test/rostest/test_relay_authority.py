@@ -1,0 +1,134 @@
+#!/usr/bin/env python3
+"""An impostor's commands are never followed through the relay, silence hands nothing over.
+
+Against relay_authority.test: this node is the operator, commanding the right avatar arm at the
+hand's pose through the LinkRelay (/operator/link/right/hand_pose_command, 20 ms of delay).
+Once the arm follows, an impostor (rostopic pub, node /impostor) publishes commands 3 cm away to
+the relay's input at 100 Hz:
+ - for 2 s while the operator streams: the arm keeps following, the hand moves less than 2 mm,
+   the relay refuses the impostor (its diagnostics count and name it);
+ - for 2 s with the operator silent: the arm holds (command timeout), the hand moves less than
+   2 mm: the impostor is not handed the arm by the operator's silence;
+ - after the relay's ~hand_over: the impostor is the source, and the arm (the AvatarArm sees one
+   publisher, the relay) fades in toward its pose: the hand moves more than 5 mm.
+"""
+import os
+import signal
+import subprocess
+import sys
+import unittest
+
+import rospy
+import rostest
+from avatar_telemanip.msg import AvatarFeedback, HandPoseCommand
+from diagnostic_msgs.msg import DiagnosticArray
+from std_srvs.srv import Trigger
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from test_avatar_arm_bad_input import (ArmStation, BAD_OFFSET_M, MAX_HAND_MOTION_M,  # noqa: E402
+                                       TORSO, distance, offset)
+
+PKG = "avatar_telemanip"
+RELAY_INPUT = "/operator/link/right/hand_pose_command"
+IMPOSTOR = """
+import rospy
+from avatar_telemanip.msg import HandPoseCommand
+rospy.init_node("impostor")
+pub = rospy.Publisher(%r, HandPoseCommand, queue_size=10, tcp_nodelay=True)
+rate = rospy.Rate(100)
+seq = 0
+while not rospy.is_shutdown():
+    seq += 1
+    m = HandPoseCommand()
+    m.header.stamp = rospy.Time.now()
+    m.header.frame_id = %r
+    m.seq = seq
+    p, o = m.pose_torso_hand.position, m.pose_torso_hand.orientation
+    p.x, p.y, p.z = %r, %r, %r
+    o.x, o.y, o.z, o.w = %r, %r, %r, %r
+    pub.publish(m)
+    try:
+        rate.sleep()
+    except rospy.ROSInterruptException:
+        break
+"""
+
+
+class RelayAuthority(unittest.TestCase):
+    def setUp(self):
+        self.station = ArmStation("right")
+        # Not to the arm directly (a second publisher on its topic would be a conflict there).
+        self.station.pub.unregister()
+        self.station.pub = rospy.Publisher(RELAY_INPUT, HandPoseCommand, queue_size=50,
+                                           tcp_nodelay=True)
+        self.relay = []  # the relay's status values
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics, queue_size=20)
+        self.impostor = None
+
+    def tearDown(self):
+        if self.impostor is not None and self.impostor.poll() is None:
+            os.killpg(self.impostor.pid, signal.SIGINT)
+            self.impostor.wait()
+
+    def on_diagnostics(self, msg):
+        for status in msg.status:
+            if "link to_avatar" in status.name:
+                self.relay.append((rospy.get_time(), status.level,
+                                   dict((kv.key, kv.value) for kv in status.values)))
+
+    def watch(self, reference, duration_s):
+        worst = 0.0
+        end = rospy.get_time() + duration_s
+        states = set()
+        while rospy.get_time() < end and not rospy.is_shutdown():
+            worst = max(worst, distance(self.station.hand_pose(), reference))
+            states.add(self.station.state())
+            rospy.sleep(0.02)
+        return worst, states
+
+    def test_an_impostor_is_never_followed_through_the_relay(self):
+        s = self.station
+        reference = s.start_following(self)
+        (x, y, z), (qx, qy, qz, qw) = offset(reference, BAD_OFFSET_M)
+        # A node of its own (its own caller id), numbering and stamping its commands as an
+        # operator would.
+        script = IMPOSTOR % (RELAY_INPUT, TORSO, x, y, z, qx, qy, qz, qw)
+        self.impostor = subprocess.Popen(
+            [sys.executable, "-c", script, "__name:=impostor"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=os.setsid)
+        # The impostor's node takes a moment to start and connect: wait for the relay to refuse.
+        deadline = rospy.get_time() + 15.0
+        while rospy.get_time() < deadline and not any(
+                int(v.get("messages refused (not the source)", "0")) > 0 for _, _, v in self.relay):
+            worst, _ = self.watch(reference, 0.1)
+            self.assertLess(worst, MAX_HAND_MOTION_M)
+        refusing = [v for _, _, v in self.relay
+                    if int(v.get("messages refused (not the source)", "0")) > 0]
+        self.assertTrue(refusing, "the relay never refused the impostor")
+        self.assertEqual(refusing[-1].get("last refused publisher"), "/impostor")
+        self.assertEqual(refusing[-1].get("source"), rospy.get_name())
+        worst_streaming, states_streaming = self.watch(reference, 2.0)
+        # The operator falls silent; the impostor goes on.
+        s.pause_stream()
+        worst_silent, states_silent = self.watch(reference, 2.0)
+        print("FIGURE: impostor through the relay (20 ms): hand moved %.3f mm while the operator "
+              "streamed (states %s), %.3f mm with the operator silent 2 s (states %s)"
+              % (1e3 * worst_streaming, sorted(states_streaming), 1e3 * worst_silent,
+                 sorted(states_silent)))
+        self.assertLess(worst_streaming, MAX_HAND_MOTION_M)
+        self.assertEqual(states_streaming, {AvatarFeedback.STATE_FOLLOWING})
+        self.assertLess(worst_silent, MAX_HAND_MOTION_M)
+        self.assertEqual(s.state(), AvatarFeedback.STATE_HOLDING,
+                         "the silent operator's arm holds; the impostor does not take it")
+        # An explicit hand-over: the impostor is the relay's source now.
+        rospy.wait_for_service("/avatar/link_to_avatar/hand_over", timeout=5.0)
+        self.assertTrue(rospy.ServiceProxy("/avatar/link_to_avatar/hand_over", Trigger)().success)
+        worst_after, _ = self.watch(reference, 2.0)
+        print("FIGURE: after ~hand_over the impostor's commands move the hand %.1f mm in 2 s"
+              % (1e3 * worst_after))
+        self.assertGreater(worst_after, 0.005, "after the hand-over the new source commands")
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_relay_authority")
+    rostest.rosrun(PKG, "relay_authority", RelayAuthority)
