@@ -10,6 +10,11 @@
     <description>The network between the stations in real time with a delay and drops: what one
       station sends the other passes a delay queue (sim.launch delay_ms, drop).</description>
   </class>
+  <class name="avatar_telemanip/StationStop" type="avatar_telemanip::nodelets::StationStopNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>The stop a person can always reach, one per station: ~stop holds every arm of
+      both stations until ~release (on each station that stopped); works with the link down.</description>
+  </class>
   <class name="avatar_telemanip/AvatarArm" type="avatar_telemanip::nodelets::AvatarArmNodelet"
          base_class_type="nodelet::Nodelet">
     <description>Avatar arm controller (Cartesian impedance toward the operator's hand pose) for

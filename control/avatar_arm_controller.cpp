@@ -174,6 +174,7 @@ AvatarArmController::AvatarArmController(const plant::ArmModel& model,
       validator_(parameters.command),
       impedance_(parameters.cartesian_mass_regularisation),
       limiter_(parameters.goal_limits),
+      local_clock_(toNs(parameters.control_period_s)),
       tuning_(parameters.tuning_time_constant_s,
               parameters.control_period_s,
               toVector(parameters.tuning)),
@@ -274,12 +275,11 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
     publishDiagnostics();
     return out_;
   }
-  // now_ns: the stations' clock, against which the commands' stamps are checked; local_ns: the
-  // robot's ticks (the stamps where it has none), which time this controller's own timeouts,
-  // recovery and dt.
+  // now_ns: the stations' clock, against which the commands' stamps are checked; local_ns: this
+  // controller's own time (LocalClock: the stamps, or the robot's ticks where the clock stepped),
+  // which times its timeouts, recovery and dt.
   const std::int64_t now_ns = state.stamp_ns;
-  const std::int64_t local_ns =
-      state.tick >= 0 ? state.tick * toNs(parameters_.control_period_s) : state.stamp_ns;
+  const std::int64_t local_ns = local_clock_.update(state.stamp_ns, state.tick);
   double dt_s = parameters_.control_period_s;
   if (started_) {
     // A missed robot tick lets real time pass; a gap of more than 0.1 s counts as 0.1 s.
@@ -288,6 +288,7 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
   last_state_stamp_ns_ = now_ns;
   last_state_tick_ = state.tick;
   last_local_ns_ = local_ns;
+  diagnostics_.state_clock_steps = local_clock_.steps();
 
   // Model quantities of this tick: one realize, then the queries of the law.
   if (model_->setState(state.q_rad, state.qd_rad_per_s, false) != plant::StateStatus::kOk) {
@@ -523,7 +524,9 @@ void AvatarArmController::enterFade(const Eigen::Vector3d& position_m,
 
 void AvatarArmController::updateGoal(std::int64_t local_ns, double dt_s) {
   const AvatarArmTuning& tuning = diagnostics_.tuning_applied;
-  const bool conflict = validator_.publisherConflict();
+  // A publisher conflict or the station stop holds the arm (neither is a command timeout).
+  diagnostics_.station_stopped = station_stop_.load(std::memory_order_acquire);
+  const bool conflict = validator_.publisherConflict() || diagnostics_.station_stopped;
   const bool fresh = has_command_ && !conflict &&
                      local_ns - command_arrival_ns_ <= toNs(tuning.command_timeout_s);
   switch (state_) {

@@ -358,11 +358,10 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
   has_stamp_ = true;
   last_stamp_ns_ = state.stamp_ns;
   last_tick_ = state.tick;
-  // The robot's ticks (the stamps where it has none) time this controller's own timeouts and
-  // recovery; the stamps go into the pose commands, on the stations' clock.
-  const std::int64_t local_ns =
-      state.tick >= 0 ? state.tick * static_cast<std::int64_t>(std::llround(params_.period_s * 1e9))
-                      : state.stamp_ns;
+  // This controller's own time (LocalClock: the stamps, or the robot's ticks where the clock
+  // stepped) times its timeouts and recovery; the stamps go into the pose commands, on the
+  // stations' clock.
+  const std::int64_t local_ns = local_clock_.update(state.stamp_ns, state.tick);
   // Reflex stop: wait, then ask for recovery (repeated while it lasts).
   out_.request_recover = false;
   if (state.mode == plant::ArmMode::kReflex) {

@@ -49,6 +49,12 @@
       <param name="delay_ms" value="$(arg link_delay_ms)"/>
       <param name="drop" value="$(arg link_drop)"/>
     </node>
+    <!-- The stop a person can always reach: ~stop / ~release (std_srvs/Trigger) hold every arm
+         of both stations; it works with the link down. -->
+    <node pkg="nodelet" type="nodelet" name="station_stop" output="$(arg output)"
+          args="load avatar_telemanip/StationStop $(arg manager)">
+      <param name="remote_ns" value="/operator"/>
+    </node>
     <node pkg="nodelet" type="nodelet" name="left_arm" output="$(arg output)"
           args="load avatar_telemanip/AvatarArm $(arg manager)"/>
     <node pkg="nodelet" type="nodelet" name="right_arm" output="$(arg output)"

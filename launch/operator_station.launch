@@ -54,6 +54,12 @@
       <!-- sync: one worker, so callbacks run in the order they were queued (deterministic). -->
       <param name="num_worker_threads" value="$(eval 1 if arg('sync') else arg('num_worker_threads'))"/>
     </node>
+    <!-- The stop a person can always reach: ~stop / ~release (std_srvs/Trigger) hold every arm
+         of both stations; it works with the link down. -->
+    <node pkg="nodelet" type="nodelet" name="station_stop" output="$(arg output)"
+          args="load avatar_telemanip/StationStop $(arg manager)">
+      <param name="remote_ns" value="/avatar"/>
+    </node>
     <group unless="$(arg vr)">
       <node if="$(arg sim)" pkg="nodelet" type="nodelet" name="plant" output="$(arg output)"
             args="load avatar_telemanip/StationPlant $(arg manager)"/>

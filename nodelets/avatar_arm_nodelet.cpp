@@ -14,7 +14,8 @@
 // <side>/feedback (out, 1 kHz, AvatarFeedback), <side>/recover (service client); ~resume
 // (std_srvs/Trigger, served: a person's recover after max_contact_stops contact stops);
 // ~hand_over (std_srvs/Trigger, served: the next publisher of hand_pose_command commands the arm;
-// without it another publisher is refused however long the first one has been silent).
+// without it another publisher is refused however long the first one has been silent);
+// station_stop (in, std_msgs/Bool, StationStop's: the arm holds while it is true).
 //
 // Start-up: the F/T sensor is tared first (the arm stands braked: the plant holds it until the
 // first command): the bias is the mean raw reading minus the weight of the end-effector known from
@@ -44,6 +45,7 @@
 #include <geometry_msgs/WrenchStamped.h>
 #include <nodelet/nodelet.h>
 #include <ros/ros.h>
+#include <std_msgs/Bool.h>
 #include <std_srvs/Trigger.h>
 #include <pluginlib/class_list_macros.hpp>
 
@@ -126,6 +128,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     recover_caller_.start(nh, side_ + "/recover", "AvatarArm " + side_);
     resume_server_ = pnh.advertiseService("resume", &AvatarArmNodelet::onResume, this);
     hand_over_server_ = pnh.advertiseService("hand_over", &AvatarArmNodelet::onHandOver, this);
+    station_stop_sub_ = nh.subscribe("station_stop", 1, &AvatarArmNodelet::onStationStop, this);
     NODELET_INFO("AvatarArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
                  side_.c_str(), station_->tare().result().mass_kg);
   }
@@ -213,6 +216,11 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     return true;
   }
 
+  /// The station stop (StationStop): hold while it is set.
+  void onStationStop(const std_msgs::Bool::ConstPtr& msg) {
+    station_->controller().setStationStop(msg->data);
+  }
+
   /// A person's explicit hand-over of the command stream to the next publisher.
   bool onHandOver(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
     station_->controller().handOverCommand();
@@ -280,6 +288,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     status.add("commands outside the workspace (clamped)", d.commands_clamped);
     status.add("clock steps back (command order restarted)", d.clock_steps);
     status.add("command hand-overs", d.hand_overs);
+    status.add("station stop", d.station_stopped);
     status.add("goal limited: episodes", d.goal_limit_episodes);
     status.add("goal limited: ticks", d.goal_limited_ticks);
     status.add("pose error saturated: ticks", d.error_saturated_ticks);
@@ -295,6 +304,9 @@ class AvatarArmNodelet : public nodelet::Nodelet {
                      "stopped after repeated contact: call ~resume to recover");
     } else if (d.state == control::AvatarArmState::kStopped) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "stopped by a safety reflex");
+    } else if (d.station_stopped) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                     "held by the station stop (StationStop ~release on each station)");
     } else if (d.publisher_conflict) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "two publishers command the arm");
     } else if (d.last_command_clamped) {
@@ -330,6 +342,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
 
   ros::ServiceServer resume_server_;
   ros::ServiceServer hand_over_server_;
+  ros::Subscriber station_stop_sub_;
   RecoverCaller recover_caller_;  // last member: its thread stops first
 };
 

@@ -18,6 +18,9 @@
 // seq +1 per pose), <side>/telemetry (std_msgs/Float64MultiArray, rate-gated; the layout's label
 // names the fields).
 //
+// station_stop (in, std_msgs/Bool, StationStop's): while true the arm is held where it is (the
+// command term faded out as for a stale sensor).
+//
 // Feedback source: the first publisher of the feedback is its source (nodelets/single_source.h);
 // another one's samples are refused and counted, however long the source has been silent, until
 // ~hand_over (std_srvs/Trigger). A restarted avatar is told by the session its feedback carries
@@ -42,6 +45,7 @@
 #include <geometry_msgs/WrenchStamped.h>
 #include <nodelet/nodelet.h>
 #include <ros/ros.h>
+#include <std_msgs/Bool.h>
 #include <std_srvs/Trigger.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -147,6 +151,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
 
     recover_caller_.start(nh, side_ + "/recover", "OperatorArm " + side_);
     hand_over_server_ = pnh.advertiseService("hand_over", &OperatorArmNodelet::onHandOver, this);
+    station_stop_sub_ = nh.subscribe("station_stop", 1, &OperatorArmNodelet::onStationStop, this);
     diagnostics_.start(nh, pnh, getName(), "operator_" + side_ + "_arm", "operator " + side_ + " arm",
                        [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); });
     NODELET_INFO("OperatorArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
@@ -255,6 +260,12 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     station_->submitFeedback(f);
   }
 
+  /// The station stop (StationStop): the arm is held while it is set.
+  void onStationStop(const std_msgs::Bool::ConstPtr& msg) {
+    station_->setStationStop(msg->data);
+    station_stopped_.store(msg->data);
+  }
+
   /// A person's explicit hand-over: the next publisher of the feedback is its source.
   bool onHandOver(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
     feedback_source_.handOver();
@@ -315,6 +326,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
         "last feedback verdict",
         control::toString(static_cast<control::FeedbackStatus>(last_feedback_status_.load())));
     status.add("feedback timeouts", feedback_timeouts_.load());
+    status.add("station stop", station_stopped_.load());
     status.add("feedback source", feedback_source_.source());
     status.add("feedback refused (not the source)", feedback_source_.refused());
     status.add("avatar sessions seen", station_->feedbackSessions());
@@ -330,9 +342,12 @@ class OperatorArmNodelet : public nodelet::Nodelet {
         controller_status == control::OperatorControllerStatus::kNonFiniteTerm) {
       status.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
                      control::toString(controller_status));
+    } else if (station_stopped_.load()) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                     "held by the station stop (StationStop ~release on each station)");
     } else if (ft_share_.load() < 1.0) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
-                     "wrist F/T sensor stale: the command term is faded out");
+                     "wrist F/T sensor stale: the command term is faded out; the arm is held");
     } else if (rate_hz < 900.0) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "robot states below 1 kHz");
     } else if (!feedback_fresh_.load()) {
@@ -360,6 +375,8 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   control::AvatarFeedback feedback_scratch_;
   SingleSource feedback_source_;  // the avatar station whose feedback is felt
   ros::ServiceServer hand_over_server_;
+  ros::Subscriber station_stop_sub_;
+  std::atomic<bool> station_stopped_{false};
 
   boost::recursive_mutex reconfigure_mutex_;
   OperatorArmConfig last_config_ = OperatorArmConfig::__getDefault__();  // the tuning in force

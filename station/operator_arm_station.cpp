@@ -112,7 +112,10 @@ const OperatorArmStationOutput& OperatorArmStation::update(
     last_good_wrench_ = control::wrenchAtFrame(pose_hand_sensor_, wrench_in_sensor);
     good = true;
   }
-  s.ft_wrench_in_hand = ft_share_.update(good ? 1.0 : 0.0) * last_good_wrench_;
+  // The station stop takes the wrench away as a stale sensor does: the arm is held.
+  out_.station_stopped = station_stop_.load(std::memory_order_acquire);
+  s.ft_wrench_in_hand =
+      ft_share_.update(good && !out_.station_stopped ? 1.0 : 0.0) * last_good_wrench_;
   out_.ft_stale = !good;
   out_.ft_share = ft_share_.value();
   s.ft_share = out_.ft_share;

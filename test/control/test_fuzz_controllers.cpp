@@ -241,6 +241,14 @@ TEST(FuzzControllers, AvatarArmTorqueStaysFiniteWithinEffortAndStepLimitsUnderCo
   std::uint64_t must_refuse = 0, refused_as_expected = 0;
   double max_tau_nm = 0.0, max_step_seen_nm = 0.0;
   Violations non_finite, over_limit, over_step, not_refused, bad_feedback, tuning_verdict;
+  // Semantic properties: a following goal never moves faster than the goal limiter lets it; the
+  // intruders never command (no hand-over is ever made).
+  Violations goal_too_fast, intruder_commands;
+  double max_goal_speed = 0.0;
+  bool previous_following = false;
+  Eigen::Vector3d previous_goal = Eigen::Vector3d::Zero();
+  std::int64_t previous_goal_stamp_ns = 0;
+  const double goal_speed_bound = parameters.goal_limits.max_speed_m_per_s;
 
   // Segment mix.
   double p_state = 0.0, p_command = 0.0, p_sensor = 0.0;
@@ -554,6 +562,23 @@ TEST(FuzzControllers, AvatarArmTorqueStaysFiniteWithinEffortAndStepLimitsUnderCo
     }
     if (out->state == AvatarArmState::kFollowing)
       ++following_ticks;
+    const bool following_now =
+        out->state == AvatarArmState::kFollowing && out->status == AvatarArmStatus::kOk;
+    if (following_now && previous_following) {
+      // Over the time the controller stepped (a robot state may stand for several ticks).
+      const double dt_s = std::min(
+          0.1, std::max(1e-3, static_cast<double>(state.stamp_ns - previous_goal_stamp_ns) * 1e-9));
+      const double speed = (out->goal_position_in_base_m - previous_goal).norm() / dt_s;
+      max_goal_speed = std::max(max_goal_speed, speed);
+      if (speed > goal_speed_bound * (1.0 + 1e-9) + 1e-9)
+        goal_too_fast.add(describe);
+    }
+    previous_following = following_now;
+    previous_goal = out->goal_position_in_base_m;
+    previous_goal_stamp_ns = state.stamp_ns;
+    const FixedName& commander = controller.diagnostics().active_publisher;
+    if (commander == FixedName("/intruder") || commander == FixedName("/third"))
+      intruder_commands.add(describe);
     previous_tau = tau.allFinite() ? tau : previous_tau;
 
     plant->step(tau.allFinite() ? tau : Vector7d::Zero());
@@ -567,7 +592,10 @@ TEST(FuzzControllers, AvatarArmTorqueStaysFiniteWithinEffortAndStepLimitsUnderCo
             << " tunings), " << rejected << " rejected, max |tau| " << max_tau_nm
             << " Nm (limits 87/12 Nm), max step " << max_step_seen_nm << " Nm/tick (limit 1 Nm), "
             << following_ticks << " ticks following, " << plant_resets << " plant resets"
-            << std::endl;
+            << "; the following goal's top speed " << max_goal_speed << " m/s (bound "
+            << goal_speed_bound << "), " << controller.diagnostics().goal_limit_episodes
+            << " goal-limiter episodes, " << controller.diagnostics().commands_clamped
+            << " commands clamped to the workspace" << std::endl;
   std::cout << "FIGURE: avatar arm rejections: commands";
   for (int s = 1; s < kCommandStatusCount; ++s)
     std::cout << " " << toString(static_cast<CommandStatus>(s)) << "="
@@ -593,6 +621,10 @@ TEST(FuzzControllers, AvatarArmTorqueStaysFiniteWithinEffortAndStepLimitsUnderCo
   EXPECT_EQ(bad_feedback.count, 0u) << bad_feedback.first;
   EXPECT_EQ(tuning_verdict.count, 0u) << tuning_verdict.first;
   EXPECT_EQ(refused_as_expected, must_refuse);
+  EXPECT_EQ(goal_too_fast.count, 0u) << goal_too_fast.first;
+  EXPECT_EQ(intruder_commands.count, 0u) << intruder_commands.first;
+  EXPECT_GT(controller.diagnostics().goal_limit_episodes, 0u);  // the limiter was exercised
+  EXPECT_GT(controller.diagnostics().commands_clamped, 0u);    // and the box
   // The fuzz reached what it means to test: every rejection reason, and a controller that still
   // follows the valid stream between the corruptions.
   for (int s = 1; s < kCommandStatusCount; ++s)

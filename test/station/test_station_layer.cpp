@@ -311,6 +311,44 @@ TEST_F(ArmStations, AFrozenOperatorSensorFadesTheWrenchToZeroWithin50ms) {
   EXPECT_EQ(station.controllerOutput().telemetry.tau_hold_nm, Vector7d::Zero());  // released
 }
 
+TEST_F(ArmStations, TheStationStopFadesTheOperatorsWrenchOutAndHoldsTheArmUntilReleased) {
+  control::OperatorRobotState state;
+  const std::unique_ptr<OperatorArmStation> tared = taredOperatorStation(state, 0);
+  OperatorArmStation& station = *tared;
+  RawWrench raw;
+  raw.wrench_in_sensor[0] = 8.0;  // [N] the operator pushes throughout
+  auto tick = [&](int ms) {
+    state.stamp_ns = ms * 1000000LL;
+    raw.stamp_ns = state.stamp_ns;
+    station.submitForceTorque(raw);
+    return station.update(state);
+  };
+  for (int ms = 1; ms <= 20; ++ms)
+    tick(ms);
+  const double pushed_n = station.output().wrench_in_hand.head<3>().norm();
+  ASSERT_GT(pushed_n, 7.0);
+  station.setStationStop(true);
+  int zero_at = -1;
+  for (int ms = 21; ms <= 100; ++ms) {
+    const OperatorArmStationOutput& out = tick(ms);
+    EXPECT_TRUE(out.station_stopped);
+    if (zero_at < 0 && out.wrench_in_hand.isZero())
+      zero_at = ms;
+  }
+  EXPECT_EQ(zero_at, 70);  // the 50 ms fade from the tick the stop was seen
+  const double k_hold = station.controller().params().sensor_hold_stiffness_nm_per_rad;
+  state.q_rad[1] += 0.05;  // pushed off the held pose
+  tick(101);
+  EXPECT_NEAR(station.controllerOutput().telemetry.tau_hold_nm[1], -0.05 * k_hold, 1e-9);
+  state.q_rad[1] -= 0.05;
+  station.setStationStop(false);
+  for (int ms = 102; ms <= 160; ++ms)
+    tick(ms);
+  EXPECT_FALSE(station.output().station_stopped);
+  EXPECT_NEAR(station.output().wrench_in_hand.head<3>().norm(), pushed_n, 1e-9);
+  EXPECT_EQ(station.controllerOutput().telemetry.tau_hold_nm, Vector7d::Zero());
+}
+
 TEST_F(ArmStations, ARestartedAvatarsFeedbackIsKnownByItsSessionWhateverTheTransport) {
   control::OperatorRobotState state;
   const std::unique_ptr<OperatorArmStation> tared = taredOperatorStation(state, 1000000);

@@ -9,7 +9,8 @@
 // Gravity is not part of the output: the robot compensates it.
 //
 // States (AvatarArmState):
-//  - kHolding: no fresh command (none accepted within command_timeout_s, or two publishers):
+//  - kHolding: no fresh command (none accepted within command_timeout_s, or two publishers, or
+//    the station stop is set, setStationStop()):
 //    the goal is the hand pose captured when holding began.
 //  - kFadingIn: a fresh command after holding: the goal moves from the held pose to the latest
 //    command over fade_time_s (position linear, orientation slerp, PoseInterpolation); the
@@ -87,6 +88,7 @@
 #include "avatar_telemanip/control/fixed_name.h"
 #include "avatar_telemanip/control/ft_calibration.h"
 #include "avatar_telemanip/control/goal_limiter.h"
+#include "avatar_telemanip/control/local_clock.h"
 #include "avatar_telemanip/control/low_pass_filter.h"
 #include "avatar_telemanip/control/pose_command_validator.h"
 #include "avatar_telemanip/control/pose_interpolation.h"
@@ -286,7 +288,9 @@ struct AvatarArmDiagnostics {
   std::uint64_t fades_started = 0;
   std::uint64_t goal_jumps = 0;  // fades started by a jump while following
   std::uint64_t clock_steps = 0;           // the clock found stepped back behind the commands
+  std::uint64_t state_clock_steps = 0;     // robot-state stamps found stepped (LocalClock)
   std::uint64_t hand_overs = 0;            // explicit hand-overs of the command stream
+  bool station_stopped = false;            // the station stop holds the arm
   std::uint64_t commands_clamped = 0;      // commands outside the workspace box
   bool last_command_clamped = false;       // the latest accepted command was
   std::uint64_t goal_limited_ticks = 0;    // ticks the goal limiter held the goal back
@@ -333,6 +337,9 @@ class AvatarArmController {
   /// A person's explicit hand-over of the command stream (any thread; taken at the next
   /// update()): the next publisher seen commands the arm. Silence hands nothing over.
   void handOverCommand() { hand_over_requested_.store(true, std::memory_order_release); }
+  /// The station stop (any thread): while set the arm holds where it is, whatever commands
+  /// come; once cleared, fresh commands fade in again.
+  void setStationStop(bool stop) { station_stop_.store(stop, std::memory_order_release); }
   /// Diagnostics thread (one consumer): the latest snapshot, when new. Wait-free.
   bool readDiagnostics(AvatarArmDiagnostics& diagnostics) {
     return diagnostics_buffer_.read(diagnostics);
@@ -392,7 +399,8 @@ class AvatarArmController {
   bool started_ = false;
   std::int64_t last_state_stamp_ns_ = 0;
   std::int64_t last_state_tick_ = -1;  // the robot's tick of the last state (-1: none)
-  std::int64_t last_local_ns_ = 0;     // its tick time (or stamp without ticks)
+  std::int64_t last_local_ns_ = 0;     // local_clock_'s time of the last state
+  LocalClock local_clock_;
   SmoothParameter<8> tuning_;  // AvatarArmTuning's fields, in declaration order
   CartesianImpedanceGains gains_;
   double engagement_ = 0.0;  // [1] posture term ramp
@@ -404,7 +412,7 @@ class AvatarArmController {
   Eigen::Quaterniond command_orientation_ = Eigen::Quaterniond::Identity();
   std::int64_t command_stamp_ns_ = 0;
   std::uint64_t command_sequence_ = 0;
-  std::int64_t command_arrival_ns_ = 0;  // robot tick time the command was accepted
+  std::int64_t command_arrival_ns_ = 0;  // local_clock_'s time the command was accepted
   bool command_jumped_ = false;          // this tick's command jumped from the previous one
   bool command_new_ = false;             // a command was accepted this tick
   // The command carried on between commands (base frame), and the target of the tick.
@@ -440,6 +448,7 @@ class AvatarArmController {
   ReflexRecovery recovery_;
   std::atomic<bool> release_requested_{false};
   std::atomic<bool> hand_over_requested_{false};
+  std::atomic<bool> station_stop_{false};
   // Clamp, step limit, non-finite guard and the decaying hold of faults.
   std::optional<TorqueOutputStage> output_stage_;
 

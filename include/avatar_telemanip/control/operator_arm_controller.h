@@ -47,6 +47,7 @@
 #include "avatar_telemanip/control/feedback_validator.h"
 #include "avatar_telemanip/control/force_feedback.h"
 #include "avatar_telemanip/control/limit_avoidance.h"
+#include "avatar_telemanip/control/local_clock.h"
 #include "avatar_telemanip/control/oscillation_observer.h"
 #include "avatar_telemanip/control/pose_command_validator.h"
 #include "avatar_telemanip/control/predictive_avatar_model.h"
@@ -321,7 +322,7 @@ class OperatorArmController {
   bool has_feedback_ = false;
   bool new_feedback_joints_ = false;
   bool feedback_was_fresh_ = false;
-  std::int64_t feedback_time_ns_ = 0;        // robot tick time the last accepted sample came
+  std::int64_t feedback_time_ns_ = 0;        // local_clock_'s time the last sample was accepted
   double fade_ramp_ = 0.0;                   // [0, 1], linear; applied through a smoothstep
   ScalarRateLimiter avatar_velocity_share_;  // [0, 1], linear, toward 1 while the avatar follows
 
@@ -329,6 +330,7 @@ class OperatorArmController {
   bool has_stamp_ = false;
   std::int64_t last_stamp_ns_ = 0;
   std::int64_t last_tick_ = -1;  // the robot's tick of the last state (-1: none)
+  LocalClock local_clock_{1000000};  // the robot contract's ticks are 1 ms
   bool sensor_holding_ = false;   // ft_share below 1: held toward sensor_hold_q_
   Vector7d sensor_hold_q_ = Vector7d::Zero();
   std::uint64_t pose_sequence_ = 0;

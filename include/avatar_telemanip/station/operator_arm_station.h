@@ -81,6 +81,7 @@ struct OperatorArmStationOutput {
   std::int64_t ft_stamp_ns = 0;                // [ns] of the F/T sample used (0: none yet)
   bool ft_stale = false;                       // the sample is too old or refused
   double ft_share = 1.0;                       // [0, 1] of the wrench applied
+  bool station_stopped = false;                // the station stop holds the arm
 };
 
 class OperatorArmStation {
@@ -99,6 +100,9 @@ class OperatorArmStation {
   std::uint64_t feedbackSessions() const { return feedback_sessions_.load(std::memory_order_relaxed); }
   void submitTuning(const control::OperatorArmTuning& tuning) { controller_->submitTuning(tuning); }
   void setForceFeedbackEnabled(bool enabled) { controller_->setForceFeedbackEnabled(enabled); }
+  /// The station stop (any thread): the wrench that moves the arm fades out as for a stale
+  /// sensor, and the arm is held where it was (the controller's sensor hold), until cleared.
+  void setStationStop(bool stop) { station_stop_.store(stop, std::memory_order_release); }
 
   /// One robot state (its ft_wrench_in_hand is replaced by the corrected sensor wrench). The
   /// robot's thread; allocates nothing.
@@ -124,6 +128,7 @@ class OperatorArmStation {
   bool has_session_ = false;
   std::uint64_t feedback_session_ = 0;
   std::atomic<std::uint64_t> feedback_sessions_{0};
+  std::atomic<bool> station_stop_{false};
   std::uint64_t feedback_sequence_offset_ = 0;
   std::uint64_t feedback_sequence_last_ = 0;
   // The robot's thread.
