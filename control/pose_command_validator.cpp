@@ -86,8 +86,11 @@ CommandStatus PoseCommandValidator::check(PoseCommand& command, std::int64_t now
   return status;
 }
 
-void PoseCommandValidator::followClockStep(std::int64_t now_ns) {
-  const std::int64_t ahead = now_ns + future_tolerance_ns_;
+void PoseCommandValidator::followClockStep(const PoseCommand& command, std::int64_t now_ns) {
+  // Against the later of the check's time and the command's receipt (as the future check): on a
+  // loaded machine the robot state a command is checked at can lie well before its receipt,
+  // which is no step of the clock.
+  const std::int64_t ahead = std::max(now_ns, command.receipt_ns) + future_tolerance_ns_;
   const bool stepped = (has_last_accepted_ && last_accepted_stamp_ns_ > ahead) ||
                        (has_active_publisher_ && active_seen_ns_ > ahead) ||
                        (has_other_publisher_ && other_seen_ns_ > ahead);
@@ -100,7 +103,7 @@ void PoseCommandValidator::followClockStep(std::int64_t now_ns) {
 }
 
 CommandStatus PoseCommandValidator::evaluate(PoseCommand& command, std::int64_t now_ns) {
-  followClockStep(now_ns);
+  followClockStep(command, now_ns);
   if (!command.position_torso_hand_m.allFinite() ||
       !command.orientation_torso_hand.coeffs().allFinite()) {
     return CommandStatus::kNonFinite;

@@ -55,9 +55,12 @@
       <param name="num_worker_threads" value="$(eval 1 if arg('sync') else arg('num_worker_threads'))"/>
     </node>
     <!-- The stop a person can always reach: ~stop / ~release (std_srvs/Trigger) hold every arm
-         of both stations; it works with the link down. -->
+         of both stations; it works with the link down. A process of its own, not in the 1 kHz
+         manager: its subscription to the other station's request crosses the link (loaded in
+         the manager, a cut link delayed the avatar's hold from 102 ms to 265 ms after its last
+         command in test_two_hosts). -->
     <node pkg="nodelet" type="nodelet" name="station_stop" output="$(arg output)"
-          args="load avatar_telemanip/StationStop $(arg manager)">
+          args="standalone avatar_telemanip/StationStop">
       <param name="remote_ns" value="/avatar"/>
     </node>
     <group unless="$(arg vr)">

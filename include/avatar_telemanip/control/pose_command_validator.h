@@ -13,8 +13,8 @@
 // next publisher seen then commands, with a fresh history.
 //
 // A step of the clock: when the receiver's clock has gone back behind the history (the last
-// accepted stamp, or a publisher last seen, lies ahead of now by more than the future
-// tolerance), the history is of another timeline: the stamp order starts again from the next
+// accepted stamp, or a publisher last seen, lies ahead of the later of now and the command's
+// receipt by more than the future tolerance), the history is of another timeline: the stamp order starts again from the next
 // command, the publishers' last-seen times are taken as now, and the step is counted
 // (clockSteps()). Commands stamped on the stepped clock are then accepted at once, where they
 // would otherwise be refused as older than the last accepted until the clock passed the old
@@ -111,7 +111,7 @@ class PoseCommandValidator {
  private:
   CommandStatus evaluate(PoseCommand& command, std::int64_t now_ns);
   bool trackPublisher(const PoseCommand& command, std::int64_t now_ns);
-  void followClockStep(std::int64_t now_ns);
+  void followClockStep(const PoseCommand& command, std::int64_t now_ns);
 
   PoseCommandValidatorParameters parameters_;
   FixedName expected_frame_;
