@@ -17,6 +17,7 @@
   <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (after the controllers' F/T tare and fade-in)"/>
   <arg name="mode" default="1" doc="operator mode: 1 force feedback on; 2 off; 3 VR controller (rviz interactive markers; real time)"/>
   <arg name="output" default="screen"/>
+  <arg name="station_stop" default="false"/>  <!-- each station's StationStop (~stop, ~release) -->
   <arg name="avatar_prefix" default="" doc="launch-prefix of the avatar's manager, e.g. 'taskset -c 1 chrt -r 80'"/>
   <arg name="operator_prefix" default="" doc="launch-prefix of the operator's manager, e.g. 'taskset -c 0 chrt -r 80'"/>
 
@@ -30,6 +31,7 @@
     <arg name="manager_prefix" value="$(arg avatar_prefix)"/>
     <arg name="sync_timeout" value="$(arg sync_timeout)"/>
     <arg name="output" value="$(arg output)"/>
+    <arg name="station_stop" value="$(arg station_stop)"/>
   </include>
   <include file="$(find avatar_telemanip)/launch/operator_station.launch">
     <arg name="sync" value="$(arg sync)"/>
@@ -43,6 +45,7 @@
     <arg name="mount" value="$(arg mount)"/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="output" value="$(arg output)"/>
+    <arg name="station_stop" value="$(arg station_stop)"/>
   </include>
   <include if="$(arg rviz)" file="$(find avatar_telemanip)/launch/rviz.launch"/>
 </launch>
