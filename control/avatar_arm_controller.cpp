@@ -241,11 +241,7 @@ bool AvatarArmController::validState(const plant::RobotState& state) const {
       static_cast<int>(state.reflex) > static_cast<int>(plant::ReflexReason::kCartesianTorque)) {
     return false;
   }
-  if (!started_)
-    return true;
-  // Ordered by the robot's tick where it gives one (a clock step changes no tick).
-  return state.tick >= 0 && last_state_tick_ >= 0 ? state.tick > last_state_tick_
-                                                  : state.stamp_ns > last_state_stamp_ns_;
+  return local_clock_.follows(state.stamp_ns, state.tick);
 }
 
 void AvatarArmController::applyTuningStep() {
@@ -285,8 +281,6 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
     // A missed robot tick lets real time pass; a gap of more than 0.1 s counts as 0.1 s.
     dt_s = std::max(0.0, std::min(0.1, static_cast<double>(local_ns - last_local_ns_) * 1e-9));
   }
-  last_state_stamp_ns_ = now_ns;
-  last_state_tick_ = state.tick;
   last_local_ns_ = local_ns;
   diagnostics_.state_clock_steps = local_clock_.steps();
 

@@ -236,11 +236,7 @@ bool OperatorArmController::validState(const OperatorRobotState& state) const {
       !state.ft_wrench_in_hand.allFinite()) {
     return false;
   }
-  if (!has_stamp_)
-    return true;
-  // Ordered by the robot's tick where it gives one (a clock step changes no tick).
-  return state.tick >= 0 && last_tick_ >= 0 ? state.tick > last_tick_
-                                            : state.stamp_ns > last_stamp_ns_;
+  return local_clock_.follows(state.stamp_ns, state.tick);
 }
 
 void OperatorArmController::applyTuning(const OperatorArmTuning& t) {
@@ -355,9 +351,6 @@ const OperatorArmOutput& OperatorArmController::update(const OperatorRobotState&
     holdDecaying(OperatorControllerStatus::kBadState);
     return out_;
   }
-  has_stamp_ = true;
-  last_stamp_ns_ = state.stamp_ns;
-  last_tick_ = state.tick;
   // This controller's own time (LocalClock: the stamps, or the robot's ticks where the clock
   // stepped) times its timeouts and recovery; the stamps go into the pose commands, on the
   // stations' clock.

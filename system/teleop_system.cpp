@@ -455,16 +455,7 @@ void TeleopSystem::stepAvatar(std::int64_t tick) {
     reply.brakes.brake = rec.brakes_avatar;
     reply.brakes_sequence = ++p.brakes_sequence;
 
-    const plant::ArmState& arm = avatar_->armState(side);
-    plant::RobotState state;
-    state.stamp_ns = now_ns;
-    state.tick = tick;
-    state.q_rad = arm.q;
-    state.qd_rad_per_s = arm.qd;
-    state.tau_measured_nm = arm.tauMeasuredWithoutGravity();
-    state.external_wrench_in_hand = arm.wrench_external_in_hand;
-    state.mode = arm.mode;
-    state.reflex = arm.reflex_reason;
+    const plant::RobotState state = avatar_->armState(side).robotState(now_ns);
     const station::AvatarArmStationOutput& out = avatar_arm_[s]->update(state);
     if (out.command_valid) {
       if (out.request_recover)

@@ -44,16 +44,7 @@ class AvatarStationLoop {
       sample.wrench_in_sensor = sim_->ftSample(plant::Side::kRight);
       station_->submitForceTorque(sample);
     }
-    const plant::ArmState& arm = sim_->armState(plant::Side::kRight);
-    plant::RobotState state;
-    state.stamp_ns = now_ns;
-    state.tick = tick_;
-    state.q_rad = arm.q;
-    state.qd_rad_per_s = arm.qd;
-    state.tau_measured_nm = arm.tauMeasuredWithoutGravity();
-    state.external_wrench_in_hand = arm.wrench_external_in_hand;
-    state.mode = arm.mode;
-    state.reflex = arm.reflex_reason;
+    const plant::RobotState state = sim_->armState(plant::Side::kRight).robotState(now_ns);
     const station::AvatarArmStationOutput& out = station_->update(state);
     if (out.command_valid) {
       if (out.request_recover)
@@ -83,7 +74,6 @@ class AvatarStationLoop {
     return station_->controller().diagnostics();
   }
   control::AvatarArmState state() const { return station_->controller().state(); }
-  station::AvatarArmStation& station() { return *station_; }
   Eigen::Vector3d hand() const { return feedback().hand_position_in_torso_m; }
   Eigen::Quaterniond handOrientation() const { return feedback().hand_orientation_in_torso; }
   std::uint64_t stops() const { return feedback().safety_stops.total(); }

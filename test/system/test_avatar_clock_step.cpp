@@ -40,7 +40,7 @@ StepRun stepTheClock(std::int64_t step_ns) {
   const control::AvatarArmDiagnostics& d = loop.diagnostics();
   r.invalid_states = d.invalid_robot_states - before.invalid_robot_states;
   r.rejected = d.commands.rejected() - before.commands.rejected();
-  r.clock_steps = loop.station().controller().clockSteps();
+  r.clock_steps = d.clock_steps;
   return r;
 }
 

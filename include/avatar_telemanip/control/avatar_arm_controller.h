@@ -352,8 +352,6 @@ class AvatarArmController {
   AvatarArmState state() const { return state_; }
   const AvatarArmParameters& parameters() const { return parameters_; }
   const plant::ArmModel& model() const { return *model_; }
-  /// Times the station's clock was found stepped back behind the commands' history.
-  std::uint64_t clockSteps() const { return validator_.clockSteps(); }
   /// Gains in use this tick (smoothed toward the tuning target).
   const CartesianImpedanceGains& gains() const { return gains_; }
 
@@ -397,8 +395,6 @@ class AvatarArmController {
   // Loop state.
   AvatarArmState state_ = AvatarArmState::kHolding;
   bool started_ = false;
-  std::int64_t last_state_stamp_ns_ = 0;
-  std::int64_t last_state_tick_ = -1;  // the robot's tick of the last state (-1: none)
   std::int64_t last_local_ns_ = 0;     // local_clock_'s time of the last state
   LocalClock local_clock_;
   SmoothParameter<8> tuning_;  // AvatarArmTuning's fields, in declaration order

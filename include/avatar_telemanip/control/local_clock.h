@@ -7,6 +7,8 @@
 // counter, which no clock step changes), and the step is counted. Without ticks (-1) a stamp
 // behind the last one advances nothing.
 //
+// It also orders the states (follows()), by the ticks where it has them.
+//
 // Real time: update() allocates nothing.
 #pragma once
 
@@ -42,6 +44,14 @@ class LocalClock {
     last_stamp_ns_ = stamp_ns;
     last_tick_ = tick;
     return now_ns_;
+  }
+
+  /// Whether a state (stamp_ns, tick) comes after the last one taken: by the ticks where both
+  /// have one (a clock step changes no tick), else by the stamps; the first always does.
+  bool follows(std::int64_t stamp_ns, std::int64_t tick) const {
+    if (!started_)
+      return true;
+    return tick >= 0 && last_tick_ >= 0 ? tick > last_tick_ : stamp_ns > last_stamp_ns_;
   }
 
   std::int64_t now() const { return now_ns_; }

@@ -327,9 +327,6 @@ class OperatorArmController {
   ScalarRateLimiter avatar_velocity_share_;  // [0, 1], linear, toward 1 while the avatar follows
 
   // Output.
-  bool has_stamp_ = false;
-  std::int64_t last_stamp_ns_ = 0;
-  std::int64_t last_tick_ = -1;  // the robot's tick of the last state (-1: none)
   LocalClock local_clock_{1000000};  // the robot contract's ticks are 1 ms
   bool sensor_holding_ = false;   // ft_share below 1: held toward sensor_hold_q_
   Vector7d sensor_hold_q_ = Vector7d::Zero();

@@ -124,6 +124,20 @@ struct ArmState {
   /// The robot contract's measured torque (DESIGN.md): link side, without the robot's own gravity
   /// compensation (the motor torque above the command is that compensation) [Nm].
   Vector7d tauMeasuredWithoutGravity() const { return tau_measured - (tau_motor - tau_commanded); }
+
+  /// What a controller reads of this state (the robot contract), stamped stamp_ns.
+  RobotState robotState(std::int64_t stamp_ns) const {
+    RobotState s;
+    s.stamp_ns = stamp_ns;
+    s.tick = tick;
+    s.q_rad = q;
+    s.qd_rad_per_s = qd;
+    s.tau_measured_nm = tauMeasuredWithoutGravity();
+    s.external_wrench_in_hand = wrench_external_in_hand;
+    s.mode = mode;
+    s.reflex = reflex_reason;
+    return s;
+  }
 };
 
 /// What the simulator measures at the end of a tick.

@@ -86,8 +86,6 @@ class AvatarArmStation {
   const AvatarArmStationOutput& update(const plant::RobotState& state);
 
   bool started() const { return started_.load(std::memory_order_acquire); }
-  /// The session id this station's feedback carries (drawn at construction, nonzero).
-  std::uint64_t session() const { return out_.feedback.session; }
   const FtTare& tare() const { return wrist_->tare(); }
   control::AvatarArmController& controller() { return *controller_; }
   const control::AvatarArmController& controller() const { return *controller_; }
