@@ -326,7 +326,7 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
   has_previous_hand_velocity_ = true;
 
   applyTuningStep();
-  takeCommand(now_ns, local_ns);
+  takeCommands(now_ns, local_ns);
   if (has_command_ && !command_new_) {
     extrapolateCommand(dt_s);
   }
@@ -415,21 +415,29 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
   return out_;
 }
 
-void AvatarArmController::takeCommand(std::int64_t now_ns, std::int64_t local_ns) {
+void AvatarArmController::takeCommands(std::int64_t now_ns, std::int64_t local_ns) {
   command_jumped_ = false;
   command_new_ = false;
   if (hand_over_requested_.exchange(false, std::memory_order_acq_rel)) {
     validator_.handOver();
     diagnostics_.hand_overs = validator_.handOvers();
   }
-  if (!command_buffer_.read(command_scratch_)) {
-    return;
+  std::uint64_t accepted = 0;
+  while (command_queue_.pop(command_scratch_)) {
+    if (takeOneCommand(now_ns, local_ns))
+      ++accepted;
   }
+  if (accepted > 1)
+    diagnostics_.commands_superseded += accepted - 1;
+  diagnostics_.commands_overflowed = commands_overflowed_.load(std::memory_order_relaxed);
+}
+
+bool AvatarArmController::takeOneCommand(std::int64_t now_ns, std::int64_t local_ns) {
   const CommandStatus status = validator_.check(command_scratch_, now_ns);
   diagnostics_.clock_steps = validator_.clockSteps();
   if (status != CommandStatus::kAccepted) {
     diagnostics_.last_rejection = status;
-    return;
+    return false;
   }
   const Eigen::Vector3d& commanded = command_scratch_.position_torso_hand_m;
   const Eigen::Vector3d in_box =
@@ -441,14 +449,16 @@ void AvatarArmController::takeCommand(std::int64_t now_ns, std::int64_t local_ns
   Eigen::Quaterniond orientation =
       Eigen::Quaterniond(pose_base_torso_.linear()) * command_scratch_.orientation_torso_hand;
   orientation.normalize();
+  bool jumped = false;
   if (has_command_) {
     const AvatarArmTuning& tuning = diagnostics_.tuning_applied;
     const double jump_m = (position_m - command_position_m_).norm();
     const double jump_rad =
         CartesianImpedance::orientationError(orientation, command_orientation_).norm();
-    command_jumped_ = jump_m > tuning.jump_threshold_m || jump_rad > tuning.jump_threshold_rad;
+    jumped = jump_m > tuning.jump_threshold_m || jump_rad > tuning.jump_threshold_rad;
+    command_jumped_ = command_jumped_ || jumped;
   }
-  if (has_command_ && !command_jumped_) {
+  if (has_command_ && !jumped) {
     differentiateCommand(position_m, orientation, command_scratch_.stamp_ns);
   } else {
     resetCommandDerivatives();
@@ -463,6 +473,7 @@ void AvatarArmController::takeCommand(std::int64_t now_ns, std::int64_t local_ns
   command_stamp_ns_ = command_scratch_.stamp_ns;
   command_sequence_ = command_scratch_.sequence;
   command_arrival_ns_ = local_ns;
+  return true;
 }
 
 void AvatarArmController::takeSensorSample() {

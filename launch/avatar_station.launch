@@ -14,6 +14,8 @@
   <arg name="manager" default="manager"/>
   <arg name="manager_prefix" default="" doc="launch-prefix of the manager, e.g. 'taskset -c 1 chrt -r 80' (SCHED_RR on a core of its own, as a station computer runs its 1 kHz loops; SCHED_FIFO can hang roscpp's shutdown, README)"/>
   <arg name="num_worker_threads" default="4"/>
+  <arg name="cpus" default="[]" doc="CPU affinity of the station's 1 kHz threads, e.g. [1] (empty: any CPU; config/nodelets/avatar.yaml, real_time)"/>
+  <arg name="real_time_policy" default="fifo" doc="scheduling of the 1 kHz threads: fifo, rr or other (SCHED_OTHER; where the process may not raise them, they run so and say why)"/>
   <arg name="output" default="screen"/>
   <arg name="station_stop" default="false"/>  <!-- StationStop, see below -->
 
@@ -24,6 +26,8 @@
   <group ns="avatar">
     <rosparam command="load" ns="station" file="$(find avatar_telemanip)/config/stations/avatar.yaml"/>
     <rosparam command="load" file="$(find avatar_telemanip)/config/nodelets/avatar.yaml"/>
+    <rosparam param="real_time/cpus" subst_value="true">$(arg cpus)</rosparam>
+    <param name="real_time/policy" value="$(arg real_time_policy)"/>
     <param name="plant/sync" value="$(arg sync)"/>
     <!-- sync: the controllers' inputs on each nodelet's single-threaded queue, in queue order
          (include/avatar_telemanip/nodelets/input_queue.h); real time: a thread of their own. -->

@@ -18,6 +18,11 @@
   <arg name="mode" default="1" doc="operator mode: 1 force feedback on; 2 off; 3 VR controller (rviz interactive markers; real time)"/>
   <arg name="output" default="screen"/>
   <arg name="station_stop" default="false"/>  <!-- each station's StationStop (~stop, ~release) -->
+  <!-- Both stations on one computer: each station's 1 kHz threads on a core of their own (a
+       wake-up across cores costs an inter-processor interrupt, dear on a virtual machine). -->
+  <arg name="avatar_cpus" default="[1]" doc="CPU affinity of the avatar station's 1 kHz threads ([]: any)"/>
+  <arg name="operator_cpus" default="[0]" doc="CPU affinity of the operator station's 1 kHz threads ([]: any)"/>
+  <arg name="real_time_policy" default="fifo" doc="fifo, rr or other: the 1 kHz threads' scheduling"/>
   <arg name="avatar_prefix" default="" doc="launch-prefix of the avatar's manager, e.g. 'taskset -c 1 chrt -r 80'"/>
   <arg name="operator_prefix" default="" doc="launch-prefix of the operator's manager, e.g. 'taskset -c 0 chrt -r 80'"/>
 
@@ -29,6 +34,8 @@
     <arg name="link_drop" value="$(arg drop_to_avatar)"/>
     <arg name="publish_clock" value="true"/>
     <arg name="manager_prefix" value="$(arg avatar_prefix)"/>
+    <arg name="cpus" value="$(arg avatar_cpus)"/>
+    <arg name="real_time_policy" value="$(arg real_time_policy)"/>
     <arg name="sync_timeout" value="$(arg sync_timeout)"/>
     <arg name="output" value="$(arg output)"/>
     <arg name="station_stop" value="$(arg station_stop)"/>
@@ -41,6 +48,8 @@
     <arg name="link_drop" value="$(arg drop_to_operator)"/>
     <arg name="publish_clock" value="false"/>
     <arg name="manager_prefix" value="$(arg operator_prefix)"/>
+    <arg name="cpus" value="$(arg operator_cpus)"/>
+    <arg name="real_time_policy" value="$(arg real_time_policy)"/>
     <arg name="sync_timeout" value="$(arg sync_timeout)"/>
     <arg name="mount" value="$(arg mount)"/>
     <arg name="mode" value="$(arg mode)"/>

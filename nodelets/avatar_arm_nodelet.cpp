@@ -21,12 +21,18 @@
 // first command): the bias is the mean raw reading minus the weight of the end-effector known from
 // the URDF. Only then does the controller answer states.
 //
-// Threading model:
-//  - arm_state callback (the nodelet's single-threaded queue): update() and the two publishes,
-//    from message pools; no allocation, no lock, no string building;
-//  - ft_raw and hand_pose_command callbacks (the nodelet's own input queue and its one thread,
-//    nodelets/input_queue.h, which also says why not the multi-threaded queue): converted to
-//    fixed-size samples and handed over wait-free;
+// Threading model (real time; in the synchronized simulation all of it runs on the nodelet's
+// single-threaded queue, in queue order):
+//  - arm_state callback (the nodelet's own state queue and its thread, at the station's
+//    real_time/priority/state, nodelets/real_time_thread.h): update(), the arm_command publish
+//    (intraprocess, direct) and the feedback handed to the publishing thread
+//    (nodelets/deferred_publisher.h); from message pools; no allocation, no lock, no string
+//    building;
+//  - ft_raw and hand_pose_command callbacks (the nodelet's own input queue and its one thread at
+//    real_time/priority/inputs, nodelets/input_queue.h, which also says why not the
+//    multi-threaded queue): converted to fixed-size samples and handed over wait-free;
+//  - the publishing thread (real_time/priority/publisher): publishes the feedback, which crosses
+//    to the operator station;
 //  - the dynamic_reconfigure thread: setTuning();
 //  - a diagnostics timer: readDiagnostics() (wait-free snapshot) and the update cost histogram
 //    (steady clock around update(); median, p99 and max over the 1 s since the previous report);
@@ -55,6 +61,7 @@
 #include "avatar_telemanip/AvatarFeedback.h"
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/nodelets/conversions.h"
+#include "avatar_telemanip/nodelets/deferred_publisher.h"
 #include "avatar_telemanip/nodelets/tare_diagnostics.h"
 #include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
@@ -73,12 +80,17 @@ namespace nodelets {
 
 class AvatarArmNodelet : public nodelet::Nodelet {
  public:
-  ~AvatarArmNodelet() override { inputs_.shutdown({&ft_sub_, &pose_sub_}); }
+  ~AvatarArmNodelet() override {
+    state_queue_.shutdown({&state_sub_});
+    inputs_.shutdown({&ft_sub_, &pose_sub_});
+    publishing_.stop();
+  }
 
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle input_nh = inputs_.handle(nh);  // ordered in the synchronized simulation
+    ros::NodeHandle state_nh = state_queue_.handle(nh);
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     configureOrFail(getName(), "AvatarArm", [&] {
       side_ = readSide(pnh);
@@ -98,24 +110,33 @@ class AvatarArmNodelet : public nodelet::Nodelet {
         p.calibration = loadCalibration(pnh, calibration_file, prefix + "ft_sensor");
       station_ = std::make_unique<station::AvatarArmStation>(
           urdf_xml, side_ == "left" ? plant::Side::kLeft : plant::Side::kRight, home, p);
+      threads_.read(nh, {ThreadRole::kState, ThreadRole::kInputs, ThreadRole::kPublisher,
+                         ThreadRole::kTransport});
     });
 
     // --- preallocate ---------------------------------------------------------------------
     command_pool_.init(32, commandPrototype());
     AvatarFeedback feedback_prototype;
     feedback_prototype.header.frame_id = "hand";
-    feedback_pool_.init(32, feedback_prototype);
 
     // --- wiring ----------------------------------------------------------------------------
     command_pub_ = nh.advertise<ArmCommand>(side_ + "/arm_command", 10);
-    feedback_pub_ = nh.advertise<AvatarFeedback>(side_ + "/feedback", 10);
+    feedback_pub_.init(nh.advertise<AvatarFeedback>(side_ + "/feedback", 10), 32,
+                       feedback_prototype, publishing_, !inputs_.threaded());
     const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
-    state_sub_ = nh.subscribe(side_ + "/arm_state", 10, &AvatarArmNodelet::onState, this, fast);
+    state_sub_ =
+        state_nh.subscribe(side_ + "/arm_state", 10, &AvatarArmNodelet::onState, this, fast);
     ft_sub_ =
         input_nh.subscribe(side_ + "/ft_raw", 10, &AvatarArmNodelet::onForceTorque, this, fast);
     pose_sub_ = input_nh.subscribe(side_ + "/hand_pose_command", 10,
                                    &AvatarArmNodelet::onPoseCommand, this, fast);
-    inputs_.start();
+    const std::string who = "AvatarArm " + side_;
+    if (inputs_.threaded()) {  // real time
+      publishing_.start(threads_, ThreadRole::kPublisher, who);
+      threads_.raiseTransportThread(who);
+    }
+    inputs_.start(threads_, ThreadRole::kInputs, who);
+    state_queue_.start(threads_, ThreadRole::kState, who);
 
     reconfigure_ =
         std::make_unique<dynamic_reconfigure::Server<AvatarArmConfig>>(reconfigure_mutex_, pnh);
@@ -144,14 +165,11 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     state.external_wrench_in_hand = wrenchFromMsg(msg->wrench_ext_hand);
     state.mode = fromMsgMode(msg->mode);
     state.reflex = fromMsgReflex(msg->reflex);
-    const bool was_started = station_->started();
     const auto update_start = std::chrono::steady_clock::now();
     const station::AvatarArmStationOutput& out = station_->update(state);
     if (!out.command_valid)
       return;  // taring: the robot stays braked until the first command
     update_cost_.recordSince(update_start);
-    if (!was_started)
-      tare_done_at_ = ros::WallTime::now();
 
     boost::shared_ptr<ArmCommand> command = command_pool_.acquire();
     answerState(*msg, out.tau_nm, *command);
@@ -161,7 +179,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
 
     const control::AvatarFeedback& fb = out.feedback;
     const control::AvatarArmFeedback& f = station_->controller().feedback();
-    boost::shared_ptr<AvatarFeedback> feedback = feedback_pool_.acquire();
+    boost::shared_ptr<AvatarFeedback> feedback = feedback_pub_.acquire();
     feedback->header.seq = static_cast<std::uint32_t>(fb.sequence);
     feedback->header.stamp.fromNSec(static_cast<std::uint64_t>(fb.stamp_ns));
     wrenchToMsg(fb.sensor_wrench_in_hand, feedback->wrench_sensor_hand);
@@ -177,7 +195,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
       feedback->last_command_stamp.fromNSec(static_cast<std::uint64_t>(fb.last_command_stamp_ns));
       feedback->last_command_seq = f.last_command_sequence;
     }
-    feedback_pub_.publish(boost::shared_ptr<const AvatarFeedback>(feedback));
+    feedback_pub_.publish(std::move(feedback));
   }
 
   // --- subscriber threads ----------------------------------------------------------------
@@ -286,6 +304,8 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     status.add("non-finite terms", d.non_finite_terms);
     status.add("command timeouts", d.command_timeouts);
     status.add("commands outside the workspace (clamped)", d.commands_clamped);
+    status.add("commands superseded (taken with a newer one in one tick)", d.commands_superseded);
+    status.add("commands lost (queue full: robot ticks stalled)", d.commands_overflowed);
     status.add("clock steps back (command order restarted)", d.clock_steps);
     status.add("command hand-overs", d.hand_overs);
     status.add("station stop", d.station_stopped);
@@ -297,7 +317,9 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     status.add("F/T samples rejected", d.sensor_samples_rejected);
     status.add("F/T force bias [N]", station_->tare().result().force_bias_n.norm());
     status.add("translational stiffness [N/m]", d.tuning_applied.translational_stiffness_n_per_m);
-    status.add("message pool misses", command_pool_.misses() + feedback_pool_.misses());
+    status.add("message pool misses", command_pool_.misses() + feedback_pub_.poolMisses());
+    status.add("feedback dropped (publishing thread behind)", feedback_pub_.dropped());
+    threads_.report(status);
     station::addWindow(status, "update cost", update_cost_.takeWindow());
     if (d.state == control::AvatarArmState::kStopped && d.recovery_capped) {
       status.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
@@ -314,6 +336,9 @@ class AvatarArmNodelet : public nodelet::Nodelet {
                      "the commanded hand pose is outside the workspace box (clamped)");
     } else if (rate_hz < 900.0) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "robot states below 1 kHz");
+    } else if (threads_.refused()) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                     "real-time scheduling not in effect (see the scheduling problem)");
     } else {
       status.summary(diagnostic_msgs::DiagnosticStatus::OK, control::toString(d.state));
     }
@@ -321,15 +346,16 @@ class AvatarArmNodelet : public nodelet::Nodelet {
 
   std::string side_;
   std::unique_ptr<station::AvatarArmStation> station_;
-  ros::WallTime tare_done_at_;
   station::TickCostHistogram update_cost_;  // station_->update() [ns], the robot's thread
 
-  InputQueue inputs_;  // ft_sub_, pose_sub_
+  ThreadPlan threads_;  // before the threads that refer to it
+  InputQueue state_queue_;  // state_sub_ (real time: a thread of its own)
+  InputQueue inputs_;       // ft_sub_, pose_sub_
   ros::Subscriber state_sub_, ft_sub_, pose_sub_;
-  ros::Publisher command_pub_, feedback_pub_;
+  ros::Publisher command_pub_;
   MessagePool<ArmCommand> command_pool_;
-  MessagePool<AvatarFeedback> feedback_pool_;
-  std::uint64_t feedback_sequence_ = 0;
+  DeferredPublisher<AvatarFeedback> feedback_pub_;
+  PublishingThread publishing_;  // after the streams it publishes
   plant::RobotState state_scratch_;
   control::PoseCommand command_scratch_;
 

@@ -43,6 +43,7 @@
 #include "avatar_telemanip/GloveState.h"
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/nodelets/params.h"
+#include "avatar_telemanip/nodelets/real_time_thread.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
 #include "avatar_telemanip/nodelets/single_source.h"
 #include "avatar_telemanip/station/link_model.h"
@@ -162,6 +163,7 @@ class LinkRelayNodelet : public nodelet::Nodelet {
       to_ns = to_avatar ? "/avatar" : "/operator/link";
       readOptional(pnh, "from_ns", from_ns);
       readOptional(pnh, "to_ns", to_ns);
+      threads_.read(nh, {ThreadRole::kInputs});  // the flush thread: on the command path
     });
     delay_ms_ = link.delay_s * 1000.0;
     const auto delay = std::chrono::duration_cast<Clock::duration>(
@@ -207,6 +209,7 @@ class LinkRelayNodelet : public nodelet::Nodelet {
   }
 
   void loop() {
+    threads_.applyOnThisThread(ThreadRole::kInputs, "LinkRelay " + direction_);
     const auto period = std::chrono::microseconds(250);
     auto next = Clock::now();
     while (running_.load(std::memory_order_relaxed) && ros::ok()) {
@@ -239,6 +242,7 @@ class LinkRelayNodelet : public nodelet::Nodelet {
     status.add("messages relayed", relayed);
     status.add("messages dropped (as told)", dropped);
     status.add("messages lost (queue full)", overflow);
+    threads_.report(status);
     if (refused > last_refused_) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
                      "refusing another publisher than the source: " + intruder);
@@ -263,6 +267,7 @@ class LinkRelayNodelet : public nodelet::Nodelet {
   ros::ServiceServer hand_over_server_;
   std::uint64_t last_refused_ = 0;  // the diagnostics thread's
   std::atomic<bool> running_{false};
+  ThreadPlan threads_;  // before the thread that refers to it
   std::thread thread_;
 };
 

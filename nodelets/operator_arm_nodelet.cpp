@@ -26,10 +26,14 @@
 // ~hand_over (std_srvs/Trigger). A restarted avatar is told by the session its feedback carries
 // (the station's numbering rule).
 //
-// Threading model: arm_state on the nodelet's single-threaded queue runs update() and publishes
-// from message pools (no allocation, no lock, no strings); ft_raw and feedback arrive on the
-// nodelet's own input queue and its one thread (nodelets/input_queue.h) and are handed over
-// wait-free; reconfigure and diagnostics have their own
+// Threading model (real time; in the synchronized simulation all of it runs on the nodelet's
+// single-threaded queue, in queue order): arm_state on the nodelet's own state queue and its
+// thread (real_time/priority/state, nodelets/real_time_thread.h) runs update(), publishes the
+// arm_command (intraprocess, direct) and hands the pose command and the telemetry to the
+// publishing thread (real_time/priority/publisher, nodelets/deferred_publisher.h), all from
+// message pools (no allocation, no lock, no strings); ft_raw and feedback arrive on the
+// nodelet's own input queue and its one thread (real_time/priority/inputs,
+// nodelets/input_queue.h) and are handed over wait-free; reconfigure and diagnostics have their own
 // threads (setting values through the controller's wait-free hand-overs). The cost of update() is
 // timed (steady clock) into a wait-free histogram; diagnostics report its median, p99 and max over
 // the 1 s since the previous report, and likewise the age of the F/T sample each tick used (the
@@ -56,6 +60,7 @@
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/OperatorArmConfig.h"
 #include "avatar_telemanip/nodelets/conversions.h"
+#include "avatar_telemanip/nodelets/deferred_publisher.h"
 #include "avatar_telemanip/nodelets/tare_diagnostics.h"
 #include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
@@ -85,12 +90,17 @@ constexpr int kTelemetrySize = 12;
 
 class OperatorArmNodelet : public nodelet::Nodelet {
  public:
-  ~OperatorArmNodelet() override { inputs_.shutdown({&ft_sub_, &feedback_sub_}); }
+  ~OperatorArmNodelet() override {
+    state_queue_.shutdown({&state_sub_});
+    inputs_.shutdown({&ft_sub_, &feedback_sub_});
+    publishing_.stop();
+  }
 
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle input_nh = inputs_.handle(nh);  // ordered in the synchronized simulation
+    ros::NodeHandle state_nh = state_queue_.handle(nh);
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     std::string avatar_ns = "/avatar";
     configureOrFail(getName(), "OperatorArm", [&] {
@@ -115,34 +125,44 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       station_ = std::make_unique<station::OperatorArmStation>(
           operator_xml, avatar_xml, side_ == "left" ? plant::Side::kLeft : plant::Side::kRight,
           operator_home, avatar_home, p);
+      threads_.read(nh, {ThreadRole::kState, ThreadRole::kInputs, ThreadRole::kPublisher,
+                         ThreadRole::kTransport});
     });
 
     // --- preallocate ---------------------------------------------------------------------
     command_pool_.init(32, commandPrototype());
     HandPoseCommand pose_prototype;
     pose_prototype.header.frame_id = station_->controller().params().pose_frame_id;
-    pose_pool_.init(32, pose_prototype);
     std_msgs::Float64MultiArray telemetry_prototype;
     telemetry_prototype.layout.dim.resize(1);
     telemetry_prototype.layout.dim[0].label = kTelemetryLabel;
     telemetry_prototype.layout.dim[0].size = kTelemetrySize;
     telemetry_prototype.layout.dim[0].stride = kTelemetrySize;
     telemetry_prototype.data.assign(kTelemetrySize, 0.0);
-    telemetry_pool_.init(8, telemetry_prototype);
     telemetry_every_ = std::max(1, static_cast<int>(1000.0 / telemetry_rate_hz_ + 0.5));
 
     // --- wiring ----------------------------------------------------------------------------
     const std::string remote = avatar_ns + "/" + side_ + "/";
     command_pub_ = nh.advertise<ArmCommand>(side_ + "/arm_command", 10);
-    pose_pub_ = nh.advertise<HandPoseCommand>(remote + "hand_pose_command", 10);
-    telemetry_pub_ = nh.advertise<std_msgs::Float64MultiArray>(side_ + "/telemetry", 10);
+    const bool direct = !inputs_.threaded();  // the synchronized simulation
+    pose_pub_.init(nh.advertise<HandPoseCommand>(remote + "hand_pose_command", 10), 32,
+                   pose_prototype, publishing_, direct);
+    telemetry_pub_.init(nh.advertise<std_msgs::Float64MultiArray>(side_ + "/telemetry", 10), 8,
+                        telemetry_prototype, publishing_, direct);
     const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
-    state_sub_ = nh.subscribe(side_ + "/arm_state", 10, &OperatorArmNodelet::onState, this, fast);
+    state_sub_ =
+        state_nh.subscribe(side_ + "/arm_state", 10, &OperatorArmNodelet::onState, this, fast);
     ft_sub_ =
         input_nh.subscribe(side_ + "/ft_raw", 10, &OperatorArmNodelet::onForceTorque, this, fast);
     feedback_sub_ =
         input_nh.subscribe(remote + "feedback", 10, &OperatorArmNodelet::onFeedback, this, fast);
-    inputs_.start();
+    const std::string who = "OperatorArm " + side_;
+    if (!direct) {
+      publishing_.start(threads_, ThreadRole::kPublisher, who);
+      threads_.raiseTransportThread(who);
+    }
+    inputs_.start(threads_, ThreadRole::kInputs, who);
+    state_queue_.start(threads_, ThreadRole::kState, who);
 
     reconfigure_ =
         std::make_unique<dynamic_reconfigure::Server<OperatorArmConfig>>(reconfigure_mutex_, pnh);
@@ -182,7 +202,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
 
     if (out.pose_command_valid) {
       const control::PoseCommand& c = out.pose_command;
-      boost::shared_ptr<HandPoseCommand> pose = pose_pool_.acquire();
+      boost::shared_ptr<HandPoseCommand> pose = pose_pub_.acquire();
       pose->header.stamp.fromNSec(static_cast<std::uint64_t>(c.stamp_ns));
       pose->seq = c.sequence;
       pose->pose_torso_hand.position.x = c.position_torso_hand_m.x();
@@ -192,14 +212,14 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       pose->pose_torso_hand.orientation.x = c.orientation_torso_hand.x();
       pose->pose_torso_hand.orientation.y = c.orientation_torso_hand.y();
       pose->pose_torso_hand.orientation.z = c.orientation_torso_hand.z();
-      pose_pub_.publish(boost::shared_ptr<const HandPoseCommand>(pose));
+      pose_pub_.publish(std::move(pose));
     }
 
     ticks_.fetch_add(1, std::memory_order_relaxed);
     if (++telemetry_counter_ >= telemetry_every_) {
       telemetry_counter_ = 0;
       const control::OperatorArmTelemetry& t = out.telemetry;
-      boost::shared_ptr<std_msgs::Float64MultiArray> msg_out = telemetry_pool_.acquire();
+      boost::shared_ptr<std_msgs::Float64MultiArray> msg_out = telemetry_pub_.acquire();
       double* d = msg_out->data.data();
       d[0] = t.beta;
       d[1] = t.v;
@@ -213,7 +233,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       d[9] = t.alpha_avatar.minCoeff();
       d[10] = static_cast<double>(t.prediction_status);
       d[11] = static_cast<double>(t.ik_iterations);
-      telemetry_pub_.publish(boost::shared_ptr<const std_msgs::Float64MultiArray>(msg_out));
+      telemetry_pub_.publish(std::move(msg_out));
       // The diagnostics thread reads these scalars.
       beta_.store(t.beta, std::memory_order_relaxed);
       ft_share_.store(station_out.ft_share, std::memory_order_relaxed);
@@ -335,7 +355,9 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     status.add("avatar IK not converged", ik_not_converged_.load());
     status.add("F/T force bias [N]", station_->tare().result().force_bias_n.norm());
     status.add("message pool misses",
-               command_pool_.misses() + pose_pool_.misses() + telemetry_pool_.misses());
+               command_pool_.misses() + pose_pub_.poolMisses() + telemetry_pub_.poolMisses());
+    status.add("pose commands dropped (publishing thread behind)", pose_pub_.dropped());
+    threads_.report(status);
     station::addWindow(status, "update cost", update_cost_.takeWindow());
     station::addWindow(status, "F/T sample age", ft_age_.takeWindow());
     if (controller_status == control::OperatorControllerStatus::kBadState ||
@@ -352,6 +374,9 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "robot states below 1 kHz");
     } else if (!feedback_fresh_.load()) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no fresh avatar feedback");
+    } else if (threads_.refused()) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                     "real-time scheduling not in effect (see the scheduling problem)");
     } else {
       status.summary(diagnostic_msgs::DiagnosticStatus::OK, control::toString(controller_status));
     }
@@ -365,12 +390,15 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   station::TickCostHistogram update_cost_;  // station_->update() [ns], the robot's thread
   station::TickCostHistogram ft_age_;  // [ns] the state's stamp minus that of its F/T sample
 
-  InputQueue inputs_;  // ft_sub_, feedback_sub_
+  ThreadPlan threads_;      // before the threads that refer to it
+  InputQueue state_queue_;  // state_sub_ (real time: a thread of its own)
+  InputQueue inputs_;       // ft_sub_, feedback_sub_
   ros::Subscriber state_sub_, ft_sub_, feedback_sub_;
-  ros::Publisher command_pub_, pose_pub_, telemetry_pub_;
+  ros::Publisher command_pub_;
   MessagePool<ArmCommand> command_pool_;
-  MessagePool<HandPoseCommand> pose_pool_;
-  MessagePool<std_msgs::Float64MultiArray> telemetry_pool_;
+  DeferredPublisher<HandPoseCommand> pose_pub_;
+  DeferredPublisher<std_msgs::Float64MultiArray> telemetry_pub_;
+  PublishingThread publishing_;  // after the streams it publishes
   control::OperatorRobotState state_scratch_;
   control::AvatarFeedback feedback_scratch_;
   SingleSource feedback_source_;  // the avatar station whose feedback is felt

@@ -7,12 +7,18 @@
 //  - station_plant_publish.cpp: the states published after each step, in either mode.
 //
 // Threading model:
-//  - real time: the loop thread (std::thread, steady clock, sleep_until) owns the simulator: it
-//    takes the newest command per arm from a wait-free RealtimeBuffer, steps 1 ms, and publishes
-//    from message pools (no allocation, no lock, no string building on that path); the
-//    nodelet's callback threads receive ArmCommand, HandCommand and FingerBrakes (converted to
-//    fixed-size values and written into wait-free buffers) and serve recover (a request flag the
-//    loop takes at the top of the next tick; the service thread waits for the loop's answer);
+//  - real time: the loop thread (std::thread, steady clock, sleep_until; it sets its own
+//    scheduling, the station's real_time/priority/loop, nodelets/real_time_thread.h) owns the
+//    simulator: it takes the newest command per arm from a wait-free RealtimeBuffer, steps 1 ms,
+//    publishes the robot contract (intraprocess) from message pools and hands joint_states and
+//    objects (for robot_state_publisher and rviz, over TCP) to the publishing thread
+//    (nodelets/deferred_publisher.h); no allocation, no lock, no string building on that path.
+//    The nodelet's input thread (its own queue, real_time/priority/inputs, nodelets/input_queue.h)
+//    receives ArmCommand, HandCommand and FingerBrakes (converted to fixed-size values and
+//    written into wait-free buffers): a command must reach its buffer within the tick, so it
+//    does not wait behind the manager's shared worker threads. The callback queue serves recover
+//    (a request flag the loop takes at the top of the next tick; the service thread waits for the
+//    loop's answer);
 //    a ros::Timer publishes diagnostics from counters the loop updates atomically (with the
 //    loop's period error and wake-up lateness per report window, wait-free histograms);
 //  - synchronized: no thread of its own; everything (steps, inputs, recover, diagnostics on a
@@ -47,6 +53,8 @@
 #include "avatar_telemanip/HandState.h"
 #include "avatar_telemanip/LinkFrame.h"
 #include "avatar_telemanip/control/realtime_buffer.h"
+#include "avatar_telemanip/nodelets/deferred_publisher.h"
+#include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/plant/station_simulator.h"
@@ -201,10 +209,11 @@ class StationPlantNodelet : public nodelet::Nodelet {
   std::unique_ptr<plant::StationSimulator> simulator_;
   std::array<Arm, plant::kNumSides> arms_;
   std::unique_ptr<station::JointStateMap> joint_map_;
-  ros::Publisher joint_pub_;
-  MessagePool<sensor_msgs::JointState> joint_pool_;
-  ros::Publisher objects_pub_;
-  MessagePool<geometry_msgs::PoseArray> objects_pool_;
+  DeferredPublisher<sensor_msgs::JointState> joint_pub_;
+  DeferredPublisher<geometry_msgs::PoseArray> objects_pub_;
+  bool has_objects_ = false;
+  sensor_msgs::JointState joints_prototype_;     // preallocate() to advertise()
+  geometry_msgs::PoseArray objects_prototype_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
   ros::Timer diagnostics_timer_;
   ros::WallTimer diagnostics_wall_timer_;
@@ -227,6 +236,9 @@ class StationPlantNodelet : public nodelet::Nodelet {
   // late sleep_until() returned [ns].
   station::TickCostHistogram period_error_;
   station::TickCostHistogram wake_lateness_;
+  ThreadPlan threads_;         // the loop's, the inputs' and the publisher's scheduling
+  InputQueue inputs_;          // the arms' command subscriptions (real time)
+  PublishingThread publishing_;  // joint_states, objects (real time)
   std::atomic<bool> running_{false};
   std::thread loop_;
 

@@ -77,6 +77,13 @@ StationPlantNodelet::~StationPlantNodelet() {
   running_.store(false);
   if (loop_.joinable())
     loop_.join();
+  inputs_.stop();
+  for (Arm& arm : arms_) {  // unsubscribed while the input queue exists, after its thread stopped
+    arm.command_sub.shutdown();
+    arm.hand_command_sub.shutdown();
+    arm.glove_brakes_sub.shutdown();
+  }
+  publishing_.stop();
 }
 
 void StationPlantNodelet::onInit() {
@@ -90,6 +97,9 @@ void StationPlantNodelet::onInit() {
   if (sync_) {
     setUpSync(nh);
   } else {
+    publishing_.start(threads_, ThreadRole::kPublisher, "StationPlant");
+    inputs_.start(threads_, ThreadRole::kInputs, "StationPlant");
+    threads_.raiseTransportThread("StationPlant");
     running_.store(true);
     loop_ = std::thread(&StationPlantNodelet::loop, this);
   }
@@ -106,6 +116,8 @@ void StationPlantNodelet::configure(const ros::NodeHandle& nh, const ros::NodeHa
                          "' must be avatar or operator");
   }
   readOptional(pnh, "sync", sync_);
+  threads_.read(nh, {ThreadRole::kLoop, ThreadRole::kInputs, ThreadRole::kPublisher,
+                     ThreadRole::kTransport});
   readSyncParameters(pnh);
   readOptional(pnh, "joint_state_rate", joint_state_rate_hz_);
   checkRange(pnh, "joint_state_rate", joint_state_rate_hz_, 1.0, 1000.0);
@@ -212,7 +224,7 @@ void StationPlantNodelet::preallocate(ros::NodeHandle& pnh) {
   joints_prototype.name = joint_names;
   joints_prototype.position.assign(joint_names.size(), 0.0);
   joints_prototype.velocity.assign(joint_names.size(), 0.0);
-  joint_pool_.init(8, joints_prototype);
+  joints_prototype_ = joints_prototype;
   std::vector<std::string> object_names;
   for (int i = 0; i < simulator_->objectCount(); ++i)
     object_names.push_back(simulator_->objectName(i));
@@ -220,33 +232,35 @@ void StationPlantNodelet::preallocate(ros::NodeHandle& pnh) {
     geometry_msgs::PoseArray objects_prototype;
     objects_prototype.header.frame_id = station_ + "/world";
     objects_prototype.poses.resize(object_names.size());
-    objects_pool_.init(8, objects_prototype);
+    objects_prototype_ = objects_prototype;
   }
   pnh.setParam("object_names", object_names);
 }
 
 void StationPlantNodelet::advertise(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
+  // Real time: the command subscriptions on the input thread's queue.
+  ros::NodeHandle input_nh = inputs_.handle(nh, sync_);
   for (int s = 0; s < plant::kNumSides; ++s) {
     const std::string side = plant::toString(static_cast<plant::Side>(s));
     Arm& arm = arms_[s];
     // Synchronized: a recorder over TCP may lag a few hundred ticks behind a fast run.
     arm.state_pub = nh.advertise<ArmState>(side + "/arm_state", sync_ ? 2000 : 10);
     arm.ft_pub = nh.advertise<geometry_msgs::WrenchStamped>(side + "/ft_raw", 10);
-    arm.command_sub = nh.subscribe<ArmCommand>(
+    arm.command_sub = input_nh.subscribe<ArmCommand>(
         side + "/arm_command", 10,
         boost::bind(&StationPlantNodelet::onCommand, this, s, boost::placeholders::_1),
         ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
     const plant::Side ps = static_cast<plant::Side>(s);
     if (!simulator_->fingerChannelNames(ps).empty()) {
       arm.hand_state_pub = nh.advertise<HandState>(side + "/hand_state", 10);
-      arm.hand_command_sub = nh.subscribe<HandCommand>(
+      arm.hand_command_sub = input_nh.subscribe<HandCommand>(
           side + "/hand_command", 10,
           boost::bind(&StationPlantNodelet::onHandCommand, this, s, boost::placeholders::_1),
           ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
     }
     if (station_ == "operator") {
       arm.glove_state_pub = nh.advertise<GloveState>(side + "/glove_state", 10);
-      arm.glove_brakes_sub = nh.subscribe<FingerBrakes>(
+      arm.glove_brakes_sub = input_nh.subscribe<FingerBrakes>(
           side + "/glove_brakes", 10,
           boost::bind(&StationPlantNodelet::onGloveBrakes, this, s, boost::placeholders::_1),
           ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
@@ -255,9 +269,13 @@ void StationPlantNodelet::advertise(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
         side + "/recover", boost::bind(&StationPlantNodelet::onRecover, this, s,
                                        boost::placeholders::_1, boost::placeholders::_2));
   }
-  joint_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
-  if (simulator_->objectCount() > 0)
-    objects_pub_ = nh.advertise<geometry_msgs::PoseArray>("objects", 10);
+  joint_pub_.init(nh.advertise<sensor_msgs::JointState>("joint_states", 10), 8, joints_prototype_,
+                  publishing_, sync_);
+  has_objects_ = simulator_->objectCount() > 0;
+  if (has_objects_) {
+    objects_pub_.init(nh.advertise<geometry_msgs::PoseArray>("objects", 10), 8, objects_prototype_,
+                      publishing_, sync_);
+  }
 
   bool fault_injection = false;
   readOptional(pnh, "fault_injection", fault_injection);
@@ -422,6 +440,9 @@ void StationPlantNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& 
   status.add("ticks", ticks);
   status.add("overruns (resynchronised)", overruns_.load());
   if (!sync_) {
+    threads_.report(status);
+    status.add("joint states dropped (publishing thread behind)",
+               joint_pub_.dropped() + objects_pub_.dropped());
     status.add("ticks too soon to answer (misses excused)", late_ticks_.load());
     station::addWindow(status, "loop period error", period_error_.takeWindow());
     station::addWindow(status, "loop wake-up lateness", wake_lateness_.takeWindow());
@@ -461,6 +482,9 @@ void StationPlantNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& 
     status.summary(diagnostic_msgs::DiagnosticStatus::OK, "synchronized");
   } else if (rate_hz < 900.0) {
     status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "loop below 1 kHz");
+  } else if (threads_.refused()) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                   "real-time scheduling not in effect (see the scheduling problem)");
   } else {
     status.summary(diagnostic_msgs::DiagnosticStatus::OK, "running");
   }

@@ -70,18 +70,18 @@ void StationPlantNodelet::publishState(const ros::Time& stamp,
   }
 
   if (publish_joints) {
-    boost::shared_ptr<sensor_msgs::JointState> msg = joint_pool_.acquire();
+    boost::shared_ptr<sensor_msgs::JointState> msg = joint_pub_.acquire();
     msg->header.stamp = stamp;
     joint_map_->read(*simulator_, msg->position.data(), msg->velocity.data());
-    joint_pub_.publish(boost::shared_ptr<const sensor_msgs::JointState>(msg));
+    joint_pub_.publish(std::move(msg));
   }
-  if (publish_objects && objects_pub_)
+  if (publish_objects && has_objects_)
     publishObjects(stamp);
   ticks_done_.fetch_add(1, std::memory_order_relaxed);
 }
 
 void StationPlantNodelet::publishObjects(const ros::Time& stamp) {
-  boost::shared_ptr<geometry_msgs::PoseArray> msg = objects_pool_.acquire();
+  boost::shared_ptr<geometry_msgs::PoseArray> msg = objects_pub_.acquire();
   msg->header.stamp = stamp;
   for (int i = 0; i < simulator_->objectCount(); ++i) {
     const Eigen::Isometry3d pose = simulator_->objectPoseInWorld(i);
@@ -95,7 +95,7 @@ void StationPlantNodelet::publishObjects(const ros::Time& stamp) {
     p.orientation.y = q.y();
     p.orientation.z = q.z();
   }
-  objects_pub_.publish(boost::shared_ptr<const geometry_msgs::PoseArray>(msg));
+  objects_pub_.publish(std::move(msg));
 }
 
 }  // namespace nodelets

@@ -14,6 +14,7 @@ namespace avatar_telemanip {
 namespace nodelets {
 
 void StationPlantNodelet::loop() {
+  threads_.applyOnThisThread(ThreadRole::kLoop, "StationPlant");
   const auto period = std::chrono::microseconds(1000);
   const auto min_answer = steadyDuration(min_answer_time_s_);
   FixedRateSchedule schedule(period, steadyDuration(overrun_resync_s_));

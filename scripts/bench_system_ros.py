@@ -62,6 +62,7 @@ class Probe:
         self.state = {s: None for s in SIDES}
         self.feedback = {s: [] for s in SIDES}  # (stamp_ns, last_command_stamp_ns, seq, state)
         self.diagnostics = {}  # status name -> list of dicts of the keys
+        self.scheduling = {}  # status name -> {"<role> thread scheduling[ problem]": text}
         self.subs = [rospy.Subscriber(f"{avatar_ns}/{s}/feedback", AvatarFeedback,
                                       self.on_feedback, callback_args=s, queue_size=2000,
                                       tcp_nodelay=True) for s in SIDES]
@@ -83,9 +84,15 @@ class Probe:
                     and "loop period error median [us]" not in values):
                 continue
             row = {}
+            with self.lock:
+                self.scheduling[status.name] = {k: v for k, v in values.items()
+                                                if k.endswith(("scheduling", "scheduling problem"))}
             for key, value in values.items():
                 if key.startswith(("update cost", "F/T sample age", "loop period error",
-                                   "loop wake-up lateness")) or key == "loop rate [Hz]":
+                                   "loop wake-up lateness", "commands superseded",
+                                   "commands lost", "commands accepted")) \
+                        or key.endswith("reflex stops") \
+                        or key == "loop rate [Hz]":
                     try:
                         row[key] = float(value)
                     except ValueError:
@@ -319,6 +326,38 @@ def main():
               f"(worst window {fmt(e['max_of_window_p99_us'])}) / max {fmt(e['max_us'])} us"
               f"{late_text} | p99 goal {goal_loop_us:.0f} us | "
               f"{fmt(e['median_of_window_p99_us'] / goal_loop_us, 2)} |")
+    # Reflex stops per arm over the window: the plants' counters, last report minus first.
+    reflex_stops = {}
+    for name, rows in sorted(probe.diagnostics.items()):
+        if "plant" not in name:
+            continue
+        station = "avatar" if "avatar" in name else "operator"
+        for side in SIDES:
+            key = f"{side} reflex stops"
+            counts = [r[key] for r in rows if key in r and r[key] == r[key]]
+            if counts:
+                reflex_stops[f"{station} {side}"] = int(counts[-1] - counts[0])
+    if reflex_stops:
+        print(f"| reflex stops in the window, per arm (the plants' counters) | "
+              + ", ".join(f"{k} {v}" for k, v in sorted(reflex_stops.items()))
+              + " | 0 | - |")
+    def delta(rows, prefix):
+        values = [v for r in rows for k, v in r.items() if k.startswith(prefix) and v == v]
+        return int(values[-1] - values[0]) if len(values) > 1 else 0
+
+    for side in SIDES:
+        n = len(first[side]) + skipped[side]
+        rows = next((r for name, r in probe.diagnostics.items()
+                     if "avatar" in name and side in name and "arm" in name), [])
+        superseded = delta(rows, "commands superseded")
+        lost = delta(rows, "commands lost")
+        not_taken = max(0, skipped[side] - superseded)
+        print(f"| pose commands not taken by an avatar tick, {side} (lost in the queue: {lost}; "
+              f"the rest never arrived or was refused) | {not_taken} of {n} "
+              f"({fmt(100.0 * not_taken / max(1, n), 2)} %) | under 1 % | - |")
+        print(f"| pose commands superseded, {side} (taken and validated in the same tick as a "
+              f"newer one, which the torque follows) | {superseded} of {n} "
+              f"({fmt(100.0 * superseded / max(1, n), 2)} %) | - | - |")
     ref = memory_end.get(args.reference_manager, {})
     for name in managers:
         m = memory_end.get(name, {})
@@ -342,6 +381,15 @@ def main():
           "rows give the median over the windows of the window medians and p99s, the worst "
           "window's p99 and the maximum over all windows. Rows 'F/T sample -> avatar torque' add "
           "the two figures (an estimate, the two are not measured on the same samples).")
+    with probe.lock:
+        scheduling = dict(probe.scheduling)
+    shown = set()
+    for name, entries in sorted(scheduling.items()):
+        for key, text in sorted(entries.items()):
+            if (key, text) in shown:
+                continue
+            shown.add((key, text))
+            print(f"Threads, {name}: {key}: {text}")
     print(f"Avatar arm states over the window (ticks): {state_ticks}; the latency rows use the "
           "FOLLOWING and FADING_IN ticks.")
     for side in SIDES:
@@ -358,6 +406,7 @@ def main():
                             "ft_age": ft_age, "update_cost": cost, "isolated": isolated,
                             "memory_start": memory_start, "memory_end": memory_end,
                             "not_following": not_following, "state_ticks": state_ticks,
+                            "reflex_stops": reflex_stops, "scheduling": scheduling,
                             "state_transitions": {k: v[:200] for k, v in transitions.items()}}, f, sort_keys=False)
     rospy.signal_shutdown("done")
     return 0

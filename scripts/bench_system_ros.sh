@@ -12,7 +12,10 @@
 #                                          built avatar_telemanip_nodelets and the Python messages)
 # Environment: DURATION (20 s of teleoperation measured), SCENARIO (free_motion), FOLLOW_TIMEOUT
 # (180 s wall for both avatar arms to reach FOLLOWING), ISOLATED (1; 0 skips the isolated
-# reference benchmarks), AVATAR_PREFIX / OPERATOR_PREFIX (launch-prefix of each station's manager,
+# reference benchmarks), BUSY (0; N starts N busy processes at normal priority for the whole run,
+# as a station computer's camera pipelines load it), UNPRIVILEGED (0; 1 runs the launch without
+# CAP_SYS_NICE and CAP_IPC_LOCK and with RLIMIT_RTPRIO 0, as an ordinary user: the nodelets then
+# keep SCHED_OTHER and say so), LAUNCH_ARGS (more sim.launch arguments), AVATAR_PREFIX / OPERATOR_PREFIX (launch-prefix of each station's manager,
 # e.g. 'taskset -c 1 chrt -f 80' / 'taskset -c 0 chrt -f 80'; default none), OUT_DIR (a fresh /tmp folder; the YAML figures and the ROS logs stay
 # there). Runs its own master on a free port.
 set -euo pipefail
@@ -42,6 +45,7 @@ export ROS_MASTER_URI="http://localhost:$PORT"
 ROSCORE_PID=""
 LAUNCH_PID=""
 REFERENCE_PID=""
+BUSY_PIDS=()
 stop() {  # stop <pid>: SIGINT, then wait for it
   if [[ -n "$1" ]] && kill -0 "$1" 2>/dev/null; then
     kill -INT "$1" 2>/dev/null || true
@@ -49,6 +53,7 @@ stop() {  # stop <pid>: SIGINT, then wait for it
   fi
 }
 cleanup() {
+  for pid in "${BUSY_PIDS[@]}"; do kill "$pid" 2>/dev/null || true; done
   stop "$REFERENCE_PID"
   stop "$LAUNCH_PID"
   stop "$ROSCORE_PID"
@@ -86,8 +91,19 @@ REFERENCE_PID=$!
 
 echo "bench_system_ros.sh: sim.launch scenario:=$SCENARIO (real time), $DURATION s measured," \
   "results in $OUT_DIR" >&2
-roslaunch --disable-title avatar_telemanip sim.launch scenario:="$SCENARIO" output:=log \
-  avatar_prefix:="$AVATAR_PREFIX" operator_prefix:="$OPERATOR_PREFIX" \
+for _ in $(seq "${BUSY:-0}"); do
+  sh -c 'while :; do :; done' &
+  BUSY_PIDS+=($!)
+done
+LAUNCHER=()
+if [[ "${UNPRIVILEGED:-0}" != 0 ]]; then
+  ulimit -r 0
+  ulimit -l 64
+  LAUNCHER=(setpriv --inh-caps=-sys_nice,-ipc_lock --bounding-set=-sys_nice,-ipc_lock --)
+fi
+echo "bench_system_ros.sh: ${BUSY:-0} busy background processes; unprivileged: ${UNPRIVILEGED:-0}" >&2
+"${LAUNCHER[@]}" roslaunch --disable-title avatar_telemanip sim.launch scenario:="$SCENARIO" output:=log \
+  avatar_prefix:="$AVATAR_PREFIX" operator_prefix:="$OPERATOR_PREFIX" ${LAUNCH_ARGS:-} \
   >"$OUT_DIR/roslaunch.log" 2>&1 &
 LAUNCH_PID=$!
 

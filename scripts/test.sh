@@ -6,11 +6,8 @@ bash "$AT_SOURCE_DIR/scripts/setup.sh"
 make -C "$AT_BUILD_DIR" -j"$AT_JOBS" tests
 at_source_ros
 rm -rf "$AT_BUILD_DIR/test_results"
-# The real-time rostests' station manager at SCHED_RR (test/rostest/avatar_arm_station.launch),
-# as a station computer runs its 1 kHz loops, where permitted; the default scheduler otherwise.
-if [ -z "${AVATAR_TELEMANIP_TEST_MANAGER_PREFIX+set}" ] && chrt -r 80 true 2>/dev/null; then
-  export AVATAR_TELEMANIP_TEST_MANAGER_PREFIX="chrt -r 80"
-fi
+# The real-time rostests run as launched, without a launch prefix: the nodelets raise their own
+# 1 kHz threads where the process may (config/nodelets/*.yaml, real_time).
 echo "test.sh: rostest station manager prefix: '${AVATAR_TELEMANIP_TEST_MANAGER_PREFIX:-}'"
 # run_tests runs one test at a time (-j1): rostests start their own masters.
 make -C "$AT_BUILD_DIR" -j1 run_tests

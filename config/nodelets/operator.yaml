@@ -1,6 +1,20 @@
 # Nodelet parameters of the operator station (private namespaces under /operator). The
 # controllers' own parameters default to the paper's values in control/; tuning is
 # dynamic_reconfigure (cfg/OperatorArm.cfg), whose start values can be set here under each arm.
+# The station's 1 kHz threads (the plant's loop, each controller's robot-state and input thread,
+# the publishing threads) set their own scheduling at start (nodelets/real_time_thread.h); roscpp's
+# threads stay at SCHED_OTHER. Where the process may not (no CAP_SYS_NICE, no rtprio limit), they
+# run at SCHED_OTHER and the log and diagnostics say what would permit it.
+real_time:
+  policy: fifo             # other | fifo | rr
+  cpus: []                 # CPU affinity of those threads; empty: any CPU
+  lock_memory: true        # mlockall once per process, where the lock is unlimited
+  priority:                # 1..98, below the kernel's own threads at 99
+    loop: 80               # the plant's loop (a hardware driver's control thread)
+    transport: 79          # roscpp's poll thread: every TCP read and write of the process
+    inputs: 79             # commands, F/T samples, feedback: before the next state takes them
+    state: 78              # each controller's robot-state callback
+    publisher: 77          # topics to the other station and telemetry
 plant:
   station: operator
   sync: false              # the launch files set it from their sync arg (true: stepped over /clock)

@@ -171,16 +171,19 @@ TEST(CommandBacklog, AfterAnOutageTheBufferedCommandsAreRefusedAndTheFadeStartsW
     loop.tick(false);
   EXPECT_EQ(loop.controller().state(), AvatarArmState::kHolding);
   const Eigen::Vector3d held = loop.handInTorso().translation();
-  int burst_ticks = 0, old_seen = 0, holding_ticks = 0, fading_ticks = 0;
+  int burst_ticks = 0, old_seen = 0, old_ticks = 0, holding_ticks = 0, fading_ticks = 0;
   auto count_state = [&](AvatarArmState st) {
     holding_ticks += st == AvatarArmState::kHolding;
     fading_ticks += st == AvatarArmState::kFadingIn;
   };
   for (int i = 0; i < 1000; i += 10) {
-    for (int k = 0; k < 10; ++k)
+    // Ten per tick: the controller takes and validates each (in order).
+    for (int k = 0; k < 10; ++k) {
       loop.submit(makeCommand(start + (i + k) / 999.0 * (moved - start), orientation,
                               outage_start_ns + (i + k) * kMs, ++sequence));
-    old_seen += outage_start_ns + (i + 9) * kMs < loop.plant().stampNs() - 250 * kMs;
+      old_seen += outage_start_ns + (i + k) * kMs < loop.plant().stampNs() - 250 * kMs;
+    }
+    old_ticks += outage_start_ns + (i + 9) * kMs < loop.plant().stampNs() - 250 * kMs;
     count_state(loop.tick(false).state);
     ++burst_ticks;
   }
@@ -201,13 +204,14 @@ TEST(CommandBacklog, AfterAnOutageTheBufferedCommandsAreRefusedAndTheFadeStartsW
   const double error_m = (loop.handInTorso().translation() - moved).norm();
   std::printf(
       "FIGURE: 1 s outage, then its buffer over %d ticks: %llu refused as older than 0.25 s (of "
-      "%d seen that old), held %d ticks of the burst, hand moved %.3f mm while held; faded in "
-      "over %d ticks (nominal 3000, once), then %.2f mm from the fresh command\n",
-      burst_ticks, static_cast<unsigned long long>(too_old), old_seen, holding_in_burst,
+      "%d that old), held %d ticks of the burst (%d had no young enough command), hand moved "
+      "%.3f mm while held; faded in over %d ticks (nominal 3000, once), then %.2f mm from the "
+      "fresh command\n",
+      burst_ticks, static_cast<unsigned long long>(too_old), old_seen, holding_in_burst, old_ticks,
       1e3 * drift_m, fading_ticks, 1e3 * error_m);
   EXPECT_EQ(too_old, static_cast<std::uint64_t>(old_seen));
-  EXPECT_GE(old_seen, 75);
-  EXPECT_EQ(holding_in_burst, old_seen);  // held until the first young enough command
+  EXPECT_GE(old_ticks, 75);
+  EXPECT_EQ(holding_in_burst, old_ticks);  // held until the first young enough command
   EXPECT_LT(drift_m, 5e-3);
   EXPECT_NEAR(fading_ticks, 3000, 2);
   EXPECT_EQ(loop.controller().diagnostics().fades_started, 2u);  // start-up and this one
@@ -358,6 +362,59 @@ TEST_F(BadCommandTest, ASubscriberReportingTwoPublishersMakesTheArmHold) {
   EXPECT_EQ(count(CommandStatus::kMultiplePublishers), 1u);
   sendGood();
   EXPECT_EQ(loop_.tick(false).state, AvatarArmState::kFadingIn);
+}
+
+// Two free-running 1 kHz clocks (the operator's robot and the avatar's) deliver two commands
+// within one avatar tick now and then: both are taken, in order, and the torque follows the newer.
+class CommandsPerTickTest : public BadCommandTest {};
+
+TEST_F(CommandsPerTickTest, TwoCommandsInOneTickAreBothTakenAndTheGoalIsTheNewer) {
+  const std::uint64_t accepted_before = loop_.controller().diagnostics().commands.accepted();
+  const Eigen::Vector3d step(0.0, 0.0, 0.001);  // 1 m/s over the tick: within the goal limiter's pass
+  loop_.submit(makeCommand(goal_.position_m + 0.5 * step, goal_.orientation,
+                           loop_.plant().stampNs() - kMs / 2, ++sequence_));
+  loop_.submit(makeCommand(goal_.position_m + step, goal_.orientation, loop_.plant().stampNs(),
+                           ++sequence_));
+  const control::AvatarArmOutput& out = loop_.tick(false);
+  const control::AvatarArmDiagnostics& d = loop_.controller().diagnostics();
+  EXPECT_EQ(d.commands.accepted() - accepted_before, 2u);
+  EXPECT_EQ(d.commands_superseded, 1u);
+  EXPECT_EQ(out.state, AvatarArmState::kFollowing);
+  EXPECT_NEAR((out.goal_position_in_base_m - goal_in_base_).norm(), step.norm(), 1e-9)
+      << "the goal is the newer command's";
+  std::printf("FIGURE: two commands in one tick: %llu accepted, %llu superseded, goal moved "
+              "%.3f mm (the newer command's 1 mm)\n",
+              static_cast<unsigned long long>(d.commands.accepted() - accepted_before),
+              static_cast<unsigned long long>(d.commands_superseded),
+              1e3 * (out.goal_position_in_base_m - goal_in_base_).norm());
+}
+
+TEST_F(CommandsPerTickTest, AGlitchBetweenTwoCommandsOfOneTickIsStillSeenByTheJumpCheck) {
+  // Newest-only, an 8 cm glitch followed in the same tick by the steady command would never be
+  // seen; taken in order, the jump to it (beyond jump_threshold 5 cm) is, and the arm fades
+  // again instead of following it as motion.
+  const control::AvatarArmDiagnostics& d = loop_.controller().diagnostics();
+  const std::uint64_t accepted_before = d.commands.accepted();
+  const std::uint64_t jumps_before = d.goal_jumps;
+  loop_.submit(makeCommand(goal_.position_m + Eigen::Vector3d(0.08, 0.0, 0.0), goal_.orientation,
+                           loop_.plant().stampNs() - kMs / 2, ++sequence_));
+  loop_.submit(good());
+  loop_.tick(false);
+  EXPECT_EQ(loop_.controller().diagnostics().commands.accepted() - accepted_before, 2u);
+  EXPECT_EQ(loop_.controller().diagnostics().goal_jumps - jumps_before, 1u);
+  EXPECT_EQ(loop_.controller().state(), AvatarArmState::kFadingIn);
+}
+
+TEST_F(CommandsPerTickTest, AFullQueueRefusesTheNewestAndCountsIt) {
+  const std::size_t n = control::AvatarArmController::kCommandQueue + 8;
+  std::size_t refused = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!loop_.controller().submitCommand(good()))
+      ++refused;
+  }
+  loop_.tick(false);
+  EXPECT_EQ(refused, 8u);
+  EXPECT_EQ(loop_.controller().diagnostics().commands_overflowed, 8u);
 }
 
 }  // namespace

@@ -205,7 +205,7 @@ class Chain:
 
 def realtime_permitted(priority=80):
     """Whether this process may run a child in a real-time class (root or CAP_SYS_NICE), and
-    has the two cores or more that manager_prefixes() gives the stations one each."""
+    has the two cores or more that station_scheduling_args() gives the stations one each."""
     if (os.cpu_count() or 1) < 2:
         return False
     try:
@@ -216,15 +216,31 @@ def realtime_permitted(priority=80):
 
 
 def manager_prefixes(schedule, priority=80):
-    """Each station's manager launch-prefix: with `rr` (SCHED_RR) or `fifo` (SCHED_FIFO) at
-    priority and a core of its own, as each station computer runs its 1 kHz loops (the
-    operator's on the first core, the avatar's on the last); empty with `default`."""
+    """Each station's manager launch-prefix (the whole process in a real-time class, roscpp's
+    threads included; the nodelets' own threads then keep that inherited priority): with `rr` or
+    `fifo` at priority and a core of its own (the operator's the first, the avatar's the last);
+    empty with `default`. test_two_hosts.py runs so: with its recorders taking every 1 kHz topic
+    over the veth pair, the stations kept real time only so (with the nodelets raising only their
+    1 kHz threads and roscpp's poll thread, the plants' loops fell to 819-933 Hz there)."""
     if schedule not in ("rr", "fifo"):
         return {"operator": "", "avatar": ""}
     last = max(0, (os.cpu_count() or 1) - 1)
     policy = "-r" if schedule == "rr" else "-f"
     return {"operator": "taskset -c 0 chrt %s %d" % (policy, priority),
             "avatar": "taskset -c %d chrt %s %d" % (last, policy, priority)}
+
+
+def station_scheduling_args(schedule):
+    """Each station's launch arguments for its 1 kHz threads, which the nodelets raise themselves
+    (config/nodelets/*.yaml, real_time): with `rr` or `fifo` that policy and a core of its own
+    (the operator's the first, the avatar's the last), as each station computer runs its loops;
+    with `default` Linux's default scheduler (real_time_policy:=other). No launch prefix: one
+    would raise roscpp's own threads too."""
+    if schedule not in ("rr", "fifo"):
+        return {"operator": ["real_time_policy:=other"], "avatar": ["real_time_policy:=other"]}
+    last = max(0, (os.cpu_count() or 1) - 1)
+    return {"operator": ["real_time_policy:=%s" % schedule, "cpus:=[0]"],
+            "avatar": ["real_time_policy:=%s" % schedule, "cpus:=[%d]" % last]}
 
 
 def wait_for(predicate, timeout_s, period_s=0.02):

@@ -67,7 +67,7 @@ import xmlrpc.client
 import numpy as np
 
 from script_test_support import (Case, Chain, Failed, Processes, devel_env, find_build_dir, free_port,
-                                 manager_prefixes, realtime_permitted, require, wait_for,
+                                 station_scheduling_args, realtime_permitted, require, wait_for,
                                  write_junit)
 
 SIDE = "right"
@@ -101,13 +101,13 @@ PREDICTION_NON_FINITE = 2  # control::PredictionStatus::kNonFinite
 # starve the other station's loop into the robot's communication reflex, which two computers
 # would not see.
 STATION_NICENESS = -10
-# Where this process may (CAP_SYS_NICE, two cores or more), each station's nodelet manager runs
-# at SCHED_RR RT_PRIORITY on a core of its own (launch arg manager_prefix), as a station computer
-# runs its 1 kHz loops: under the default scheduler on a two-core machine shared with this node
+# Where this process may (CAP_SYS_NICE, two cores or more), each station's 1 kHz threads run at
+# SCHED_RR on a core of its own (launch args real_time_policy and cpus; the nodelets raise their
+# own threads), as a station computer runs its loops: under the default scheduler on a two-core machine shared with this node
 # and the master, the plants' loops woke up to 9 ms late at the 99th percentile and about one
 # tick in twenty went without the controllers' answer; the stale torques kicked the avatar's
 # wrist into the joint-velocity reflex now and then. At SCHED_RR: p99 under 0.3 ms, a few missed
-# ticks in four thousand. SCHED_RR, not SCHED_FIFO: FIFO can hang roscpp's shutdown (README).
+# ticks in four thousand.
 RT_PRIORITY = 80
 SINCE_SCAN_MARGIN_S = 0.5  # Watcher.since()
 # A case that fails while a plant's loop ran below this rate is skipped, not failed: the machine
@@ -245,10 +245,11 @@ class Stations:
         self.launches = {}
         self.starts = collections.Counter()
         rt = realtime_permitted(RT_PRIORITY)
-        self.prefixes = manager_prefixes("rr" if rt else "default", RT_PRIORITY)
+        self.scheduling_args = station_scheduling_args("rr" if rt else "default")
         self.scheduling = (
-            "managers: operator '%s', avatar '%s'" % (self.prefixes["operator"],
-                                                       self.prefixes["avatar"]) if rt else
+            "1 kHz threads: operator %s, avatar %s" % (" ".join(self.scheduling_args["operator"]),
+                                                       " ".join(self.scheduling_args["avatar"]))
+            if rt else
             "default scheduler at niceness %d (SCHED_RR not permitted here, or one core)"
             % STATION_NICENESS)
 
@@ -258,8 +259,7 @@ class Stations:
         args = ["nice", "-n", str(niceness), "roslaunch", "avatar_telemanip",
                 "%s_station.launch" % station, "sim:=true", "output:=log"]
         args += self.scenario_args
-        if self.prefixes[station]:
-            args.append("manager_prefix:=%s" % self.prefixes[station])
+        args += self.scheduling_args[station]
         self.launches[station] = self.procs.start("%s_launch" % station, args, self.env)
 
     def stop(self, station):

@@ -33,8 +33,9 @@ or no `ip`), the test prints that it is skipped and why, and writes its JUnit ca
 Everything it creates (namespaces, veth pair, processes) is removed at the end, also on failure.
 
 Each station's nodelet manager runs in a real-time class at priority 80 on a core of its own (the
-station launch files' manager_prefix), as a station computer runs its 1 kHz loops, where this
-process may (root or CAP_SYS_NICE; --schedule auto: SCHED_RR). Under Linux's default scheduler
+station launch files' manager_prefix, script_test_support.manager_prefixes() says why this test
+still needs it), as a station computer runs its 1 kHz loops, where this process may (root or
+CAP_SYS_NICE; --schedule auto: SCHED_RR). Under Linux's default scheduler
 the 1 kHz traffic through the veth pair keeps the plants' loops at 520-900 Hz on a 2-core
 machine, and the robots' communication and velocity reflexes stop arms after the link returns;
 such a run, like any run whose plant loops fell below MIN_PLANT_RATE_HZ, is reported as skipped

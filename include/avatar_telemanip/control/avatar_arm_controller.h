@@ -61,8 +61,11 @@
 //  - the robot's 1 kHz thread: out = update(state) once per robot state; send out.tau_nm; when
 //    out.request_recover, have another thread call the robot's recover service; publish
 //    feedback() (rate-gated, through a real-time publisher);
-//  - the command subscriber thread (one producer): submitCommand() (wait-free hand-over; update()
-//    takes the newest at its start and validates it, PoseCommandValidator);
+//  - the command subscriber thread (one producer): submitCommand() (wait-free hand-over into a
+//    queue of kCommandQueue; update() takes every queued command at its start, in order, and
+//    validates each, PoseCommandValidator: two commands that arrive within one robot tick, as
+//    two free-running 1 kHz clocks make them, both enter the goal's derivative and jump check,
+//    and the torque follows the newer; a full queue refuses the newest, counted);
 //  - the F/T sensor subscriber thread (one producer): submitForceTorque() (wait-free);
 //  - the reconfigure thread (one producer): setTuning() (validated there, applied smoothly with
 //    tuning_time_constant_s in update());
@@ -95,6 +98,7 @@
 #include "avatar_telemanip/control/realtime_buffer.h"
 #include "avatar_telemanip/control/reflex_recovery.h"
 #include "avatar_telemanip/control/smooth_parameter.h"
+#include "avatar_telemanip/control/spsc_queue.h"
 #include "avatar_telemanip/control/torque_output_stage.h"
 #include "avatar_telemanip/plant/arm_interface.h"
 #include "avatar_telemanip/plant/arm_model.h"
@@ -292,6 +296,8 @@ struct AvatarArmDiagnostics {
   std::uint64_t hand_overs = 0;            // explicit hand-overs of the command stream
   bool station_stopped = false;            // the station stop holds the arm
   std::uint64_t commands_clamped = 0;      // commands outside the workspace box
+  std::uint64_t commands_superseded = 0;   // taken with a newer one in the same tick
+  std::uint64_t commands_overflowed = 0;   // refused by a full queue (ticks stalled)
   bool last_command_clamped = false;       // the latest accepted command was
   std::uint64_t goal_limited_ticks = 0;    // ticks the goal limiter held the goal back
   std::uint64_t goal_limit_episodes = 0;   // times it began to
@@ -323,8 +329,16 @@ class AvatarArmController {
   /// 1 kHz thread, once per robot state.
   const AvatarArmOutput& update(const plant::RobotState& state);
 
-  /// Command subscriber thread (one producer). Wait-free.
-  void submitCommand(const PoseCommand& command) { command_buffer_.write(command); }
+  static constexpr std::size_t kCommandQueue = 32;  // commands queued between two ticks at most
+
+  /// Command subscriber thread (one producer). Wait-free; false (counted in the diagnostics'
+  /// commands_overflowed) when kCommandQueue commands wait already (the robot's ticks stalled).
+  bool submitCommand(const PoseCommand& command) {
+    if (command_queue_.push(command))
+      return true;
+    commands_overflowed_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
   /// F/T subscriber thread (one producer). Wait-free.
   void submitForceTorque(const ForceTorqueSample& sample) { sensor_buffer_.write(sample); }
   /// Reconfigure thread (one producer): validates (throws std::invalid_argument naming the
@@ -358,7 +372,10 @@ class AvatarArmController {
  private:
   bool validState(const plant::RobotState& state) const;
   void applyTuningStep();
-  void takeCommand(std::int64_t now_ns, std::int64_t local_ns);
+  /// Every queued command, in order (takeOneCommand() each).
+  void takeCommands(std::int64_t now_ns, std::int64_t local_ns);
+  /// command_scratch_; whether it was accepted.
+  bool takeOneCommand(std::int64_t now_ns, std::int64_t local_ns);
   void takeSensorSample();
   void enterHolding(const Eigen::Vector3d& position_m, const Eigen::Quaterniond& orientation);
   void enterFade(const Eigen::Vector3d& position_m, const Eigen::Quaterniond& orientation);
@@ -387,7 +404,8 @@ class AvatarArmController {
   GoalLimiter limiter_;
   bool limited_ = false;  // the limiter held the goal back on the last tick
 
-  RealtimeBuffer<PoseCommand> command_buffer_;
+  SpscQueue<PoseCommand, kCommandQueue> command_queue_;
+  std::atomic<std::uint64_t> commands_overflowed_{0};
   RealtimeBuffer<ForceTorqueSample> sensor_buffer_;
   RealtimeBuffer<AvatarArmTuning> tuning_buffer_;
   RealtimeBuffer<AvatarArmDiagnostics> diagnostics_buffer_;

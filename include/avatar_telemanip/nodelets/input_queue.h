@@ -20,17 +20,26 @@
 // Time; the plant's markers), which a thread of this queue would not keep; with one queue per
 // nodelet the unload is safe there too.
 //
-// Usage: handle() gives a NodeHandle for the input subscriptions; start() after subscribing; the
-// nodelet's destructor calls shutdown() with those subscribers first.
+// The same class carries each controller's robot-state subscription in real time (its own queue
+// and thread, so that the 1 kHz answer does not wait behind the manager's shared worker threads
+// and their other nodelets): the thread sets its own scheduling at its start
+// (nodelets/real_time_thread.h), which a roscpp spinner thread could not.
+//
+// Usage: handle() gives a NodeHandle for the subscriptions; start() after subscribing, with the
+// thread's scheduling; the nodelet's destructor calls shutdown() with those subscribers first.
 #pragma once
 
+#include <atomic>
 #include <initializer_list>
 #include <memory>
+#include <string>
+#include <thread>
 
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 
 #include "avatar_telemanip/nodelets/params.h"
+#include "avatar_telemanip/nodelets/real_time_thread.h"
 
 namespace avatar_telemanip {
 namespace nodelets {
@@ -59,18 +68,36 @@ class InputQueue {
     readOptional(base, "ordered_inputs", ordered);
     return handle(base, ordered);
   }
-  /// Starts the spinner thread (once; none with ordered inputs).
-  void start() {
-    if (spinner_ || ordered_)
+  /// Starts the thread (once; none with ordered inputs), which applies the scheduling of `role`
+  /// in `plan` to itself (recording the outcome there) before it takes the first callback.
+  void start(ThreadPlan& plan, ThreadRole role, const std::string& who) {
+    if (thread_.joinable() || ordered_)
       return;
-    spinner_ = std::make_unique<ros::AsyncSpinner>(1, &queue_);
-    spinner_->start();
+    running_.store(true);
+    thread_ = std::thread([this, &plan, role, who] {
+      plan.applyOnThisThread(role, who);
+      while (running_.load(std::memory_order_relaxed))
+        queue_.callAvailable(ros::WallDuration(0.05));
+    });
+  }
+  /// Starts the thread at the default scheduling (SCHED_OTHER).
+  void start() {
+    if (thread_.joinable() || ordered_)
+      return;
+    running_.store(true);
+    thread_ = std::thread([this] {
+      while (running_.load(std::memory_order_relaxed))
+        queue_.callAvailable(ros::WallDuration(0.05));
+    });
   }
   /// Stops the thread (returns once a running callback has returned); idempotent.
   void stop() {
-    if (spinner_)
-      spinner_->stop();
+    running_.store(false);
+    if (thread_.joinable())
+      thread_.join();
   }
+  /// Whether callbacks run on a thread of this queue (false with ordered inputs).
+  bool threaded() const { return !ordered_; }
   /// Stops the thread, then unsubscribes `subscribers` from this queue while it exists.
   void shutdown(std::initializer_list<ros::Subscriber*> subscribers) {
     stop();
@@ -80,7 +107,8 @@ class InputQueue {
 
  private:
   ros::CallbackQueue queue_;
-  std::unique_ptr<ros::AsyncSpinner> spinner_;
+  std::thread thread_;
+  std::atomic<bool> running_{false};
   bool ordered_ = false;
 };
 
