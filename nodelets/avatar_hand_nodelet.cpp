@@ -15,11 +15,18 @@
 // HandCommand, one per hand state), <side>/finger_brakes (out, FingerBrakes, one per hand state,
 // to the operator station).
 //
-// Threading model:
-//  - hand_state callback (the nodelet's single-threaded queue): update() and the two publishes,
-//    from message pools; no allocation, no lock, no string building;
+// Threading model (real time; in the synchronized simulation all of it runs on the nodelet's
+// single-threaded queue, in queue order):
+//  - hand_state callback (the nodelet's own state queue and its thread, real_time/priority/state,
+//    nodelets/real_time_thread.h): update(), the hand_command publish (intraprocess, direct) and
+//    the finger brakes handed to the publishing thread (they cross to the operator station,
+//    nodelets/deferred_publisher.h); from message pools; no allocation, no lock, no string
+//    building. At 1 kHz on the manager's shared SCHED_OTHER worker threads, these publishes held
+//    roscpp's process-wide topic lock while a busy machine preempted them, and the plant's
+//    SCHED_FIFO loop waited for that lock;
 //  - glove_state callback (the nodelet's own input queue and its one thread,
-//    nodelets/input_queue.h): converted to a fixed-size sample and handed over wait-free;
+//    real_time/priority/inputs, nodelets/input_queue.h): converted to a fixed-size sample and
+//    handed over wait-free;
 //  - a diagnostics timer: readDiagnostics() (wait-free snapshot); rejected samples are reported
 //    there and in a throttled warning, never from the hand-state path.
 #include <array>
@@ -38,6 +45,7 @@
 #include "avatar_telemanip/HandCommand.h"
 #include "avatar_telemanip/HandState.h"
 #include "avatar_telemanip/control/avatar_hand_controller.h"
+#include "avatar_telemanip/nodelets/deferred_publisher.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
@@ -50,14 +58,20 @@ namespace nodelets {
 
 class AvatarHandNodelet : public nodelet::Nodelet {
  public:
-  ~AvatarHandNodelet() override { inputs_.shutdown({&glove_sub_}); }
+  ~AvatarHandNodelet() override {
+    state_queue_.shutdown({&state_sub_});
+    inputs_.shutdown({&glove_sub_});
+    publishing_.stop();
+  }
 
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle input_nh = inputs_.handle(nh);  // ordered in the synchronized simulation
+    ros::NodeHandle state_nh = state_queue_.handle(nh);
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     configureOrFail(getName(), "AvatarHand", [&] {
+      threads_.read(nh, {ThreadRole::kState, ThreadRole::kInputs, ThreadRole::kPublisher});
       side_ = readSide(pnh);
       const std::string hand_param = "station/arms/" + side_ + "/end_effector";
       hand_ = readRequired<std::string>(nh, hand_param);
@@ -80,19 +94,24 @@ class AvatarHandNodelet : public nodelet::Nodelet {
     command_pool_.init(32, command_prototype);
     FingerBrakes brakes_prototype;
     brakes_prototype.header.frame_id = "avatar/" + side_ + "/hand";
-    brakes_pool_.init(32, brakes_prototype);
     position_scratch_ = Eigen::VectorXd::Zero(channels);
     current_scratch_ = Eigen::VectorXd::Zero(channels);
 
     // --- wiring ----------------------------------------------------------------------------
     command_pub_ = nh.advertise<HandCommand>(side_ + "/hand_command", 10);
-    brakes_pub_ = nh.advertise<FingerBrakes>(side_ + "/finger_brakes", 10);
+    const bool direct = !inputs_.threaded();  // the synchronized simulation
+    brakes_pub_.init(nh.advertise<FingerBrakes>(side_ + "/finger_brakes", 10), 32,
+                     brakes_prototype, publishing_, direct);
     const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
     state_sub_ =
-        nh.subscribe(side_ + "/hand_state", 10, &AvatarHandNodelet::onHandState, this, fast);
+        state_nh.subscribe(side_ + "/hand_state", 10, &AvatarHandNodelet::onHandState, this, fast);
     glove_sub_ =
         input_nh.subscribe(side_ + "/glove_state", 10, &AvatarHandNodelet::onGlove, this, fast);
-    inputs_.start();
+    const std::string who = "AvatarHand " + side_;
+    if (!direct)
+      publishing_.start(threads_, ThreadRole::kPublisher, who);
+    inputs_.start(threads_, ThreadRole::kInputs, who);
+    state_queue_.start(threads_, ThreadRole::kState, who);
 
     diagnostics_.start(nh, pnh, getName(), "avatar_" + side_ + "_hand", "avatar " + side_ + " hand",
                        [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); });
@@ -126,11 +145,11 @@ class AvatarHandNodelet : public nodelet::Nodelet {
     command_pub_.publish(boost::shared_ptr<const HandCommand>(command));
 
     const std::array<bool, control::kGloveFingers> brakes = controller_->brakes();
-    boost::shared_ptr<FingerBrakes> out = brakes_pool_.acquire();
+    boost::shared_ptr<FingerBrakes> out = brakes_pub_.acquire();
     out->header.stamp = msg->header.stamp;
     for (int f = 0; f < control::kGloveFingers; ++f)
       out->brake[f] = brakes[f];
-    brakes_pub_.publish(boost::shared_ptr<const FingerBrakes>(out));
+    brakes_pub_.publish(std::move(out));
   }
 
   // --- subscriber thread -----------------------------------------------------------------
@@ -161,7 +180,9 @@ class AvatarHandNodelet : public nodelet::Nodelet {
     status.add("communication losses", d.comm_losses);
     status.add("invalid hand states", d.invalid_hand_states);
     status.add("brakes (bit per finger)", d.brake_mask);
-    status.add("message pool misses", command_pool_.misses() + brakes_pool_.misses());
+    status.add("message pool misses", command_pool_.misses() + brakes_pub_.poolMisses());
+    status.add("finger brakes dropped (publishing thread behind)", brakes_pub_.dropped());
+    threads_.report(status);
     if (rejected > last_rejected_) {
       NODELET_WARN_THROTTLE(1.0, "AvatarHand %s: %llu glove samples rejected (last: %s)",
                             side_.c_str(), static_cast<unsigned long long>(rejected),
@@ -184,11 +205,14 @@ class AvatarHandNodelet : public nodelet::Nodelet {
   std::string side_, hand_;
   bool calibrated_ = false;
   std::unique_ptr<control::AvatarHandController> controller_;
-  InputQueue inputs_;  // glove_sub_
+  ThreadPlan threads_;      // before the threads that refer to it
+  InputQueue state_queue_;  // state_sub_ (real time: a thread of its own)
+  InputQueue inputs_;       // glove_sub_
   ros::Subscriber state_sub_, glove_sub_;
-  ros::Publisher command_pub_, brakes_pub_;
+  ros::Publisher command_pub_;
   MessagePool<HandCommand> command_pool_;
-  MessagePool<FingerBrakes> brakes_pool_;
+  DeferredPublisher<FingerBrakes> brakes_pub_;
+  PublishingThread publishing_;  // after the streams it publishes
   Eigen::VectorXd position_scratch_, current_scratch_;
   control::GloveSample glove_scratch_;
   PeriodicDiagnostics diagnostics_;

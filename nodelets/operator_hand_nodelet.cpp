@@ -11,11 +11,15 @@
 // <avatar_ns>/<side>/finger_brakes (in, FingerBrakes, tcp_nodelay), <side>/glove_brakes (out,
 // FingerBrakes to the glove, one per glove sample).
 //
-// Threading model:
-//  - glove_state callback (single-threaded queue): forwards the message (zero-copy, never
-//    touched again), update() and one publish from a message pool; no allocation, no lock;
+// Threading model (real time; in the synchronized simulation all of it runs on the nodelet's
+// single-threaded queue, in queue order):
+//  - glove_state callback (the nodelet's own state queue and its thread,
+//    real_time/priority/state, nodelets/real_time_thread.h): hands the message to the
+//    publishing thread for the avatar station (zero-copy, never touched again,
+//    nodelets/deferred_publisher.h), update() and the glove_brakes publish (intraprocess,
+//    direct) from a message pool; no allocation, no lock;
 //  - finger_brakes callback (the nodelet's own input queue and its one thread,
-//    nodelets/input_queue.h): handed over wait-free;
+//    real_time/priority/inputs, nodelets/input_queue.h): handed over wait-free;
 //  - a diagnostics timer reads counters the glove path stores atomically.
 #include <array>
 #include <atomic>
@@ -30,6 +34,7 @@
 #include "avatar_telemanip/FingerBrakes.h"
 #include "avatar_telemanip/GloveState.h"
 #include "avatar_telemanip/control/operator_hand_controller.h"
+#include "avatar_telemanip/nodelets/deferred_publisher.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/params.h"
@@ -42,15 +47,21 @@ namespace nodelets {
 
 class OperatorHandNodelet : public nodelet::Nodelet {
  public:
-  ~OperatorHandNodelet() override { inputs_.shutdown({&brakes_sub_}); }
+  ~OperatorHandNodelet() override {
+    state_queue_.shutdown({&glove_sub_});
+    inputs_.shutdown({&brakes_sub_});
+    publishing_.stop();
+  }
 
  private:
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle input_nh = inputs_.handle(nh);  // ordered in the synchronized simulation
+    ros::NodeHandle state_nh = state_queue_.handle(nh);
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     std::string avatar_ns = "/avatar";
     configureOrFail(getName(), "OperatorHand", [&] {
+      threads_.read(nh, {ThreadRole::kState, ThreadRole::kInputs, ThreadRole::kPublisher});
       side_ = readSide(pnh);
       readOptional(pnh, "avatar_ns", avatar_ns);
       control::OperatorHandParameters p;
@@ -66,13 +77,19 @@ class OperatorHandNodelet : public nodelet::Nodelet {
     // --- wiring ----------------------------------------------------------------------------
     const std::string remote = avatar_ns + "/" + side_ + "/";
     const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
-    remote_glove_pub_ = nh.advertise<GloveState>(remote + "glove_state", 10);
+    const bool direct = !inputs_.threaded();  // the synchronized simulation
+    remote_glove_pub_.init(nh.advertise<GloveState>(remote + "glove_state", 10), 0, GloveState(),
+                           publishing_, direct);
     glove_brakes_pub_ = nh.advertise<FingerBrakes>(side_ + "/glove_brakes", 10);
     glove_sub_ =
-        nh.subscribe(side_ + "/glove_state", 10, &OperatorHandNodelet::onGlove, this, fast);
+        state_nh.subscribe(side_ + "/glove_state", 10, &OperatorHandNodelet::onGlove, this, fast);
     brakes_sub_ = input_nh.subscribe(remote + "finger_brakes", 10, &OperatorHandNodelet::onBrakes,
                                      this, fast);
-    inputs_.start();
+    const std::string who = "OperatorHand " + side_;
+    if (!direct)
+      publishing_.start(threads_, ThreadRole::kPublisher, who);
+    inputs_.start(threads_, ThreadRole::kInputs, who);
+    state_queue_.start(threads_, ThreadRole::kState, who);
 
     diagnostics_.start(nh, pnh, getName(), "operator_" + side_ + "_hand", "operator " + side_ + " hand",
                        [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); });
@@ -82,7 +99,7 @@ class OperatorHandNodelet : public nodelet::Nodelet {
 
   // --- the glove's thread ----------------------------------------------------------------
   void onGlove(const GloveState::ConstPtr& msg) {
-    remote_glove_pub_.publish(msg);
+    remote_glove_pub_.publishShared(msg);  // the glove's own message, to the avatar station
     const std::array<bool, control::kGloveFingers>& brakes =
         controller_->update(static_cast<std::int64_t>(ros::Time::now().toNSec()));
     boost::shared_ptr<FingerBrakes> out = brakes_pool_.acquire();
@@ -111,6 +128,8 @@ class OperatorHandNodelet : public nodelet::Nodelet {
     status.add("brake states accepted", accepted_.load());
     status.add("brake states stale", stale_.load());
     status.add("brake timeouts (all released)", timeouts_.load());
+    status.add("glove samples dropped (publishing thread behind)", remote_glove_pub_.dropped());
+    threads_.report(status);
     if (glove_samples_.load() == 0) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no glove samples");
     } else if (!fresh_.load()) {
@@ -123,13 +142,17 @@ class OperatorHandNodelet : public nodelet::Nodelet {
 
   std::string side_;
   std::unique_ptr<control::OperatorHandController> controller_;
-  InputQueue inputs_;  // brakes_sub_
+  ThreadPlan threads_;      // before the threads that refer to it
+  InputQueue state_queue_;  // glove_sub_ (real time: a thread of its own)
+  InputQueue inputs_;       // brakes_sub_
   ros::Subscriber glove_sub_, brakes_sub_;
-  ros::Publisher remote_glove_pub_, glove_brakes_pub_;
+  DeferredPublisher<GloveState> remote_glove_pub_;  // to the avatar station
+  ros::Publisher glove_brakes_pub_;
   MessagePool<FingerBrakes> brakes_pool_;
   PeriodicDiagnostics diagnostics_;
   std::atomic<bool> fresh_{false};
   std::atomic<std::uint64_t> accepted_{0}, stale_{0}, timeouts_{0}, glove_samples_{0};
+  PublishingThread publishing_;  // after the stream it publishes
 };
 
 }  // namespace nodelets

@@ -236,6 +236,9 @@ class StationPlantNodelet : public nodelet::Nodelet {
   // late sleep_until() returned [ns].
   station::TickCostHistogram period_error_;
   station::TickCostHistogram wake_lateness_;
+  // Wake-up to the end of the tick's publishing [ns]: the step, the inputs and the publishes
+  // (where a publish waits for roscpp's topic lock, it shows here, not in the lateness).
+  station::TickCostHistogram tick_cost_;
   ThreadPlan threads_;         // the loop's, the inputs' and the publisher's scheduling
   InputQueue inputs_;          // the arms' command subscriptions (real time)
   PublishingThread publishing_;  // joint_states, objects (real time)

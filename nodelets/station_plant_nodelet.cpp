@@ -446,6 +446,7 @@ void StationPlantNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& 
     status.add("ticks too soon to answer (misses excused)", late_ticks_.load());
     station::addWindow(status, "loop period error", period_error_.takeWindow());
     station::addWindow(status, "loop wake-up lateness", wake_lateness_.takeWindow());
+    station::addWindow(status, "loop tick cost", tick_cost_.takeWindow());
   }
   const station::SyncGate::Counters& stalls = gate_.counters();
   if (sync_) {

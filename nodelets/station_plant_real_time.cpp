@@ -34,6 +34,7 @@ void StationPlantNodelet::loop() {
     const bool excuse = wake - published < min_answer;
     tick(ticks % joint_state_every_ == 0, ticks % objects_every_ == 0, excuse);
     published = SteadyClock::now();
+    tick_cost_.record(std::chrono::duration_cast<std::chrono::nanoseconds>(published - wake).count());
     ++ticks;
   }
 }

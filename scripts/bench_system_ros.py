@@ -89,7 +89,8 @@ class Probe:
                                                 if k.endswith(("scheduling", "scheduling problem"))}
             for key, value in values.items():
                 if key.startswith(("update cost", "F/T sample age", "loop period error",
-                                   "loop wake-up lateness", "commands superseded",
+                                   "loop wake-up lateness", "loop tick cost",
+                                   "commands superseded",
                                    "commands lost", "commands accepted")) \
                         or key.endswith("reflex stops") \
                         or key == "loop rate [Hz]":
@@ -229,7 +230,8 @@ def main():
     for name, rows in sorted(probe.diagnostics.items()):
         e = windows(rows, "loop period error")
         if e:
-            loop_error[name] = (e, windows(rows, "loop wake-up lateness"))
+            loop_error[name] = (e, windows(rows, "loop wake-up lateness"),
+                                windows(rows, "loop tick cost"))
         c = windows(rows, "update cost")
         if c:
             cost[name] = c
@@ -315,11 +317,17 @@ def main():
               f"(worst window {fmt(c['max_of_window_p99_us'])}) / max {fmt(c['max_us'])} us | "
               f"{reference} | {ratio} |")
     goal_loop_us = 200.0  # 1 kHz period error p99 goal (issue #9)
-    for name, (e, late) in loop_error.items():
+    for name, (e, late, cost_of_tick) in loop_error.items():
         late_text = ""
         if late:
             late_text = (f"; wake-up lateness median {fmt(late['median_of_window_medians_us'])} / "
-                         f"p99 {fmt(late['median_of_window_p99_us'])} us")
+                         f"p99 {fmt(late['median_of_window_p99_us'])} / max "
+                         f"{fmt(late['max_us'])} us")
+        if cost_of_tick:
+            late_text += (f"; tick (step and publishes) median "
+                          f"{fmt(cost_of_tick['median_of_window_medians_us'])} / p99 "
+                          f"{fmt(cost_of_tick['median_of_window_p99_us'])} / max "
+                          f"{fmt(cost_of_tick['max_us'])} us")
         print(f"| 1 kHz loop period error, {name} ({e['windows']} windows of ~1 s, {e['samples']} "
               f"ticks, loop {fmt(e['loop_rate_hz_median'], 0)} Hz) | median "
               f"{fmt(e['median_of_window_medians_us'])} / p99 {fmt(e['median_of_window_p99_us'])} "

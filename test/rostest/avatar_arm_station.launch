@@ -10,6 +10,9 @@
        (scripts/test.sh sets it where permitted): its 1 kHz loop at SCHED_RR, as on a station
        computer. -->
   <arg name="manager_prefix" default="$(optenv AVATAR_TELEMANIP_TEST_MANAGER_PREFIX)"/>
+  <!-- The 1 kHz threads' scheduling (config/nodelets/avatar.yaml, real_time): fifo as launched,
+       other for a test whose own publisher needs the cores. -->
+  <arg name="real_time_policy" default="fifo"/>
 
   <include file="$(find avatar_telemanip)/launch/description.launch">
     <arg name="station" value="avatar"/>
@@ -19,6 +22,7 @@
     <rosparam command="load" ns="station"
               file="$(find avatar_telemanip)/config/stations/avatar.yaml"/>
     <rosparam command="load" file="$(find avatar_telemanip)/config/nodelets/avatar.yaml"/>
+    <param name="real_time/policy" value="$(arg real_time_policy)"/>
     <node pkg="nodelet" type="nodelet" name="manager" args="manager" output="$(arg output)"
           launch-prefix="$(arg manager_prefix)">
       <param name="num_worker_threads" value="4"/>

@@ -31,8 +31,10 @@ other rejection counter did.
 A flood (case flood) is not bad input: this node commands the arm FLOOD_HZ (10 kHz) valid
 commands for FLOOD_S toward a pose 3 cm away. Asserted: the arm keeps following (no hold, no
 fade), the hand reaches the flood's pose, the applied sequence numbers never go back, the
-arm checks at most one command per tick (commands accepted no more than its ticks, no rejection
-counted), the flood's last command is applied within APPLY_TIMEOUT_S (no backlog), and its
+arm validates every command that reaches it (the avatar arm queues them and takes every queued
+one at its tick, in order: at most 1 % refused by its full queue of 32 in the flood's bursts,
+at least 90 % of those sent accepted, no rejection counted) and applies at most one per tick (distinct applied commands no more than its
+ticks), the flood's last command is applied within APPLY_TIMEOUT_S (no backlog), and its
 loop keeps the plant's rate (its ticks per second during the flood against the plant's, from
 diagnostics in the same windows).
 Last (bad input cases), valid commands at the bad commands' pose move the hand (more than 5 mm
@@ -494,7 +496,14 @@ class AvatarArmBadInput(unittest.TestCase):
                          "the arm keeps following through the flood")
         self.assertFalse(s.applied_went_back, "the applied sequence numbers never go back")
         self.assertLess(error, MAX_FLOOD_GOAL_ERROR_M, "the hand reaches the flood's pose")
-        self.assertLessEqual(accepted, ticks, "at most one command per tick is taken")
+        lost_key = "commands lost (queue full: robot ticks stalled)"
+        lost = int(after[lost_key]) - int(before[lost_key])
+        rospy.loginfo("flood: %d lost to the arm's full command queue", lost)
+        # The flood comes in bursts (this node sends a batch every FLOOD_BATCH_S): the arm's
+        # queue of 32 per tick refuses a few of the largest and counts them.
+        self.assertLessEqual(lost, 0.01 * sent[0], "at most 1 % refused by the full queue")
+        self.assertLessEqual(accepted + lost, sent[0])
+        self.assertGreaterEqual(accepted, 0.9 * sent[0], "the flood's commands are taken")
         self.assertTrue(last_applied, "the flood's last command is applied within %.0f ms (no "
                         "backlog)" % (1e3 * APPLY_TIMEOUT_S))
         self.assertGreater(len(applied), 0.1 * 1000.0 * FLOOD_S,

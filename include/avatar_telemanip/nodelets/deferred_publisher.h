@@ -130,11 +130,17 @@ class DeferredPublisher : public DeferredStreamBase {
   /// On the 1 kHz thread: hands the filled message over (or publishes it, direct). Returns false
   /// when the queue was full and the message dropped.
   bool publish(boost::shared_ptr<M> message) {
+    return publishShared(boost::shared_ptr<const M>(std::move(message)));
+  }
+
+  /// On the 1 kHz thread: hands over a message that is not the pool's (e.g. one received, to be
+  /// passed on unchanged; zero-copy). As publish().
+  bool publishShared(boost::shared_ptr<const M> message) {
     if (direct_) {
-      publisher_.publish(boost::shared_ptr<const M>(std::move(message)));
+      publisher_.publish(message);
       return true;
     }
-    if (!queue_.push(boost::shared_ptr<const M>(std::move(message)))) {
+    if (!queue_.push(std::move(message))) {
       dropped_.fetch_add(1, std::memory_order_relaxed);
       return false;
     }
