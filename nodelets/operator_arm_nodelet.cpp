@@ -356,6 +356,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     status.add("F/T force bias [N]", station_->tare().result().force_bias_n.norm());
     status.add("message pool misses",
                command_pool_.misses() + pose_pub_.poolMisses() + telemetry_pub_.poolMisses());
+    status.add("pose commands sent", pose_pub_.published());
     status.add("pose commands dropped (publishing thread behind)", pose_pub_.dropped());
     threads_.report(status);
     station::addWindow(status, "update cost", update_cost_.takeWindow());

@@ -83,14 +83,14 @@ class Probe:
             if ("update cost median [us]" not in values
                     and "loop period error median [us]" not in values):
                 continue
-            row = {}
+            row = {"_t": time.monotonic()}
             with self.lock:
                 self.scheduling[status.name] = {k: v for k, v in values.items()
                                                 if k.endswith(("scheduling", "scheduling problem"))}
             for key, value in values.items():
                 if key.startswith(("update cost", "F/T sample age", "loop period error",
                                    "loop wake-up lateness", "loop tick cost",
-                                   "commands superseded",
+                                   "commands superseded", "pose commands sent",
                                    "commands lost", "commands accepted")) \
                         or key.endswith("reflex stops") \
                         or key == "loop rate [Hz]":
@@ -350,22 +350,35 @@ def main():
               + ", ".join(f"{k} {v}" for k, v in sorted(reflex_stops.items()))
               + " | 0 | - |")
     def delta(rows, prefix):
-        values = [v for r in rows for k, v in r.items() if k.startswith(prefix) and v == v]
+        values = [v for r in rows for k, v in r.items()
+                  if k.startswith(prefix) and k != "_t" and v == v]
         return int(values[-1] - values[0]) if len(values) > 1 else 0
 
+    # Commands: the stations' own counters over the window (the operator's published pose
+    # commands, the avatar's accepted and superseded ones), not this probe's view of the
+    # feedback, which a starved probe thins out.
+    commands = {}
     for side in SIDES:
-        n = len(first[side]) + skipped[side]
-        rows = next((r for name, r in probe.diagnostics.items()
-                     if "avatar" in name and side in name and "arm" in name), [])
-        superseded = delta(rows, "commands superseded")
-        lost = delta(rows, "commands lost")
-        not_taken = max(0, skipped[side] - superseded)
-        print(f"| pose commands not taken by an avatar tick, {side} (lost in the queue: {lost}; "
-              f"the rest never arrived or was refused) | {not_taken} of {n} "
-              f"({fmt(100.0 * not_taken / max(1, n), 2)} %) | under 1 % | - |")
+        avatar_rows = next((r for name, r in probe.diagnostics.items()
+                            if "avatar" in name and side in name and "arm" in name), [])
+        operator_rows = next((r for name, r in probe.diagnostics.items()
+                              if "operator" in name and side in name and "arm" in name), [])
+        sent = delta(operator_rows, "pose commands sent")
+        accepted = delta(avatar_rows, "commands accepted")
+        superseded = delta(avatar_rows, "commands superseded")
+        lost = delta(avatar_rows, "commands lost")
+        not_taken = max(0, sent - accepted)
+        commands[side] = {"sent": sent, "accepted": accepted, "superseded": superseded,
+                          "lost": lost}
+        print(f"| pose commands not taken by an avatar tick, {side} (sent by the operator minus "
+              f"accepted by the avatar: lost in transport, refused, or by the full queue "
+              f"({lost})) | {not_taken} of {sent} ({fmt(100.0 * not_taken / max(1, sent), 2)} %)"
+              f" | under 1 % | - |")
         print(f"| pose commands superseded, {side} (taken and validated in the same tick as a "
-              f"newer one, which the torque follows) | {superseded} of {n} "
-              f"({fmt(100.0 * superseded / max(1, n), 2)} %) | - | - |")
+              f"newer one, which the torque follows) | {superseded} of {sent} "
+              f"({fmt(100.0 * superseded / max(1, sent), 2)} %) | - | - |")
+        print(f"| feedback samples this probe received, {side} (the latency rows' sample) | "
+              f"{len(probe.feedback[side])} in {args.duration:.0f} s | 1 kHz | - |")
     ref = memory_end.get(args.reference_manager, {})
     for name in managers:
         m = memory_end.get(name, {})
@@ -415,6 +428,7 @@ def main():
                             "memory_start": memory_start, "memory_end": memory_end,
                             "not_following": not_following, "state_ticks": state_ticks,
                             "reflex_stops": reflex_stops, "scheduling": scheduling,
+                            "commands": commands,
                             "state_transitions": {k: v[:200] for k, v in transitions.items()}}, f, sort_keys=False)
     rospy.signal_shutdown("done")
     return 0
