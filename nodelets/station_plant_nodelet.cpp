@@ -77,12 +77,10 @@ StationPlantNodelet::~StationPlantNodelet() {
   running_.store(false);
   if (loop_.joinable())
     loop_.join();
-  inputs_.stop();
-  for (Arm& arm : arms_) {  // unsubscribed while the input queue exists, after its thread stopped
-    arm.command_sub.shutdown();
-    arm.hand_command_sub.shutdown();
-    arm.glove_brakes_sub.shutdown();
-  }
+  Arm& l = arms_[0];
+  Arm& r = arms_[1];
+  inputs_.shutdown({&l.command_sub, &l.hand_command_sub, &l.glove_brakes_sub, &r.command_sub,
+                    &r.hand_command_sub, &r.glove_brakes_sub});
   publishing_.stop();
 }
 

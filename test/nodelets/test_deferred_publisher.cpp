@@ -67,6 +67,12 @@ class DeferredPublisherTest : public ::testing::Test {
     sink.values.reserve(4096);
     sink.threads.reserve(4096);
   }
+  /// `stream` through the publishing thread, which is started.
+  void startThreaded(Stream& stream) {
+    stream.init(FakePublisher{&sink}, 8, Sample{}, thread, false);
+    thread.start(plan, ThreadRole::kPublisher, "test");
+  }
+
   Sink sink;
   ThreadPlan plan;  // default scheduling (SCHED_OTHER): nothing read from a parameter server
   PublishingThread thread;
@@ -74,8 +80,7 @@ class DeferredPublisherTest : public ::testing::Test {
 
 TEST_F(DeferredPublisherTest, MessagesArePublishedInOrderOnThePublishingThread) {
   Stream stream;
-  stream.init(FakePublisher{&sink}, 8, Sample{}, thread, false);
-  thread.start(plan, ThreadRole::kPublisher, "test");
+  startThreaded(stream);
   for (int i = 0; i < 50; ++i)
     ASSERT_TRUE(handOver(stream, i));
   waitFor(sink.count, 50);
@@ -91,8 +96,7 @@ TEST_F(DeferredPublisherTest, MessagesArePublishedInOrderOnThePublishingThread) 
 
 TEST_F(DeferredPublisherTest, AStuckPublishingThreadCostsDroppedMessagesNotAWait) {
   Stream stream;
-  stream.init(FakePublisher{&sink}, 8, Sample{}, thread, false);
-  thread.start(plan, ThreadRole::kPublisher, "test");
+  startThreaded(stream);
   {
     std::lock_guard<std::mutex> lock(sink.mutex);
     sink.gate_open = false;
@@ -118,8 +122,7 @@ TEST_F(DeferredPublisherTest, AStuckPublishingThreadCostsDroppedMessagesNotAWait
 
 TEST_F(DeferredPublisherTest, TheHandOverAllocatesNothing) {
   Stream stream;
-  stream.init(FakePublisher{&sink}, 8, Sample{}, thread, false);
-  thread.start(plan, ThreadRole::kPublisher, "test");
+  startThreaded(stream);
   handOver(stream, -1);  // the publishing thread's first round
   waitFor(sink.count, 1);
   long allocations = 0;
@@ -139,8 +142,7 @@ TEST_F(DeferredPublisherTest, TheHandOverAllocatesNothing) {
 
 TEST_F(DeferredPublisherTest, StopPublishesWhatWasQueued) {
   Stream stream;
-  stream.init(FakePublisher{&sink}, 8, Sample{}, thread, false);
-  thread.start(plan, ThreadRole::kPublisher, "test");
+  startThreaded(stream);
   for (int i = 0; i < 10; ++i)
     handOver(stream, i);
   thread.stop();

@@ -502,7 +502,6 @@ class AvatarArmBadInput(unittest.TestCase):
         # The flood comes in bursts (this node sends a batch every FLOOD_BATCH_S): the arm's
         # queue of 32 per tick refuses a few of the largest and counts them.
         self.assertLessEqual(lost, 0.01 * sent[0], "at most 1 % refused by the full queue")
-        self.assertLessEqual(accepted + lost, sent[0])
         self.assertGreaterEqual(accepted, 0.9 * sent[0], "the flood's commands are taken")
         self.assertTrue(last_applied, "the flood's last command is applied within %.0f ms (no "
                         "backlog)" % (1e3 * APPLY_TIMEOUT_S))

@@ -71,24 +71,11 @@ class InputQueue {
   /// Starts the thread (once; none with ordered inputs), which applies the scheduling of `role`
   /// in `plan` to itself (recording the outcome there) before it takes the first callback.
   void start(ThreadPlan& plan, ThreadRole role, const std::string& who) {
-    if (thread_.joinable() || ordered_)
-      return;
-    running_.store(true);
-    thread_ = std::thread([this, &plan, role, who] {
-      plan.applyOnThisThread(role, who);
-      while (running_.load(std::memory_order_relaxed))
-        queue_.callAvailable(ros::WallDuration(0.05));
-    });
+    run([&plan, role, who] { plan.applyOnThisThread(role, who); });
   }
   /// Starts the thread at the default scheduling (SCHED_OTHER).
   void start() {
-    if (thread_.joinable() || ordered_)
-      return;
-    running_.store(true);
-    thread_ = std::thread([this] {
-      while (running_.load(std::memory_order_relaxed))
-        queue_.callAvailable(ros::WallDuration(0.05));
-    });
+    run([] {});
   }
   /// Stops the thread (returns once a running callback has returned); idempotent.
   void stop() {
@@ -107,6 +94,19 @@ class InputQueue {
 
  private:
   ros::CallbackQueue queue_;
+  /// The thread: `setup` on it first, then the queue's callbacks until stop().
+  template <typename Setup>
+  void run(Setup setup) {
+    if (thread_.joinable() || ordered_)
+      return;
+    running_.store(true);
+    thread_ = std::thread([this, setup] {
+      setup();
+      while (running_.load(std::memory_order_relaxed))
+        queue_.callAvailable(ros::WallDuration(0.05));
+    });
+  }
+
   std::thread thread_;
   std::atomic<bool> running_{false};
   bool ordered_ = false;
