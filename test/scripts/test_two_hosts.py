@@ -16,7 +16,9 @@ comes back up. Asserted from the topics recorded on each host (rosbag record in 
 so the cut does not hide them):
  - the avatar arm (right) holds within its command timeout: the feedback stamp of the first state
    after the cut that is not following is holding, at most COMMAND_TIMEOUT_S +
-   HOLD_LATENCY_MARGIN_S after the stamp of the last command it applied;
+   HOLD_LATENCY_MARGIN_S after the feedback sample that first names the last command it applied
+   (the stamp of the command itself is earlier by the link's lag, which on a loaded machine
+   reached 124 ms before a cut), and no command it applied was older than MAX_COMMAND_AGE_S;
  - the avatar hand moves less than MAX_HOLD_MOTION_M while it holds (forward kinematics of the
    recorded joint positions on /avatar/robot_description);
  - the operator's force feedback fades out during the cut (telemetry feedback_fade reaches 0) and
@@ -84,7 +86,8 @@ RESUME_TIMEOUT_S = 20.0
 AFTER_S = 2.0  # recorded beyond the return to following
 # Avatar arm (config/nodelets/avatar.yaml, cfg/AvatarArm.cfg defaults).
 COMMAND_TIMEOUT_S = 0.1
-HOLD_LATENCY_MARGIN_S = 0.1  # transport and scheduling on a loaded machine, beyond the timeout
+HOLD_LATENCY_MARGIN_S = 0.1  # scheduling on a loaded machine, beyond the timeout
+MAX_COMMAND_AGE_S = 0.25  # older commands are refused
 MAX_HOLD_MOTION_M = 0.005
 FADE_TIME_S = 3.0
 FADE_TOLERANCE_S = 0.15
@@ -275,13 +278,24 @@ def check_recordings(case, avatar_bag, operator_bag, chain, t_cut, t_restore):
     require(left.state == HOLDING, "the avatar arm went from following to %s after the cut"
             % STATE_NAMES.get(left.state, left.state))
     t_hold = stamp(left)
-    latency = t_hold - left.last_command_stamp.to_sec()
-    case.note("avatar arm holding %.1f ms after the stamp of the last command it applied, %.1f ms "
-              "after the cut (timeout %.0f ms, limit %.0f ms)"
-              % (1e3 * latency, 1e3 * (t_hold - t_cut), 1e3 * COMMAND_TIMEOUT_S,
-                 1e3 * (COMMAND_TIMEOUT_S + HOLD_LATENCY_MARGIN_S)))
+    # The avatar counts its timeout from when it applied the last command, which is the first
+    # feedback sample that names it; the command's own stamp is earlier by the link's lag.
+    t_last = left.last_command_stamp.to_sec()
+    applied = next((m for m in fb if m.last_command_seq == left.last_command_seq
+                    and m.last_command_stamp.to_sec() == t_last), left)
+    t_applied = stamp(applied)
+    latency = t_hold - t_applied
+    case.note("avatar arm holding %.1f ms after it applied the last command (limit %.0f ms: the "
+              "timeout %.0f ms and %.0f ms), %.1f ms after the cut; that command was %.1f ms old "
+              "when applied (max_command_age %.0f ms)"
+              % (1e3 * latency, 1e3 * (COMMAND_TIMEOUT_S + HOLD_LATENCY_MARGIN_S),
+                 1e3 * COMMAND_TIMEOUT_S, 1e3 * HOLD_LATENCY_MARGIN_S, 1e3 * (t_hold - t_cut),
+                 1e3 * (t_applied - t_last), 1e3 * MAX_COMMAND_AGE_S))
     expect(latency <= COMMAND_TIMEOUT_S + HOLD_LATENCY_MARGIN_S,
-           "the avatar arm held %.1f ms after the last command" % (1e3 * latency))
+           "the avatar arm held %.1f ms after it applied the last command" % (1e3 * latency))
+    expect(t_applied - t_last <= MAX_COMMAND_AGE_S,
+           "the avatar arm applied a command %.1f ms old (max_command_age %.0f ms)"
+           % (1e3 * (t_applied - t_last), 1e3 * MAX_COMMAND_AGE_S))
 
     # The hand while holding (until the arm leaves holding, or the end of the recording).
     fading = next((m for m in fb if stamp(m) > t_hold and m.state != HOLDING), None)
