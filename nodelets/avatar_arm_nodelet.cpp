@@ -143,8 +143,9 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     reconfigure_->setCallback(boost::bind(&AvatarArmNodelet::onReconfigure, this,
                                           boost::placeholders::_1, boost::placeholders::_2));
 
-    diagnostics_.start(nh, pnh, getName(), "avatar_" + side_ + "_arm", "avatar " + side_ + " arm",
-                       [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); });
+    diagnostics_.start(nh, getName(), "avatar_" + side_ + "_arm", "avatar " + side_ + " arm",
+                       [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); },
+                       {inputs_.threaded() ? &publishing_ : nullptr, false});
 
     recover_caller_.start(nh, side_ + "/recover", "AvatarArm " + side_);
     resume_server_ = pnh.advertiseService("resume", &AvatarArmNodelet::onResume, this);
@@ -303,6 +304,8 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     status.add("model refusals", d.model_refusals);
     status.add("non-finite terms", d.non_finite_terms);
     status.add("command timeouts", d.command_timeouts);
+    status.add("fades started", d.fades_started);
+    status.add("goal jumps (fade started again)", d.goal_jumps);
     status.add("commands outside the workspace (clamped)", d.commands_clamped);
     status.add("commands superseded (taken with a newer one in one tick)", d.commands_superseded);
     status.add("commands lost (queue full: robot ticks stalled)", d.commands_overflowed);

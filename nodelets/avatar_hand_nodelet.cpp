@@ -11,9 +11,11 @@
 // channel's gain and offset from them; without them the nominal ranges apply).
 //
 // Topics (station namespace): <side>/glove_state (in, GloveState from the operator station,
-// tcp_nodelay), <side>/hand_state (in, HandState from the hand), <side>/hand_command (out,
+// tcp_nodelay; one source: the first publisher seen, another one's samples are refused, counted
+// and named in diagnostics, however long the source has been silent, nodelets/single_source.h), <side>/hand_state (in, HandState from the hand), <side>/hand_command (out,
 // HandCommand, one per hand state), <side>/finger_brakes (out, FingerBrakes, one per hand state,
-// to the operator station).
+// to the operator station). Services (private): ~hand_over (std_srvs/Trigger: the next publisher
+// of glove_state is the source; logged).
 //
 // Threading model (real time; in the synchronized simulation all of it runs on the nodelet's
 // single-threaded queue, in queue order):
@@ -51,6 +53,7 @@
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/periodic_diagnostics.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
+#include "avatar_telemanip/nodelets/source_rule.h"
 #include "avatar_telemanip/station/hand_parameters.h"
 
 namespace avatar_telemanip {
@@ -112,9 +115,11 @@ class AvatarHandNodelet : public nodelet::Nodelet {
       publishing_.start(threads_, ThreadRole::kPublisher, who);
     inputs_.start(threads_, ThreadRole::kInputs, who);
     state_queue_.start(threads_, ThreadRole::kState, who);
+    glove_source_.start(pnh, "glove samples", side_ + "/glove_state", who);
 
-    diagnostics_.start(nh, pnh, getName(), "avatar_" + side_ + "_hand", "avatar " + side_ + " hand",
-                       [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); });
+    diagnostics_.start(nh, getName(), "avatar_" + side_ + "_hand", "avatar " + side_ + " hand",
+                       [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); },
+                       {inputs_.threaded() ? &publishing_ : nullptr, false});
     NODELET_INFO("AvatarHand %s: %s, %d channels, %s", side_.c_str(), hand_.c_str(), channels,
                  calibrated_ ? "calibrated to the operator" : "nominal glove ranges");
   }
@@ -154,6 +159,8 @@ class AvatarHandNodelet : public nodelet::Nodelet {
 
   // --- subscriber thread -----------------------------------------------------------------
   void onGlove(const ros::MessageEvent<const GloveState>& event) {
+    if (!glove_source_.admit(event.getPublisherName()))
+      return;  // not the operator station this hand follows
     const GloveState::ConstPtr& msg = event.getConstMessage();
     glove_scratch_.assign(msg->joints_rad.data(), msg->joints_rad.size());
     glove_scratch_.stamp_ns = static_cast<std::int64_t>(msg->header.stamp.toNSec());
@@ -176,6 +183,7 @@ class AvatarHandNodelet : public nodelet::Nodelet {
       rejected += d.rejected[i];
     }
     status.add("last glove status", control::toString(d.last_status));
+    const bool intruded = glove_source_.report(status);
     status.add("sequence gaps", d.sequence_gaps);
     status.add("communication losses", d.comm_losses);
     status.add("invalid hand states", d.invalid_hand_states);
@@ -194,6 +202,9 @@ class AvatarHandNodelet : public nodelet::Nodelet {
                      "no glove samples: holding, brakes released");
     } else if (d.state == control::AvatarHandState::kWaiting) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "waiting for the glove");
+    } else if (intruded) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                     "glove samples from another publisher refused");
     } else if (d.last_status != control::GloveStatus::kOk) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
                      std::string("glove sample rejected: ") + control::toString(d.last_status));
@@ -218,6 +229,7 @@ class AvatarHandNodelet : public nodelet::Nodelet {
   PeriodicDiagnostics diagnostics_;
   control::AvatarHandDiagnostics snapshot_;
   std::uint64_t last_rejected_ = 0;
+  SourceRule glove_source_;  // admit(): the input thread
 };
 
 }  // namespace nodelets

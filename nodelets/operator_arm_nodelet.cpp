@@ -70,7 +70,7 @@
 #include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
-#include "avatar_telemanip/nodelets/single_source.h"
+#include "avatar_telemanip/nodelets/source_rule.h"
 #include "avatar_telemanip/station/operator_arm_station.h"
 #include "avatar_telemanip/station/rate_meter.h"
 #include "avatar_telemanip/station/tick_cost_histogram.h"
@@ -170,10 +170,11 @@ class OperatorArmNodelet : public nodelet::Nodelet {
                                           boost::placeholders::_1, boost::placeholders::_2));
 
     recover_caller_.start(nh, side_ + "/recover", "OperatorArm " + side_);
-    hand_over_server_ = pnh.advertiseService("hand_over", &OperatorArmNodelet::onHandOver, this);
+    feedback_source_.start(pnh, "feedback", remote + "feedback", "OperatorArm " + side_);
     station_stop_sub_ = nh.subscribe("station_stop", 1, &OperatorArmNodelet::onStationStop, this);
-    diagnostics_.start(nh, pnh, getName(), "operator_" + side_ + "_arm", "operator " + side_ + " arm",
-                       [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); });
+    diagnostics_.start(nh, getName(), "operator_" + side_ + "_arm", "operator " + side_ + " arm",
+                       [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); },
+                       {inputs_.threaded() ? &publishing_ : nullptr, false});
     NODELET_INFO("OperatorArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
                  side_.c_str(), station_->tare().result().mass_kg);
   }
@@ -286,15 +287,6 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     station_stopped_.store(msg->data);
   }
 
-  /// A person's explicit hand-over: the next publisher of the feedback is its source.
-  bool onHandOver(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
-    feedback_source_.handOver();
-    res.success = true;
-    res.message = "the next publisher of the feedback is its source";
-    NODELET_WARN("OperatorArm %s: feedback handed over by a hand_over call", side_.c_str());
-    return true;
-  }
-
   void onReconfigure(OperatorArmConfig& config, std::uint32_t) {
     control::OperatorArmTuning t = station_->controller().params().initialTuning();
     t.command_gain = config.command_gain;
@@ -347,8 +339,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
         control::toString(static_cast<control::FeedbackStatus>(last_feedback_status_.load())));
     status.add("feedback timeouts", feedback_timeouts_.load());
     status.add("station stop", station_stopped_.load());
-    status.add("feedback source", feedback_source_.source());
-    status.add("feedback refused (not the source)", feedback_source_.refused());
+    feedback_source_.report(status);
     status.add("avatar sessions seen", station_->feedbackSessions());
     status.add("bad robot states", bad_states_.load());
     status.add("non-finite terms", non_finite_.load());
@@ -402,8 +393,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   PublishingThread publishing_;  // after the streams it publishes
   control::OperatorRobotState state_scratch_;
   control::AvatarFeedback feedback_scratch_;
-  SingleSource feedback_source_;  // the avatar station whose feedback is felt
-  ros::ServiceServer hand_over_server_;
+  SourceRule feedback_source_;  // the avatar station whose feedback is felt
   ros::Subscriber station_stop_sub_;
   std::atomic<bool> station_stopped_{false};
 

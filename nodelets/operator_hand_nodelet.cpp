@@ -8,8 +8,11 @@
 //
 // Topics: <side>/glove_state (in, GloveState from the glove, station namespace),
 // <avatar_ns>/<side>/glove_state (out, the same message, tcp_nodelay),
-// <avatar_ns>/<side>/finger_brakes (in, FingerBrakes, tcp_nodelay), <side>/glove_brakes (out,
-// FingerBrakes to the glove, one per glove sample).
+// <avatar_ns>/<side>/finger_brakes (in, FingerBrakes, tcp_nodelay; one source: the first
+// publisher seen, another one's brake states are refused, counted and named in diagnostics,
+// however long the source has been silent, nodelets/single_source.h), <side>/glove_brakes (out,
+// FingerBrakes to the glove, one per glove sample). Services (private): ~hand_over
+// (std_srvs/Trigger: the next publisher of finger_brakes is the source; logged).
 //
 // Threading model (real time; in the synchronized simulation all of it runs on the nodelet's
 // single-threaded queue, in queue order):
@@ -40,6 +43,7 @@
 #include "avatar_telemanip/nodelets/params.h"
 #include "avatar_telemanip/nodelets/periodic_diagnostics.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
+#include "avatar_telemanip/nodelets/source_rule.h"
 #include "avatar_telemanip/station/hand_parameters.h"
 
 namespace avatar_telemanip {
@@ -90,9 +94,11 @@ class OperatorHandNodelet : public nodelet::Nodelet {
       publishing_.start(threads_, ThreadRole::kPublisher, who);
     inputs_.start(threads_, ThreadRole::kInputs, who);
     state_queue_.start(threads_, ThreadRole::kState, who);
+    brakes_source_.start(pnh, "brake states", remote + "finger_brakes", who);
 
-    diagnostics_.start(nh, pnh, getName(), "operator_" + side_ + "_hand", "operator " + side_ + " hand",
-                       [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); });
+    diagnostics_.start(nh, getName(), "operator_" + side_ + "_hand", "operator " + side_ + " hand",
+                       [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); },
+                       {inputs_.threaded() ? &publishing_ : nullptr, false});
     NODELET_INFO("OperatorHand %s: glove -> %sglove_state, %sfinger_brakes -> glove", side_.c_str(),
                  remote.c_str(), remote.c_str());
   }
@@ -115,7 +121,10 @@ class OperatorHandNodelet : public nodelet::Nodelet {
   }
 
   // --- subscriber thread -----------------------------------------------------------------
-  void onBrakes(const FingerBrakes::ConstPtr& msg) {
+  void onBrakes(const ros::MessageEvent<const FingerBrakes>& event) {
+    if (!brakes_source_.admit(event.getPublisherName()))
+      return;  // not the avatar station whose hand this glove feels
+    const FingerBrakes::ConstPtr& msg = event.getConstMessage();
     control::BrakeSample sample;
     for (int f = 0; f < control::kGloveFingers; ++f)
       sample.brake[f] = msg->brake[f];
@@ -129,12 +138,16 @@ class OperatorHandNodelet : public nodelet::Nodelet {
     status.add("brake states stale", stale_.load());
     status.add("brake timeouts (all released)", timeouts_.load());
     status.add("glove samples dropped (publishing thread behind)", remote_glove_pub_.dropped());
+    const bool intruded = brakes_source_.report(status);
     threads_.report(status);
     if (glove_samples_.load() == 0) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no glove samples");
     } else if (!fresh_.load()) {
       status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
                      "no brake states from the avatar: brakes released");
+    } else if (intruded) {
+      status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                     "brake states from another publisher refused");
     } else {
       status.summary(diagnostic_msgs::DiagnosticStatus::OK, "forwarding, brakes applied");
     }
@@ -153,6 +166,7 @@ class OperatorHandNodelet : public nodelet::Nodelet {
   std::atomic<bool> fresh_{false};
   std::atomic<std::uint64_t> accepted_{0}, stale_{0}, timeouts_{0}, glove_samples_{0};
   PublishingThread publishing_;  // after the stream it publishes
+  SourceRule brakes_source_;     // admit(): the input thread
 };
 
 }  // namespace nodelets

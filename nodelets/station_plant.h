@@ -33,7 +33,7 @@
 #include <thread>
 #include <vector>
 
-#include <diagnostic_updater/diagnostic_updater.h>
+#include <diagnostic_updater/DiagnosticStatusWrapper.h>
 #include <geometry_msgs/PoseArray.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <nodelet/nodelet.h>
@@ -56,6 +56,8 @@
 #include "avatar_telemanip/nodelets/deferred_publisher.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
+#include "avatar_telemanip/nodelets/periodic_diagnostics.h"
+#include "avatar_telemanip/nodelets/single_source.h"
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/plant/station_simulator.h"
 #include "avatar_telemanip/station/joint_state_map.h"
@@ -107,6 +109,10 @@ class StationPlantNodelet : public nodelet::Nodelet {
     std::atomic<int> mode{0};
     std::atomic<int> reflex{0};
     std::atomic<int> last_reflex{0};      // the reason of the latest reflex stop
+    // Its joint or axis, value and limit (stored after the reason; diagnostics reads them once a
+    // second, so a second stop within that second can pair one stop's reason with the other's).
+    std::atomic<int> last_reflex_joint{-1};
+    std::atomic<double> last_reflex_value{0.0}, last_reflex_limit{0.0};
     std::uint64_t reflexes_reported = 0;  // diagnostics thread only
     // Hand (avatar) or glove (operator).
     ros::Subscriber hand_command_sub, glove_brakes_sub;
@@ -166,17 +172,21 @@ class StationPlantNodelet : public nodelet::Nodelet {
   void readSyncParameters(const ros::NodeHandle& pnh);
   void setUpSync(ros::NodeHandle& nh);
   /// Collects what this station's controllers send the other station on <link_ns>/<side>/<name>
-  /// into the open frame: the message into `field`, true into `valid`.
+  /// into the open frame: the message into `field`, true into `valid`; only `source`'s.
   template <typename M>
   ros::Subscriber subscribeOut(ros::NodeHandle& nh,
                                int side,
                                const std::string& name,
+                               SingleSource& source,
                                boost::array<M, plant::kNumSides> LinkFrame::*field,
                                boost::array<std::uint8_t, plant::kNumSides> LinkFrame::*valid);
   /// Seconds of wall clock since setUpSync(): the time the gate is given.
   double syncWallS() const;
   bool syncConnected(std::string& missing) const;
   void onWatchdog(const ros::WallTimerEvent&);
+  bool onSyncHandOver(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+  /// The link streams' one-source rule in diagnostics (refused publishers, hand-overs).
+  void diagnoseSyncSources(diagnostic_updater::DiagnosticStatusWrapper& status);
   /// `input` of `side` answered the states of `tick`: the next tick may be due.
   void syncAnswered(int side, station::SyncInput input, std::int64_t tick);
   void tryAdvance();
@@ -214,9 +224,7 @@ class StationPlantNodelet : public nodelet::Nodelet {
   bool has_objects_ = false;
   sensor_msgs::JointState joints_prototype_;     // preallocate() to advertise()
   geometry_msgs::PoseArray objects_prototype_;
-  std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
-  ros::Timer diagnostics_timer_;
-  ros::WallTimer diagnostics_wall_timer_;
+  PeriodicDiagnostics diagnostics_;  // published on publishing_ in real time
   station::RateMeter loop_rate_;  // [Hz] ticks between diagnostics reports
   std::uint64_t last_diag_stalled_ = 0;
   std::atomic<std::uint64_t> ticks_done_{0};
@@ -254,6 +262,9 @@ class StationPlantNodelet : public nodelet::Nodelet {
   };
   struct SyncSide {
     ros::Subscriber out_a, out_b;  // what the controllers send the remote station
+    // Their one source each (the station's controller nodelet): another publisher on the
+    // station's link topics is refused and never reaches the remote station (as LinkRelay).
+    SingleSource source_a, source_b;
     ros::Publisher in_a, in_b;     // what the remote station sent, delayed
     MessagePool<HandPoseCommand> pose_pool;
     MessagePool<GloveState> glove_pool;
@@ -272,6 +283,8 @@ class StationPlantNodelet : public nodelet::Nodelet {
   boost::shared_ptr<LinkFrame> out_frame_;
   ros::Publisher frame_pub_, clock_pub_;
   ros::Subscriber frame_sub_;
+  ros::ServiceServer sync_hand_over_srv_;  // ~hand_over: every link stream to its next publisher
+  std::uint64_t sync_refused_reported_ = 0;  // diagnostics'
   rosgraph_msgs::Clock clock_msg_;
   std::vector<LinkFrame::ConstPtr> remote_frames_;  // ring by tick
   std::array<LinkFrame::ConstPtr, 8> late_;

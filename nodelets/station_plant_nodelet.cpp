@@ -31,7 +31,9 @@
 // <remote_ns>/link_frames (in); the remote messages are republished on <link_ns>/<side>/...
 // (avatar: hand_pose_command, glove_state; operator: feedback, finger_brakes), the controllers'
 // messages to the other station are taken from there (avatar: feedback, finger_brakes; operator:
-// hand_pose_command, glove_state).
+// hand_pose_command, glove_state), each stream from its one source (the first publisher seen;
+// another is refused, counted and named in diagnostics), and ~hand_over (std_srvs/Trigger,
+// synchronized mode) hands every stream to its next publisher.
 #include "station_plant.h"
 
 #include <unistd.h>
@@ -283,18 +285,10 @@ void StationPlantNodelet::advertise(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
         pnh.advertiseService("inject_step_failure", &StationPlantNodelet::onInjectStepFailure, this);
   }
 
-  diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, getName());
-  diagnostics_->setHardwareID(station_ + "_plant");
-  diagnostics_->add("plant", this, &StationPlantNodelet::diagnose);
-  if (sync_) {
-    // Wall clock: a stalled run still reports.
-    diagnostics_wall_timer_ =
-        nh.createWallTimer(ros::WallDuration(1.0),
-                           [this](const ros::WallTimerEvent&) { diagnostics_->force_update(); });
-  } else {
-    diagnostics_timer_ = nh.createTimer(
-        ros::Duration(1.0), [this](const ros::TimerEvent&) { diagnostics_->force_update(); });
-  }
+  // Wall clock in the synchronized mode: a stalled run still reports.
+  diagnostics_.start(nh, getName(), station_ + "_plant", "plant",
+                     [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); },
+                     {sync_ ? nullptr : &publishing_, sync_});
 }
 
 // --- the inputs ------------------------------------------------------------------------------
@@ -417,10 +411,22 @@ void StationPlantNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& 
     const std::uint64_t reflexes = arm.reflexes.load();
     if (reflexes > arm.reflexes_reported) {
       // Reported here, once per diagnostics period, not from the 1 kHz loop.
-      NODELET_WARN("StationPlant: %s arm stopped by a reflex: %s (%llu reflex stops so far)",
-                   side.c_str(),
-                   plant::toString(static_cast<plant::ReflexReason>(arm.last_reflex.load())),
-                   static_cast<unsigned long long>(reflexes));
+      const auto reason = static_cast<plant::ReflexReason>(arm.last_reflex.load());
+      const int index = arm.last_reflex_joint.load();
+      if (index >= 0)
+        NODELET_WARN("StationPlant: %s arm stopped by a reflex: %s (%s %d: %.4g, limit %.4g; "
+                     "%llu reflex stops so far)",
+                     side.c_str(), plant::toString(reason),
+                     reason == plant::ReflexReason::kCartesianForce ||
+                             reason == plant::ReflexReason::kCartesianTorque
+                         ? "axis"
+                         : "joint index",
+                     index, arm.last_reflex_value.load(), arm.last_reflex_limit.load(),
+                     static_cast<unsigned long long>(reflexes));
+      else
+        NODELET_WARN("StationPlant: %s arm stopped by a reflex: %s (%llu reflex stops so far)",
+                     side.c_str(), plant::toString(reason),
+                     static_cast<unsigned long long>(reflexes));
       arm.reflexes_reported = reflexes;
     }
     status.add(side + " commands received", arm.commands_received.load());
@@ -466,6 +472,7 @@ void StationPlantNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& 
     status.add("sync: remote frames received", frames_received_.load());
     status.add("sync: remote frames late", late_frames_.load());
     status.add("sync: remote messages dropped", messages_dropped_.load());
+    diagnoseSyncSources(status);
   }
   const bool new_stalls = stalls.missed_ticks > last_diag_stalled_;
   last_diag_stalled_ = stalls.missed_ticks;

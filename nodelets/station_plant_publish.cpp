@@ -65,8 +65,12 @@ void StationPlantNodelet::publishState(const ros::Time& stamp,
     arm.reflexes.store(state.reflex_count, std::memory_order_relaxed);
     arm.mode.store(static_cast<int>(state.mode), std::memory_order_relaxed);
     arm.reflex.store(static_cast<int>(state.reflex_reason), std::memory_order_relaxed);
-    if (state.reflex_reason != plant::ReflexReason::kNone)
+    if (state.reflex_reason != plant::ReflexReason::kNone) {
       arm.last_reflex.store(static_cast<int>(state.reflex_reason), std::memory_order_relaxed);
+      arm.last_reflex_joint.store(state.reflex_joint, std::memory_order_relaxed);
+      arm.last_reflex_value.store(state.reflex_value, std::memory_order_relaxed);
+      arm.last_reflex_limit.store(state.reflex_limit, std::memory_order_relaxed);
+    }
   }
 
   if (publish_joints) {

@@ -84,8 +84,10 @@ void StationPlantNodelet::setUpSync(ros::NodeHandle& nh) {
     SyncSide& ss = sync_sides_[s];
     if (avatar) {
       // Out: feedback and brakes; in: pose commands and glove samples.
-      ss.out_a = subscribeOut(nh, s, "feedback", &LinkFrame::feedback, &LinkFrame::feedback_valid);
-      ss.out_b = subscribeOut(nh, s, "finger_brakes", &LinkFrame::brakes, &LinkFrame::brakes_valid);
+      ss.out_a = subscribeOut(nh, s, "feedback", ss.source_a, &LinkFrame::feedback,
+                              &LinkFrame::feedback_valid);
+      ss.out_b = subscribeOut(nh, s, "finger_brakes", ss.source_b, &LinkFrame::brakes,
+                              &LinkFrame::brakes_valid);
       ss.in_a = nh.advertise<HandPoseCommand>(join(link_ns_, side + "/hand_pose_command"), 10);
       ss.in_b = nh.advertise<GloveState>(join(link_ns_, side + "/glove_state"), 10);
       ss.pose_pool.init(8, HandPoseCommand());
@@ -93,8 +95,10 @@ void StationPlantNodelet::setUpSync(ros::NodeHandle& nh) {
       glove.joints_rad.assign(plant::kGloveJoints, 0.0);
       ss.glove_pool.init(8, glove);
     } else {
-      ss.out_a = subscribeOut(nh, s, "hand_pose_command", &LinkFrame::pose, &LinkFrame::pose_valid);
-      ss.out_b = subscribeOut(nh, s, "glove_state", &LinkFrame::glove, &LinkFrame::glove_valid);
+      ss.out_a = subscribeOut(nh, s, "hand_pose_command", ss.source_a, &LinkFrame::pose,
+                              &LinkFrame::pose_valid);
+      ss.out_b = subscribeOut(nh, s, "glove_state", ss.source_b, &LinkFrame::glove,
+                              &LinkFrame::glove_valid);
       ss.in_a = nh.advertise<AvatarFeedback>(join(link_ns_, side + "/feedback"), 10);
       ss.in_b = nh.advertise<FingerBrakes>(join(link_ns_, side + "/finger_brakes"), 10);
       ss.feedback_pool.init(8, AvatarFeedback());
@@ -111,6 +115,9 @@ void StationPlantNodelet::setUpSync(ros::NodeHandle& nh) {
                                        &StationPlantNodelet::onRemoteFrame, this, fast);
   if (publish_clock_)
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  sync_hand_over_srv_ =
+      getPrivateNodeHandle().advertiseService("hand_over", &StationPlantNodelet::onSyncHandOver,
+                                              this);
   marker_ = boost::make_shared<QueuedCall>([this]() { onControllersAnswered(); });
   marker2_ = boost::make_shared<QueuedCall>([this]() { onAnswersTaken(); });
   queue_ = nh.getCallbackQueue();
@@ -125,15 +132,56 @@ ros::Subscriber StationPlantNodelet::subscribeOut(
     ros::NodeHandle& nh,
     int side,
     const std::string& name,
+    SingleSource& source,
     boost::array<M, plant::kNumSides> LinkFrame::*field,
     boost::array<std::uint8_t, plant::kNumSides> LinkFrame::*valid) {
   const std::string topic = plant::toString(static_cast<plant::Side>(side)) + ("/" + name);
-  const boost::function<void(const boost::shared_ptr<const M>&)> into_open_frame =
-      [this, side, field, valid](const boost::shared_ptr<const M>& msg) {
-        ((*out_frame_).*field)[side] = *msg;
+  const boost::function<void(const ros::MessageEvent<const M>&)> into_open_frame =
+      [this, side, field, valid, &source](const ros::MessageEvent<const M>& event) {
+        if (!source.admit(event.getPublisherName()))
+          return;  // not this station's controller: never reaches the other station
+        ((*out_frame_).*field)[side] = *event.getConstMessage();
         ((*out_frame_).*valid)[side] = true;
       };
   return nh.subscribe<M>(join(link_ns_, topic), 10, into_open_frame);
+}
+
+bool StationPlantNodelet::onSyncHandOver(std_srvs::Trigger::Request&,
+                                         std_srvs::Trigger::Response& res) {
+  for (SyncSide& ss : sync_sides_) {
+    ss.source_a.handOver();
+    ss.source_b.handOver();
+  }
+  res.success = true;
+  res.message = "the next publisher of each link stream is its source";
+  NODELET_WARN("StationPlant: link streams handed over by a hand_over call");
+  return true;
+}
+
+void StationPlantNodelet::diagnoseSyncSources(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  std::uint64_t refused = 0;
+  std::string intruder, sources;
+  for (SyncSide& ss : sync_sides_) {
+    for (SingleSource* source : {&ss.source_a, &ss.source_b}) {
+      refused += source->refused();
+      if (source->refused() > 0)
+        intruder = source->lastRefused();
+      const std::string name = source->source();
+      if (!name.empty() && sources.find(name) == std::string::npos)
+        sources += (sources.empty() ? "" : ", ") + name;
+    }
+  }
+  status.add("sync: link sources", sources);
+  status.add("sync: link messages refused (not the source)", refused);
+  if (refused > 0)
+    status.add("sync: last refused publisher", intruder);
+  if (refused > sync_refused_reported_) {
+    NODELET_WARN("StationPlant: refused %llu link messages from %s (the sources are %s; call "
+                 "~hand_over to hand the streams over)",
+                 static_cast<unsigned long long>(refused - sync_refused_reported_),
+                 intruder.c_str(), sources.c_str());
+  }
+  sync_refused_reported_ = refused;
 }
 
 double StationPlantNodelet::syncWallS() const {

@@ -148,15 +148,19 @@ bool ArmInterface::recover() {
   state_.mode = ArmMode::kIdle;
   state_.reflex_reason = ReflexReason::kNone;
   state_.reflex_joint = -1;
+  state_.reflex_value = 0.0;
+  state_.reflex_limit = 0.0;
   state_.consecutive_missed = 0;
   fresh_ = false;
   return true;
 }
 
-void ArmInterface::enterReflex(ReflexReason reason, int index) {
+void ArmInterface::enterReflex(ReflexReason reason, int index, double value, double limit) {
   state_.mode = ArmMode::kReflex;
   state_.reflex_reason = reason;
   state_.reflex_joint = index;
+  state_.reflex_value = value;
+  state_.reflex_limit = limit;
   ++state_.reflex_count;
   q_hold_ = state_.q;
   command_.setZero();
@@ -234,22 +238,28 @@ void ArmInterface::endTick(const ArmMeasurement& m) {
   if (p.joint_position_reflex) {
     for (int i = 0; i < kArmDof; ++i)
       if (m.q[i] < p.position_min_rad[i] || m.q[i] > p.position_max_rad[i])
-        return enterReflex(ReflexReason::kJointPosition, i);
+        return enterReflex(ReflexReason::kJointPosition, i, m.q[i],
+                           m.q[i] < p.position_min_rad[i] ? p.position_min_rad[i]
+                                                          : p.position_max_rad[i]);
   }
   if (p.joint_velocity_reflex) {
     for (int i = 0; i < kArmDof; ++i)
       if (std::abs(m.qd[i]) > p.velocity_limit_rad_per_s[i])
-        return enterReflex(ReflexReason::kJointVelocity, i);
+        return enterReflex(ReflexReason::kJointVelocity, i, m.qd[i],
+                           p.velocity_limit_rad_per_s[i]);
   }
   for (int i = 0; i < kArmDof; ++i)
     if (std::abs(m.tau_external[i]) > p.external_torque_threshold_nm[i])
-      return enterReflex(ReflexReason::kJointTorque, i);
+      return enterReflex(ReflexReason::kJointTorque, i, m.tau_external[i],
+                         p.external_torque_threshold_nm[i]);
   for (int i = 0; i < 3; ++i)
     if (std::abs(m.wrench_external_in_base[i]) > p.external_force_threshold_n[i])
-      return enterReflex(ReflexReason::kCartesianForce, i);
+      return enterReflex(ReflexReason::kCartesianForce, i, m.wrench_external_in_base[i],
+                         p.external_force_threshold_n[i]);
   for (int i = 0; i < 3; ++i)
     if (std::abs(m.wrench_external_in_base[3 + i]) > p.external_moment_threshold_nm[i])
-      return enterReflex(ReflexReason::kCartesianTorque, i);
+      return enterReflex(ReflexReason::kCartesianTorque, i, m.wrench_external_in_base[3 + i],
+                         p.external_moment_threshold_nm[i]);
 }
 
 }  // namespace plant

@@ -8,6 +8,8 @@
 #include <atomic>
 #include <condition_variable>
 #include <mutex>
+#include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -158,6 +160,33 @@ TEST_F(DeferredPublisherTest, DirectStreamsPublishOnTheCallingThread) {
   }
   for (const std::thread::id& id : sink.threads)
     EXPECT_EQ(id, std::this_thread::get_id());
+}
+
+TEST_F(DeferredPublisherTest, AStreamAddedAfterTheStartIsPublishedThere) {
+  // A component that registers its stream once the thread runs (the diagnostics).
+  Stream first, second;
+  startThreaded(first);
+  second.init(FakePublisher{&sink}, 8, Sample{}, thread, false);
+  ASSERT_TRUE(handOver(second, 7));
+  waitFor(sink.count, 1);
+  ASSERT_TRUE(handOver(first, 8));
+  waitFor(sink.count, 2);
+  EXPECT_EQ(sink.values, (std::vector<int>{7, 8}));
+  for (const std::thread::id& id : sink.threads)
+    EXPECT_NE(id, std::this_thread::get_id());
+  EXPECT_EQ(second.published(), 1u);
+}
+
+TEST_F(DeferredPublisherTest, MoreStreamsThanTheThreadHoldsAreRefusedByName) {
+  std::vector<Stream> streams(PublishingThread::kMaxStreams + 1);
+  for (int i = 0; i < PublishingThread::kMaxStreams; ++i)
+    streams[static_cast<std::size_t>(i)].init(FakePublisher{&sink}, 1, Sample{}, thread, false);
+  try {
+    streams.back().init(FakePublisher{&sink}, 1, Sample{}, thread, false);
+    FAIL() << "a stream beyond kMaxStreams was taken";
+  } catch (const std::length_error& e) {
+    EXPECT_NE(std::string(e.what()).find("more than 16 streams"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -208,6 +208,14 @@ TEST(ArmInterface, ReflexFiresOnTheTickEachThresholdIsCrossed) {
     EXPECT_EQ(x.reflex, x.first_above) << toString(c.reason);  // on the same tick
     EXPECT_EQ(arm.state().reflex_reason, c.reason);
     EXPECT_EQ(arm.state().reflex_joint, c.index) << toString(c.reason);
+    // The record names what tripped it: the measured value beyond the limit it passed.
+    if (c.reason == ReflexReason::kJointPosition) {
+      EXPECT_DOUBLE_EQ(arm.state().reflex_limit, p.position_max_rad[3]);
+      EXPECT_GT(arm.state().reflex_value, arm.state().reflex_limit);
+    } else {
+      EXPECT_DOUBLE_EQ(arm.state().reflex_limit, c.threshold) << toString(c.reason);
+      EXPECT_GT(std::abs(arm.state().reflex_value), c.threshold) << toString(c.reason);
+    }
     // recover() resumes: idle (braked) until the next command, then moving again.
     EXPECT_TRUE(arm.recover());
     EXPECT_EQ(arm.state().mode, ArmMode::kIdle);

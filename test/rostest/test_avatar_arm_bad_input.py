@@ -110,6 +110,8 @@ class ArmStation(object):
         self.goal = None  # ((x, y, z), (x, y, z, w)) the valid stream commands
         self.motion = None  # or a function of time [s] giving that pose
         self.last_valid_stamp = rospy.Time(0)
+        self.last_valid_wall = None  # when the stream last published [s, wall]
+        self.max_stream_gap_s = 0.0  # largest gap between two stream commands since reset_gap()
         self.feedback = None
         self.feedback_count = 0
         self.states_seen = set()  # feedback states since the last clear_states()
@@ -229,6 +231,15 @@ class ArmStation(object):
             msg = self.make_command(*goal)
             self.last_valid_stamp = msg.header.stamp
             self.pub.publish(msg)
+            now = time.monotonic()
+            if self.last_valid_wall is not None:
+                self.max_stream_gap_s = max(self.max_stream_gap_s, now - self.last_valid_wall)
+            self.last_valid_wall = now
+
+    def reset_gap(self):
+        """Starts a new window for max_stream_gap_s (this node's own stalls)."""
+        with self.lock:
+            self.max_stream_gap_s = 0.0
 
     def publish(self, build):
         """Publishes build(station) (called with the lock held, so the sequence stays ordered)."""

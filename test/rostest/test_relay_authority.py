@@ -5,8 +5,10 @@ Against relay_authority.test: this node is the operator, commanding the right av
 hand's pose through the LinkRelay (/operator/link/right/hand_pose_command, 20 ms of delay).
 Once the arm follows, an impostor (rostopic pub, node /impostor) publishes commands 3 cm away to
 the relay's input at 100 Hz:
- - for 2 s while the operator streams: the arm keeps following, the hand moves less than 2 mm,
-   the relay refuses the impostor (its diagnostics count and name it);
+ - for 2 s while the operator streams: the arm keeps following (unless this node's own stream
+   stalled beyond the arm's command timeout: then it may hold and fade in again, said in a NOTE),
+   the hand moves less than 2 mm, the relay refuses the impostor (its diagnostics count and name
+   it);
  - for 2 s with the operator silent: the arm holds (command timeout), the hand moves less than
    2 mm: the impostor is not handed the arm by the operator's silence;
  - after the relay's ~hand_over: the impostor is the source, and the arm (the AvatarArm sees one
@@ -29,6 +31,7 @@ from test_avatar_arm_bad_input import (ArmStation, BAD_OFFSET_M, MAX_HAND_MOTION
                                        TORSO, distance, offset)
 
 PKG = "avatar_telemanip"
+COMMAND_TIMEOUT_S = 0.1  # the AvatarArm's (config/nodelets/avatar.yaml)
 RELAY_INPUT = "/operator/link/right/hand_pose_command"
 IMPOSTOR = """
 import rospy
@@ -107,7 +110,13 @@ class RelayAuthority(unittest.TestCase):
         self.assertTrue(refusing, "the relay never refused the impostor")
         self.assertEqual(refusing[-1].get("last refused publisher"), "/impostor")
         self.assertEqual(refusing[-1].get("source"), rospy.get_name())
+        s.reset_gap()
         worst_streaming, states_streaming = self.watch(reference, 2.0)
+        stream_gap_s = s.max_stream_gap_s
+        # The arm's own account of the window (why it left following, if it did).
+        counters = dict((k, v) for k, v in (s.diagnostics_after(rospy.get_time()) or {}).items()
+                        if k in ("fades started", "goal jumps (fade started again)",
+                                 "command timeouts", "commands accepted"))
         # The operator falls silent; the impostor goes on.
         s.pause_stream()
         worst_silent, states_silent = self.watch(reference, 2.0)
@@ -116,7 +125,19 @@ class RelayAuthority(unittest.TestCase):
               % (1e3 * worst_streaming, sorted(states_streaming), 1e3 * worst_silent,
                  sorted(states_silent)))
         self.assertLess(worst_streaming, MAX_HAND_MOTION_M)
-        self.assertEqual(states_streaming, {AvatarFeedback.STATE_FOLLOWING})
+        if stream_gap_s < COMMAND_TIMEOUT_S:
+            self.assertEqual(states_streaming, {AvatarFeedback.STATE_FOLLOWING},
+                             "this node's largest stream gap %.0f ms; the arm's counters %s"
+                             % (1e3 * stream_gap_s, counters))
+        else:
+            # This node stalled beyond the arm's timeout (a loaded machine): the arm held and
+            # faded in again toward the operator's pose, which the hand motion bounds above.
+            print("NOTE: this node's own stream stalled %.0f ms (timeout %.0f ms): the arm held "
+                  "and faded in again" % (1e3 * stream_gap_s, 1e3 * COMMAND_TIMEOUT_S))
+            self.assertIn(AvatarFeedback.STATE_FOLLOWING, states_streaming)
+            self.assertLessEqual(states_streaming, {AvatarFeedback.STATE_HOLDING,
+                                                    AvatarFeedback.STATE_FADING_IN,
+                                                    AvatarFeedback.STATE_FOLLOWING})
         self.assertLess(worst_silent, MAX_HAND_MOTION_M)
         self.assertEqual(s.state(), AvatarFeedback.STATE_HOLDING,
                          "the silent operator's arm holds; the impostor does not take it")

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """sim.launch sync:=true: /clock advances 1 ms per tick only when every input of the step is
 there, so both stations report every tick, two runs of one scenario give identical joint
-trajectories, the nodelets' run equals the whole-system simulation's (system::TeleopSystem,
+trajectories (the second with an impostor publishing on the operator's link topics, which the
+operator's plant refuses: the one-source rule), the nodelets' run equals the whole-system simulation's (system::TeleopSystem,
 tools/teleop_trace) at every tick from the same start, and a controller that stops answering
 stalls each step by no more than the wall-clock bound (the step proceeds as a missed tick and
 the plant says so).
@@ -39,6 +40,35 @@ RUN_TIMEOUT_S = 300.0    # [s] wall for RUN_MS of simulated time on a loaded mac
 # factor below 0.01; a synchronized run without stalls, measured here between 0.35 (load average
 # 10) and about 2.
 MIN_REAL_TIME_FACTOR = 0.05
+IMPOSTOR_FROM_MS = 1000  # [ms] of simulated time: the impostor starts publishing
+# Wall-clock stamps and its own numbering, at 100 Hz: were its messages carried to the avatar,
+# the right arm would be pulled 0.3 m and the right hand closed.
+IMPOSTOR = """
+import rospy
+from avatar_telemanip.msg import GloveState, HandPoseCommand
+rospy.init_node("impostor")
+pose = rospy.Publisher("/operator/link/right/hand_pose_command", HandPoseCommand, queue_size=10)
+glove = rospy.Publisher("/operator/link/right/glove_state", GloveState, queue_size=10)
+seq = 0
+while not rospy.is_shutdown():
+    seq += 1
+    m = HandPoseCommand()
+    m.header.stamp = rospy.Time.now()
+    m.header.frame_id = "torso"
+    m.seq = seq
+    m.pose_torso_hand.position.x, m.pose_torso_hand.position.y = 0.6, -0.5
+    m.pose_torso_hand.position.z = 0.3
+    m.pose_torso_hand.orientation.w = 1.0
+    pose.publish(m)
+    g = GloveState()
+    g.header.stamp = m.header.stamp
+    g.joints_rad = [1.4] * 20
+    glove.publish(g)
+    try:
+        rospy.sleep(rospy.Duration(0.01))
+    except rospy.ROSInterruptException:
+        break
+"""
 
 
 class Watch(object):
@@ -132,13 +162,23 @@ class SimSync(unittest.TestCase):
                 "scenario_start:=%g" % SCENARIO_START_S, "output:=log"] + list(extra_args)
         return subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT)
 
-    def record_run(self, name):
-        """One run of RUN_MS; returns ({topic: {tick: q}}, real-time factor, diagnostics)."""
+    def record_run(self, name, impostor=False):
+        """One run of RUN_MS; returns ({topic: {tick: q}}, real-time factor, diagnostics). With
+        `impostor`, a node of its own publishes a pose command 0.3 m off and a closed glove on
+        the operator's link topics from IMPOSTOR_FROM_MS on."""
         launch = self.launch(name)
+        intruder = None
         try:
             self.assertTrue(self.watch.wait_clock(1, START_TIMEOUT_S),
                             "%s: /clock did not start within %.0f s" % (name, START_TIMEOUT_S))
             started = self.watch.first_clock_wall
+            if impostor:
+                # After the operator's controllers have sent their first messages (their
+                # streams' source).
+                self.assertTrue(self.watch.wait_clock(IMPOSTOR_FROM_MS, RUN_TIMEOUT_S))
+                intruder = subprocess.Popen(
+                    [sys.executable, "-c", IMPOSTOR, "__name:=impostor"],
+                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=os.setsid)
             self.assertTrue(self.watch.wait_clock(RUN_MS, RUN_TIMEOUT_S),
                             "%s: /clock stopped at %d ms" % (name, self.watch.clock_ms))
             wall_s = time.time() - started
@@ -152,12 +192,15 @@ class SimSync(unittest.TestCase):
                 self.__class__.urdfs = {station: rospy.get_param("/%s/robot_description" % station)
                                         for station in ("avatar", "operator")}
         finally:
+            if intruder is not None and intruder.poll() is None:
+                os.killpg(intruder.pid, signal.SIGINT)
+                intruder.wait()
             stop(launch)
         return trajectories, RUN_MS / 1000.0 / wall_s, diagnostics
 
-    def run_once(self, name):
+    def run_once(self, name, impostor=False):
         if name not in self.runs:
-            self.runs[name] = self.record_run(name)
+            self.runs[name] = self.record_run(name, impostor)
         return self.runs[name]
 
     def test_1_every_tick_of_both_stations_without_missed_ticks(self):
@@ -175,8 +218,16 @@ class SimSync(unittest.TestCase):
         self.assertGreater(rtf, MIN_REAL_TIME_FACTOR)
 
     def test_2_two_runs_give_identical_joint_trajectories(self):
+        """The second run with an impostor on the operator's link topics: the plant refuses it
+        (the one-source rule), so not one tick differs from the first run."""
         first, _, _ = self.run_once("first")
-        second, _, _ = self.run_once("second")
+        second, _, diagnostics = self.run_once("second", impostor=True)
+        plant = diagnostics.get("operator_plant", {})
+        refused = int(plant.get("sync: link messages refused (not the source)", "0"))
+        sys.stderr.write("\nimpostor on the operator's link topics: %d messages refused (%s)\n"
+                         % (refused, plant.get("sync: last refused publisher")))
+        self.assertGreater(refused, 0, "the operator's plant did not refuse the impostor")
+        self.assertEqual(plant.get("sync: last refused publisher"), "/impostor")
         for topic in STATE_TOPICS:
             differing = [k for k in range(1, RUN_MS + 1) if first[topic].get(k) != second[topic].get(k)]
             if differing:

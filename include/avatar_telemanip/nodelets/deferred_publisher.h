@@ -30,9 +30,9 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <thread>
-#include <vector>
 
 #include <boost/shared_ptr.hpp>
 #include <ros/publisher.h>
@@ -63,8 +63,18 @@ class PublishingThread {
     sem_destroy(&wake_);
   }
 
-  /// Registers a stream (before start()).
-  void add(DeferredStreamBase* stream) { streams_.push_back(stream); }
+  static constexpr int kMaxStreams = 16;
+
+  /// Registers a stream, before or after start(), from one thread (the nodelet's onInit or its
+  /// single-threaded queue); throws std::length_error beyond kMaxStreams.
+  void add(DeferredStreamBase* stream) {
+    const int n = count_.load(std::memory_order_relaxed);
+    if (n >= kMaxStreams)
+      throw std::length_error("PublishingThread: more than " + std::to_string(kMaxStreams) +
+                              " streams");
+    streams_[static_cast<std::size_t>(n)] = stream;
+    count_.store(n + 1, std::memory_order_release);
+  }
 
   /// Starts the thread, which applies the scheduling of `role` in `plan` to itself.
   void start(ThreadPlan& plan, ThreadRole role, const std::string& who) {
@@ -76,8 +86,9 @@ class PublishingThread {
       while (true) {
         while (sem_wait(&wake_) != 0) {
         }  // EINTR: wait again
-        for (DeferredStreamBase* s : streams_)
-          s->drain();
+        const int n = count_.load(std::memory_order_acquire);
+        for (int i = 0; i < n; ++i)
+          streams_[static_cast<std::size_t>(i)]->drain();
         if (!running_.load(std::memory_order_acquire))
           break;
       }
@@ -98,7 +109,8 @@ class PublishingThread {
 
  private:
   sem_t wake_;
-  std::vector<DeferredStreamBase*> streams_;
+  std::array<DeferredStreamBase*, kMaxStreams> streams_{};
+  std::atomic<int> count_{0};
   std::thread thread_;
   std::atomic<bool> running_{false};
 };

@@ -115,6 +115,8 @@ struct ArmState {
   ArmMode mode = ArmMode::kIdle;
   ReflexReason reflex_reason = ReflexReason::kNone;
   int reflex_joint = -1;            // joint or axis that tripped the reflex, -1 if none
+  double reflex_value = 0.0;        // what tripped it: the joint's or axis' measured value
+  double reflex_limit = 0.0;        // and the limit it passed (0 for the communication reflex)
   int consecutive_missed = 0;       // [ticks]
   std::uint64_t missed_total = 0;   // ticks without a fresh valid command while moving
   std::uint64_t missed_excused_total = 0;  // of those, ticks excused (excuseMissedCommand)
@@ -188,7 +190,7 @@ class ArmInterface {
   const ArmState& state() const { return state_; }
 
  private:
-  void enterReflex(ReflexReason reason, int index);
+  void enterReflex(ReflexReason reason, int index, double value = 0.0, double limit = 0.0);
 
   ArmInterfaceParameters parameters_;
   ArmState state_;
