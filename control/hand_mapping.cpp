@@ -35,33 +35,12 @@ bool validFinger(int finger) {
   return finger >= 0 && finger < kGloveFingers;
 }
 
-// Nominal ranges of the operator's joints used by the uncalibrated defaults [rad]: MCP flexion
-// 80 deg, PIP + DIP flexion 160 deg, thumb MCP + IP 125 deg, thumb opposition 57 deg, pinky
-// abduction 20 deg.
-constexpr double kMcpRangeRad = 1.40;
-constexpr double kPipDipRangeRad = 2.80;
-constexpr double kThumbFlexionRangeRad = 2.20;
-constexpr double kThumbOppositionRangeRad = 1.00;
-constexpr double kPinkyAbductionRangeRad = 0.35;
-
-HandChannel makeChannel(const std::string& name,
-                        int finger,
-                        int joint,
-                        std::vector<int> extra_joints,
-                        double human_range_rad,
-                        double upper_rad,
-                        int brake_finger) {
-  HandChannel channel;
-  channel.name = name;
-  channel.glove_index = gloveIndex(finger, joint);
-  for (int extra : extra_joints)
-    channel.extra_glove_terms.emplace_back(gloveIndex(finger, extra), 1.0);
-  channel.lower_rad = 0.0;
-  channel.upper_rad = upper_rad;
-  channel.gain = upper_rad / human_range_rad;
-  channel.offset = 0.0;
-  channel.finger = brake_finger;
-  return channel;
+HandPose poseNamed(const std::string& name) {
+  if (name == "fist")
+    return HandPose::kFist;
+  if (name == "thumb_opposed")
+    return HandPose::kThumbOpposed;
+  return HandPose::kOpen;  // the description admits only these three names
 }
 
 }  // namespace
@@ -219,67 +198,30 @@ void HandMapping::calibrate(const HandCalibration& open_hand,
   }
 }
 
-const std::vector<std::string>& HandMapping::svhChannelNames() {
-  static const std::vector<std::string> names = {
-      "thumb_flexion", "thumb_opposition", "index_distal", "index_proximal",
-      "middle_distal", "middle_proximal",  "ring",         "pinky",
-      "finger_spread"};
-  return names;
-}
-
-const std::vector<std::string>& HandMapping::sihChannelNames() {
-  static const std::vector<std::string> names = {"thumb_flexion", "thumb_opposition", "index",
-                                                 "middle", "ring_pinky"};
-  return names;
-}
-
-// Schunk SVH: the distal channel of index and middle drives their coupled PIP and DIP joints,
-// the proximal channel the MCP; ring and pinky are one channel each for the whole finger; thumb
-// flexion drives the thumb's MCP and IP, thumb opposition its rotation at the base; finger
-// spread opens the fingers apart (followed by the pinky's abduction, the largest). Limits as the
-// SVH's actuated joints [rad], as in config/hands/svh.yaml.
-HandMapping HandMapping::defaultSvh() {
-  constexpr int kThumb = 0, kIndex = 1, kMiddle = 2, kRing = 3, kPinky = 4;
-  std::vector<HandChannel> c;
-  c.push_back(makeChannel("thumb_flexion", kThumb, 2, {3}, kThumbFlexionRangeRad, 0.9704, kThumb));
-  c.push_back(
-      makeChannel("thumb_opposition", kThumb, 0, {}, kThumbOppositionRangeRad, 0.9879, kThumb));
-  c.back().upper_pose = HandPose::kThumbOpposed;
-  c.push_back(makeChannel("index_distal", kIndex, 2, {3}, kPipDipRangeRad, 1.334, kIndex));
-  c.push_back(makeChannel("index_proximal", kIndex, 1, {}, kMcpRangeRad, 0.798, kIndex));
-  c.push_back(makeChannel("middle_distal", kMiddle, 2, {3}, kPipDipRangeRad, 1.334, kMiddle));
-  c.push_back(makeChannel("middle_proximal", kMiddle, 1, {}, kMcpRangeRad, 0.798, kMiddle));
-  c.push_back(makeChannel("ring", kRing, 1, {2, 3}, kMcpRangeRad + kPipDipRangeRad, 0.98, kRing));
-  c.push_back(
-      makeChannel("pinky", kPinky, 1, {2, 3}, kMcpRangeRad + kPipDipRangeRad, 0.98, kPinky));
-  c.push_back(makeChannel("finger_spread", kPinky, 0, {}, kPinkyAbductionRangeRad, 0.5829, -1));
-  c.back().lower_pose = HandPose::kFist;  // fingers together
-  c.back().upper_pose = HandPose::kOpen;  // fingers spread
-  return HandMapping(std::move(c));
-}
-
-// Schunk SIH: one motor per finger flexes it as a whole (MCP + PIP + DIP of the glove), one
-// motor drives ring and pinky together (both fingers' flexion, so each contributes half of its
-// range; its current brakes both glove fingers), thumb flexion and thumb opposition as on the
-// SVH. Limits [rad] as in config/hands/sih.yaml.
-HandMapping HandMapping::defaultSih() {
-  constexpr int kThumb = 0, kIndex = 1, kMiddle = 2, kRing = 3, kPinky = 4;
-  const double finger_range = kMcpRangeRad + kPipDipRangeRad;
-  std::vector<HandChannel> c;
-  c.push_back(makeChannel("thumb_flexion", kThumb, 2, {3}, kThumbFlexionRangeRad, 1.5708, kThumb));
-  c.push_back(
-      makeChannel("thumb_opposition", kThumb, 0, {}, kThumbOppositionRangeRad, 1.5708, kThumb));
-  c.back().upper_pose = HandPose::kThumbOpposed;
-  c.push_back(makeChannel("index", kIndex, 1, {2, 3}, finger_range, 1.5708, kIndex));
-  c.push_back(makeChannel("middle", kMiddle, 1, {2, 3}, finger_range, 1.5708, kMiddle));
-  HandChannel ring_pinky =
-      makeChannel("ring_pinky", kRing, 1, {2, 3}, 2.0 * finger_range, 1.5708, kRing);
-  for (int joint = 1; joint <= 3; ++joint) {
-    ring_pinky.extra_glove_terms.emplace_back(gloveIndex(kPinky, joint), 1.0);
+HandMapping HandMapping::fromDescription(const plant::HandDescription& hand) {
+  std::vector<HandChannel> channels;
+  for (const plant::HandChannelDescription& d : hand.channels) {
+    HandChannel c;
+    c.name = d.name;
+    c.lower_rad = d.lower_rad;
+    c.upper_rad = d.upper_rad;
+    if (!d.glove.readings.empty()) {
+      c.glove_index = d.glove.readings.front();
+      for (std::size_t i = 1; i < d.glove.readings.size(); ++i)
+        c.extra_glove_terms.emplace_back(d.glove.readings[i], 1.0);
+    }
+    // Uncalibrated: u = 0 (the open glove) maps to the lower limit, u = range to the upper one.
+    c.gain = d.glove.range_rad > 0.0 ? (d.upper_rad - d.lower_rad) / d.glove.range_rad : 0.0;
+    c.offset = d.lower_rad;
+    c.lower_pose = poseNamed(d.glove.lower_pose);
+    c.upper_pose = poseNamed(d.glove.upper_pose);
+    if (!d.brake_fingers.empty()) {
+      c.finger = d.brake_fingers.front();
+      c.extra_brake_fingers.assign(d.brake_fingers.begin() + 1, d.brake_fingers.end());
+    }
+    channels.push_back(std::move(c));
   }
-  ring_pinky.extra_brake_fingers = {kPinky};
-  c.push_back(std::move(ring_pinky));
-  return HandMapping(std::move(c));
+  return HandMapping(std::move(channels));  // validates, naming the channel
 }
 
 }  // namespace control

@@ -17,7 +17,7 @@
   <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (after the controllers' F/T tare and fade-in)"/>
   <arg name="mode" default="1" doc="operator mode: 1 force feedback on; 2 off; 3 VR controller (rviz interactive markers; real time)"/>
   <arg name="output" default="screen"/>
-  <arg name="station_stop" default="false"/>  <!-- each station's StationStop (~stop, ~release) -->
+  <arg name="station_stop" default="true"/>  <!-- each station's StationStop (~stop, ~release) -->
   <!-- Both stations on one computer: each station's 1 kHz threads on a core of their own (a
        wake-up across cores costs an inter-processor interrupt, dear on a virtual machine). -->
   <arg name="avatar_cpus" default="[1]" doc="CPU affinity of the avatar station's 1 kHz threads ([]: any)"/>

@@ -2,8 +2,9 @@
 // hand, answering each hand state with channel targets and the per-finger glove brakes.
 //
 // Parameters: side (private, left | right); station/arms/<side>/end_effector (svh | sih, from
-// config/stations/avatar.yaml) in the nodelet's namespace selects the mapping
-// (HandMapping::defaultSvh / defaultSih); private, optional: comm_timeout_s (0.1),
+// config/stations/avatar.yaml) in the nodelet's namespace names the hand: its description file
+// config/hands/<end_effector>.yaml gives the channels and the glove mapping
+// (HandMapping::fromDescription); private, optional: comm_timeout_s (0.1),
 // max_sample_age_s (0.05), future_stamp_tolerance_s (0.01), brake_on_current_a and
 // brake_off_current_a (5 values each, thumb .. pinky [A]; 0.3 / 0.15); the operator's
 // calibration, all three or none: calibration/open_hand, calibration/fist,
@@ -41,6 +42,7 @@
 #include <nodelet/nodelet.h>
 #include <ros/ros.h>
 #include <pluginlib/class_list_macros.hpp>
+#include <ros/package.h>
 
 #include "avatar_telemanip/FingerBrakes.h"
 #include "avatar_telemanip/GloveState.h"
@@ -78,15 +80,17 @@ class AvatarHandNodelet : public nodelet::Nodelet {
       side_ = readSide(pnh);
       const std::string hand_param = "station/arms/" + side_ + "/end_effector";
       hand_ = readRequired<std::string>(nh, hand_param);
-      if (hand_ != "svh" && hand_ != "sih") {
-        throw ParameterError("parameter '" + qualified(nh, hand_param) + "' = '" + hand_ +
-                             "' must be svh or sih");
-      }
       station::AvatarHandStationParameters p;
       station::loadAvatarHandParameters(RosParameterSource(pnh), p);
       calibrated_ = p.calibration.has_value();
-      controller_ = std::make_unique<control::AvatarHandController>(
-          station::avatarHandMapping(hand_, p), p.controller);
+      try {
+        controller_ = std::make_unique<control::AvatarHandController>(
+            station::avatarHandMapping(ros::package::getPath("avatar_telemanip"), hand_, p),
+            p.controller);
+      } catch (const std::invalid_argument& e) {
+        throw ParameterError("parameter '" + qualified(nh, hand_param) + "' = '" + hand_ +
+                             "': " + e.what());
+      }
     });
 
     // --- preallocate ---------------------------------------------------------------------

@@ -4,6 +4,8 @@
 // and coupled joints' linkages that drive those bodies.
 #include "station_world.h"
 
+#include "avatar_telemanip/plant/hand_description.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -40,14 +42,6 @@ void FingerServoParameters::validate() const {
 namespace station_world {
 
 namespace {
-
-int fingerIndex(const std::string& name) {
-  static const char* names[kNumFingers] = {"thumb", "index", "middle", "ring", "pinky"};
-  for (int i = 0; i < kNumFingers; ++i)
-    if (name == names[i])
-      return i;
-  return -1;
-}
 
 /// A rotation that turns z onto `axis` (unit).
 Eigen::Matrix3d zOnto(const Eigen::Vector3d& axis) {
@@ -116,18 +110,13 @@ struct CouplingSpec {
   double multiplier = 1.0, offset = 0.0;
 };
 
+/// The hand file's channels keyed by their full URDF joint names (plant::HandDescription with
+/// the arm's prefix).
 struct HandDescription {
   std::map<std::string, ChannelSpec> channel_by_joint;    // full URDF joint name -> spec
   std::map<std::string, CouplingSpec> coupling_by_joint;  // full URDF joint name -> coupling
   std::vector<std::string> channel_order;
 };
-
-std::vector<int> fingerIndices(const YAML::Node& names) {
-  std::vector<int> fingers;
-  for (const auto& f : names)
-    fingers.push_back(fingerIndex(f.as<std::string>()));
-  return fingers;
-}
 
 /// The channels of the side's hand from config/hands/<end_effector>.yaml (avatar; none when
 /// the file does not exist); sp is the arm's URDF prefix.
@@ -142,33 +131,25 @@ HandDescription readHandDescription(const StationSimulatorConfig& config,
   std::ifstream probe(hand_file);
   if (!probe)
     return hand;
-  const YAML::Node root = loadYaml(hand_file);
-  for (const auto& item : root["channels"]) {
+  for (const HandChannelDescription& c : plant::readHandDescription(hand_file).channels) {
     ChannelSpec spec;
-    spec.name = item.first.as<std::string>();
-    const YAML::Node c = item.second;
-    spec.lower = c["limits"][0].as<double>();
-    spec.upper = c["limits"][1].as<double>();
-    spec.velocity = c["velocity"].as<double>();
-    spec.effort = c["effort"].as<double>();
-    spec.fingers = fingerIndices(c["fingers"]);
-    spec.brake_fingers = spec.fingers;
-    if (const YAML::Node brake = c["brake_fingers"])
-      spec.brake_fingers = fingerIndices(brake);
-    const std::string joint = sp + c["joint"].as<std::string>();
+    spec.name = c.name;
+    spec.lower = c.lower_rad;
+    spec.upper = c.upper_rad;
+    spec.velocity = c.velocity_rad_per_s;
+    spec.effort = c.effort_nm;
+    spec.fingers = c.fingers;
+    spec.brake_fingers = c.brake_fingers;
+    const std::string joint = sp + c.joint;
     hand.channel_by_joint[joint] = spec;
     hand.channel_order.push_back(joint);
     if (config.finger_couplings) {
-      for (const auto& coupled : c["coupled"]) {
+      for (const HandCoupling& k : c.coupled) {
         CouplingSpec coupling;
         coupling.channel_joint = joint;
-        coupling.multiplier = coupled["multiplier"].as<double>();
-        coupling.offset = coupled["offset"].as<double>();
-        const std::string name = sp + coupled["joint"].as<std::string>();
-        if (!std::isfinite(coupling.multiplier) || !std::isfinite(coupling.offset))
-          throw std::invalid_argument(hand_file + ": coupled joint " + name +
-                                      ": multiplier and offset must be finite");
-        hand.coupling_by_joint[name] = coupling;
+        coupling.multiplier = k.multiplier;
+        coupling.offset = k.offset;
+        hand.coupling_by_joint[sp + k.joint] = coupling;
       }
     }
   }

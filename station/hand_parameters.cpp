@@ -1,5 +1,6 @@
 #include "avatar_telemanip/station/hand_parameters.h"
 
+#include <fstream>
 #include <stdexcept>
 #include <vector>
 
@@ -61,13 +62,19 @@ void loadOperatorHandParameters(const ParameterSource& source,
   readChecked(source, "brake_max_age_s", p, p.max_age_s);
 }
 
-control::HandMapping avatarHandMapping(const std::string& end_effector,
+std::string handDescriptionPath(const std::string& source_dir, const std::string& end_effector) {
+  return source_dir + "/config/hands/" + end_effector + ".yaml";
+}
+
+control::HandMapping avatarHandMapping(const std::string& source_dir,
+                                       const std::string& end_effector,
                                        const AvatarHandStationParameters& p) {
-  if (end_effector != "svh" && end_effector != "sih")
-    throw std::invalid_argument("end-effector '" + end_effector +
-                                "' has no glove mapping (svh or sih)");
-  control::HandMapping mapping = end_effector == "svh" ? control::HandMapping::defaultSvh()
-                                                       : control::HandMapping::defaultSih();
+  const std::string path = handDescriptionPath(source_dir, end_effector);
+  if (!std::ifstream(path))
+    throw std::invalid_argument("end-effector '" + end_effector + "' has no hand description ('" +
+                                path + "' cannot be opened)");
+  control::HandMapping mapping = control::HandMapping::fromDescription(
+      plant::readHandDescription(path));
   if (p.calibration) {
     const std::array<control::HandCalibration, 3>& c = *p.calibration;
     mapping.calibrate(c[0], c[1], c[2]);

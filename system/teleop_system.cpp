@@ -192,7 +192,7 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
     const std::string& hand = avatar_config.end_effector[s];
     try {
       avatar_hand_[s] = std::make_unique<control::AvatarHandController>(
-          station::avatarHandMapping(hand, avatar_hand[s]), config_.avatar_hand[s]);
+          station::avatarHandMapping(config_.source_dir, hand, avatar_hand[s]), config_.avatar_hand[s]);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("TeleopSystem: avatar " + name + " hand: " + e.what());
     }

@@ -9,6 +9,8 @@
 #   fingers:  the finger(s) whose glove brake this channel's motor current switches; ring_pinky
 #             drives two fingers and lists both.
 #   coupled:  joints that follow it (URDF <mimic>): q = multiplier * q_channel + offset [rad].
+#   glove:    the glove readings it follows and their nominal span, as in svh.yaml; ring_pinky
+#             sums both fingers' flexion (each contributes half of its span).
 # Each actuated URDF joint is named after its channel (sih/index is the index finger's base
 # joint, sih/ring_pinky the ring finger's; the little finger's joints follow it).
 # Each finger of the SIH has two phalanges; one tendon/linkage drive closes both, so the distal
@@ -28,6 +30,7 @@ channels:
     fingers: [thumb]
     coupled:
       - {joint: sih/thumb_distal, multiplier: 1.0, offset: 0.0}
+    glove: {readings: [thumb/2, thumb/3], range: 2.20}
   thumb_opposition:
     joint: sih/thumb_opposition
     limits: [0.0, 1.5708]
@@ -35,6 +38,7 @@ channels:
     effort: 1.5
     fingers: [thumb]
     coupled: []
+    glove: {readings: [thumb/0], range: 1.00, upper_pose: thumb_opposed}
   index:
     joint: sih/index
     limits: [0.0, 1.5708]
@@ -43,6 +47,7 @@ channels:
     fingers: [index]
     coupled:
       - {joint: sih/index_distal, multiplier: 1.0, offset: 0.0}
+    glove: {readings: [index/1, index/2, index/3], range: 4.20}
   middle:
     joint: sih/middle
     limits: [0.0, 1.5708]
@@ -51,6 +56,7 @@ channels:
     fingers: [middle]
     coupled:
       - {joint: sih/middle_distal, multiplier: 1.0, offset: 0.0}
+    glove: {readings: [middle/1, middle/2, middle/3], range: 4.20}
   ring_pinky:
     joint: sih/ring_pinky
     limits: [0.0, 1.5708]
@@ -61,3 +67,4 @@ channels:
       - {joint: sih/ring_distal, multiplier: 1.0, offset: 0.0}
       - {joint: sih/pinky_proximal, multiplier: 1.0, offset: 0.0}
       - {joint: sih/pinky_distal, multiplier: 1.0, offset: 0.0}
+    glove: {readings: [ring/1, ring/2, ring/3, pinky/1, pinky/2, pinky/3], range: 8.40}

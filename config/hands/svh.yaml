@@ -14,6 +14,13 @@
 #             not those of `fingers`; [] for none.
 #   coupled:  the joints that follow it (URDF <mimic>): q = multiplier * q_channel + offset
 #             [rad]. Their limits are the channel's limits mapped through that line.
+#   glove:    the operator's glove readings the channel follows (control::HandMapping):
+#             readings: <finger>/<joint> (joint 0 abduction, thumb: opposition; 1..3 flexion from
+#             proximal to distal), summed into u; range: u's nominal span [rad] between the
+#             calibration poses lower_pose (default open) and upper_pose (default fist), which map
+#             to the lower and upper limit; the uncalibrated gain is (upper - lower) / range.
+#             Nominal spans of the operator's joints: MCP flexion 1.40 (80 deg), PIP + DIP 2.80,
+#             thumb MCP + IP 2.20, thumb opposition 1.00, pinky abduction 0.35.
 # Each actuated URDF joint is named after its channel. Finger joints: <finger>_spread
 # (abduction), <finger>_proximal or the channel name (base joint, MCP), <finger>_distal (middle
 # joint, PIP), <finger>_tip (outer joint, DIP); the thumb has thumb_opposition, thumb_flexion,
@@ -37,6 +44,7 @@ channels:
     coupled:
       - {joint: svh/thumb_middle, multiplier: 1.01511, offset: 0.0}
       - {joint: svh/thumb_distal, multiplier: 1.44889, offset: 0.0}
+    glove: {readings: [thumb/2, thumb/3], range: 2.20}
   thumb_opposition:
     joint: svh/thumb_opposition
     limits: [0.0, 0.9879]
@@ -45,6 +53,7 @@ channels:
     fingers: [thumb]
     coupled:
       - {joint: svh/palm_cup, multiplier: 1.0, offset: 0.0}
+    glove: {readings: [thumb/0], range: 1.00, upper_pose: thumb_opposed}
   index_distal:
     joint: svh/index_distal
     limits: [0.0, 1.334]
@@ -53,6 +62,7 @@ channels:
     fingers: [index]
     coupled:
       - {joint: svh/index_tip, multiplier: 1.045, offset: 0.0}
+    glove: {readings: [index/2, index/3], range: 2.80}
   index_proximal:
     joint: svh/index_proximal
     limits: [0.0, 0.798]
@@ -60,6 +70,7 @@ channels:
     effort: 0.5
     fingers: [index]
     coupled: []
+    glove: {readings: [index/1], range: 1.40}
   middle_distal:
     joint: svh/middle_distal
     limits: [0.0, 1.334]
@@ -68,6 +79,7 @@ channels:
     fingers: [middle]
     coupled:
       - {joint: svh/middle_tip, multiplier: 1.0454, offset: 0.0}
+    glove: {readings: [middle/2, middle/3], range: 2.80}
   middle_proximal:
     joint: svh/middle_proximal
     limits: [0.0, 0.798]
@@ -75,6 +87,7 @@ channels:
     effort: 0.5
     fingers: [middle]
     coupled: []
+    glove: {readings: [middle/1], range: 1.40}
   ring:
     joint: svh/ring
     limits: [0.0, 0.98]
@@ -84,6 +97,7 @@ channels:
     coupled:
       - {joint: svh/ring_distal, multiplier: 1.3588, offset: 0.0}
       - {joint: svh/ring_tip, multiplier: 1.42093, offset: 0.0}
+    glove: {readings: [ring/1, ring/2, ring/3], range: 4.20}
   pinky:
     joint: svh/pinky
     limits: [0.0, 0.98]
@@ -93,6 +107,7 @@ channels:
     coupled:
       - {joint: svh/pinky_distal, multiplier: 1.3588, offset: 0.0}
       - {joint: svh/pinky_tip, multiplier: 1.42307, offset: 0.0}
+    glove: {readings: [pinky/1, pinky/2, pinky/3], range: 4.20}
   finger_spread:
     joint: svh/finger_spread
     limits: [0.0, 0.5829]
@@ -106,3 +121,4 @@ channels:
     coupled:
       - {joint: svh/index_spread, multiplier: 0.5, offset: 0.0}
       - {joint: svh/ring_spread, multiplier: 0.5, offset: 0.0}
+    glove: {readings: [pinky/0], range: 0.35, lower_pose: fist, upper_pose: open}

@@ -12,6 +12,7 @@
 #include "allocation_counter.h"
 #include "avatar_telemanip/control/avatar_hand_controller.h"
 #include "avatar_telemanip/control/operator_hand_controller.h"
+#include "hand_mappings.h"
 
 namespace avatar_telemanip {
 namespace control {
@@ -50,7 +51,7 @@ struct FakeHand {
 
 class AvatarHandControllerTest : public ::testing::Test {
  protected:
-  AvatarHandControllerTest() : controller(HandMapping::defaultSvh()), hand(controller.channels()) {}
+  AvatarHandControllerTest() : controller(svhMapping()), hand(controller.channels()) {}
 
   // One tick at time now_ns; the fingers then reach their targets (a perfect servo).
   const Eigen::VectorXd& tick(bool follow = true) {
@@ -69,7 +70,7 @@ class AvatarHandControllerTest : public ::testing::Test {
 };
 
 TEST_F(AvatarHandControllerTest, FistClosesAndOpenGloveOpensTheSvhAsTheMappingSays) {
-  const HandMapping svh = HandMapping::defaultSvh();
+  const HandMapping svh = svhMapping();
   EXPECT_EQ(controller.state(), AvatarHandState::kWaiting);
   send(gloveAt(1.0));
   const Eigen::VectorXd closed = tick();
@@ -180,7 +181,7 @@ TEST_F(AvatarHandControllerTest, TheFutureIsJudgedFromTheSamplesReceiptWhenThatI
 }
 
 TEST_F(AvatarHandControllerTest, CommunicationLossAfter100msHoldsWhereTheHandIsAndReleasesBrakes) {
-  const HandMapping svh = HandMapping::defaultSvh();
+  const HandMapping svh = svhMapping();
   const int index = svh.channelIndex("index_distal");
   send(gloveAt(0.6));
   tick();
@@ -278,7 +279,7 @@ TEST_F(AvatarHandControllerTest, BrakesSwitchWithHysteresisPerFingerFromTheirCha
   AvatarHandParameters p;
   p.brake_on_current_a = {{0.6, 0.3, 0.3, 0.3, 0.3}};  // the thumb motor is stronger
   p.brake_off_current_a = {{0.4, 0.15, 0.15, 0.15, 0.15}};
-  const HandMapping svh = HandMapping::defaultSvh();
+  const HandMapping svh = svhMapping();
   AvatarHandController c(svh, p);
   FakeHand h(c.channels());
   std::int64_t t = now_ns;
@@ -305,7 +306,7 @@ TEST_F(AvatarHandControllerTest, BrakesSwitchWithHysteresisPerFingerFromTheirCha
   // The spread motor switches no brake.
   EXPECT_EQ(step(2.0, "finger_spread"), 0u);
   // SIH: the ring_pinky channel drives both brakes.
-  AvatarHandController sih(HandMapping::defaultSih());
+  AvatarHandController sih(sihMapping());
   FakeHand hs(sih.channels());
   hs.current_a[4] = 0.4;
   sih.submitGlove(sampleOf(gloveAt(0.5), t, 1));
@@ -369,7 +370,7 @@ TEST(AvatarHandParameters, InvalidValuesNameTheParameterAndRange) {
   p.brake_on_current_a[1] = -1.0;
   EXPECT_NE(message(p).find("brake_on_current_a[1]"), std::string::npos);
   p.brake_on_current_a[1] = 0.3;
-  EXPECT_THROW(AvatarHandController(HandMapping::defaultSvh(), std::vector<int>{0, 1}, p),
+  EXPECT_THROW(AvatarHandController(svhMapping(), std::vector<int>{0, 1}, p),
                std::invalid_argument);
 }
 

@@ -29,6 +29,7 @@
 #include "avatar_telemanip/control/operator_hand_controller.h"
 #include "test_avatar_arm_controller_plant.h"
 #include "test_operator_arm_controller_plant.h"
+#include "hand_mappings.h"
 
 namespace avatar_telemanip {
 namespace control {
@@ -1314,8 +1315,8 @@ HandFuzzFigures fuzzAvatarHand(Generator& gen, const HandMapping& mapping, const
 
 TEST(FuzzControllers, HandTargetsStayFiniteWithinChannelLimitsAndBrakesReleaseUnderCorruptedInput) {
   Generator gen(kSeed + 2);
-  const HandFuzzFigures svh = fuzzAvatarHand(gen, HandMapping::defaultSvh(), "SVH");
-  const HandFuzzFigures sih = fuzzAvatarHand(gen, HandMapping::defaultSih(), "SIH");
+  const HandFuzzFigures svh = fuzzAvatarHand(gen, svhMapping(), "SVH");
+  const HandFuzzFigures sih = fuzzAvatarHand(gen, sihMapping(), "SIH");
 
   // Operator side: brake samples, stale, future, reordered, extreme; the glove's clock.
   OperatorHandController controller;

@@ -18,6 +18,7 @@
 #include "avatar_telemanip/plant/inverse_kinematics.h"
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/plant/station_simulator.h"
+#include "hand_mappings.h"
 
 namespace avatar_telemanip {
 namespace plant {
@@ -143,8 +144,11 @@ TEST(HandGrasp, BrakesStopTheHumansFingersAtContactAndTheVaseIsHeldLiftedAndRele
                                                 op.armState(Side::kRight).q};
 
   // --- the hand controllers.
-  const control::HandMapping mapping = control::HandMapping::defaultSvh();
-  ASSERT_EQ(avatar.fingerChannelNames(side), control::HandMapping::svhChannelNames());
+  const control::HandMapping mapping = control::svhMapping();
+  std::vector<std::string> mapped;
+  for (const control::HandChannel& c : mapping.channelList())
+    mapped.push_back(c.name);
+  ASSERT_EQ(avatar.fingerChannelNames(side), mapped);
   control::AvatarHandParameters hand_parameters;
   control::AvatarHandController hand(mapping, hand_parameters);
   control::OperatorHandController glove;
@@ -300,8 +304,8 @@ TEST(HandGrasp, HandFilesAndDefaultMappingsAgreeOnWhichBrakeEachChannelDrives) {
   config.objects.clear();
   StationSimulator sim(config);
   const std::array<std::pair<Side, control::HandMapping>, 2> hands{
-      {{Side::kRight, control::HandMapping::defaultSvh()},
-       {Side::kLeft, control::HandMapping::defaultSih()}}};
+      {{Side::kRight, control::svhMapping()},
+       {Side::kLeft, control::sihMapping()}}};
   for (const auto& [side, mapping] : hands) {
     const auto& names = sim.fingerChannelNames(side);
     const auto& fingers = sim.fingerChannelFingers(side);
@@ -316,7 +320,7 @@ TEST(HandGrasp, HandFilesAndDefaultMappingsAgreeOnWhichBrakeEachChannelDrives) {
       EXPECT_EQ(fingers[c], expected) << ch.name;
     }
   }
-  const control::HandMapping svh = control::HandMapping::defaultSvh();
+  const control::HandMapping svh = control::svhMapping();
   EXPECT_TRUE(sim.fingerChannelFingers(Side::kRight)[svh.channelIndex("finger_spread")].empty());
 }
 

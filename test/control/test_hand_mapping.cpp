@@ -9,6 +9,7 @@
 #include "allocation_counter.h"
 #include "avatar_telemanip/control/finger_brake.h"
 #include "avatar_telemanip/control/hand_mapping.h"
+#include "hand_mappings.h"
 
 namespace avatar_telemanip {
 namespace control {
@@ -49,15 +50,20 @@ Eigen::VectorXd mapOrDie(const HandMapping& mapping, const GloveVector& glove) {
   return targets;
 }
 
-TEST(HandMapping, DefaultsUseTheAgreedChannelNamesAndValidGloveJoints) {
-  const HandMapping svh = HandMapping::defaultSvh();
-  const HandMapping sih = HandMapping::defaultSih();
+TEST(HandMapping, TheDescriptionsGiveTheAgreedChannelNamesAndValidGloveJoints) {
+  const HandMapping svh = svhMapping();
+  const HandMapping sih = sihMapping();
   ASSERT_EQ(svh.channels(), 9);
   ASSERT_EQ(sih.channels(), 5);
+  const std::vector<std::string> svh_names = {
+      "thumb_flexion", "thumb_opposition", "index_distal", "index_proximal", "middle_distal",
+      "middle_proximal", "ring", "pinky", "finger_spread"};
+  const std::vector<std::string> sih_names = {"thumb_flexion", "thumb_opposition", "index",
+                                              "middle", "ring_pinky"};
   for (int i = 0; i < 9; ++i)
-    EXPECT_EQ(svh.channel(i).name, HandMapping::svhChannelNames()[i]);
+    EXPECT_EQ(svh.channel(i).name, svh_names[static_cast<std::size_t>(i)]);
   for (int i = 0; i < 5; ++i)
-    EXPECT_EQ(sih.channel(i).name, HandMapping::sihChannelNames()[i]);
+    EXPECT_EQ(sih.channel(i).name, sih_names[static_cast<std::size_t>(i)]);
   EXPECT_EQ(svh.channelIndex("index_proximal"), 3);
   EXPECT_EQ(sih.channelIndex("ring_pinky"), 4);
   EXPECT_EQ(svh.channelIndex("no_such_joint"), -1);
@@ -69,7 +75,7 @@ TEST(HandMapping, DefaultsUseTheAgreedChannelNamesAndValidGloveJoints) {
 }
 
 TEST(HandMapping, EachChannelFollowsItsGloveJointWithinItsLimits) {
-  for (const HandMapping& mapping : {HandMapping::defaultSvh(), HandMapping::defaultSih()}) {
+  for (const HandMapping& mapping : {svhMapping(), sihMapping()}) {
     for (int c = 0; c < mapping.channels(); ++c) {
       const HandChannel& ch = mapping.channel(c);
       GloveVector glove = GloveVector::Zero();
@@ -102,7 +108,7 @@ TEST(HandMapping, EachChannelFollowsItsGloveJointWithinItsLimits) {
 }
 
 TEST(HandMapping, CalibratedFistClosesAndOpenHandOpensEveryChannel) {
-  for (HandMapping mapping : {HandMapping::defaultSvh(), HandMapping::defaultSih()}) {
+  for (HandMapping mapping : {svhMapping(), sihMapping()}) {
     mapping.calibrate(openHand(), fist(), thumbOpposed());
     const Eigen::VectorXd open = mapOrDie(mapping, openHand().glove_rad);
     const Eigen::VectorXd closed = mapOrDie(mapping, fist().glove_rad);
@@ -134,7 +140,7 @@ TEST(HandMapping, CalibratedFistClosesAndOpenHandOpensEveryChannel) {
 }
 
 TEST(HandMapping, SvhFingerSpreadOpensWithTheOpenHand) {
-  HandMapping svh = HandMapping::defaultSvh();
+  HandMapping svh = svhMapping();
   svh.calibrate(openHand(), fist(), thumbOpposed());
   const int spread = svh.channelIndex("finger_spread");
   EXPECT_EQ(mapOrDie(svh, openHand().glove_rad)[spread], svh.channel(spread).upper_rad);
@@ -142,7 +148,7 @@ TEST(HandMapping, SvhFingerSpreadOpensWithTheOpenHand) {
 }
 
 TEST(HandMapping, BadGloveInputLeavesTheTargetsUntouched) {
-  const HandMapping svh = HandMapping::defaultSvh();
+  const HandMapping svh = svhMapping();
   Eigen::VectorXd targets = Eigen::VectorXd::Constant(9, 0.123);
   GloveVector glove = fist().glove_rad;
   glove[7] = kNaN;
@@ -160,7 +166,7 @@ TEST(HandMapping, BadGloveInputLeavesTheTargetsUntouched) {
 }
 
 TEST(HandMapping, MapAllocatesNothing) {
-  const HandMapping svh = HandMapping::defaultSvh();
+  const HandMapping svh = svhMapping();
   Eigen::Matrix<double, 9, 1> targets;
   const GloveVector glove = fist().glove_rad;
   test::AllocationCounter counter;
@@ -179,28 +185,28 @@ TEST(HandMapping, InvalidChannelsThrowNamingTheChannel) {
     }
     return std::string();
   };
-  std::vector<HandChannel> channels = HandMapping::defaultSih().channelList();
+  std::vector<HandChannel> channels = sihMapping().channelList();
   channels[2].glove_index = 20;
   EXPECT_NE(message(channels).find("channel 'index': glove_index = 20"), std::string::npos);
-  channels = HandMapping::defaultSih().channelList();
+  channels = sihMapping().channelList();
   channels[3].upper_rad = channels[3].lower_rad;
   EXPECT_NE(message(channels).find("channel 'middle': limits"), std::string::npos);
-  channels = HandMapping::defaultSih().channelList();
+  channels = sihMapping().channelList();
   channels[1].name = "thumb_flexion";
   EXPECT_NE(message(channels).find("'thumb_flexion': name used by more"), std::string::npos);
-  channels = HandMapping::defaultSih().channelList();
+  channels = sihMapping().channelList();
   channels[4].extra_glove_terms.emplace_back(-1, 1.0);
   EXPECT_NE(message(channels).find("'ring_pinky': extra glove index -1"), std::string::npos);
-  channels = HandMapping::defaultSih().channelList();
+  channels = sihMapping().channelList();
   channels[0].finger = 5;
   EXPECT_NE(message(channels).find("'thumb_flexion': finger = 5"), std::string::npos);
-  channels = HandMapping::defaultSih().channelList();
+  channels = sihMapping().channelList();
   channels[0].gain = kNaN;
   EXPECT_NE(message(channels).find("gain"), std::string::npos);
 }
 
 TEST(HandMapping, CalibrationRefusesAJointThatDidNotMoveAndChangesNothing) {
-  HandMapping svh = HandMapping::defaultSvh();
+  HandMapping svh = svhMapping();
   HandCalibration lazy_fist = fist();
   lazy_fist.glove_rad[gloveIndex(3, 1)] = openHand().glove_rad[gloveIndex(3, 1)];
   lazy_fist.glove_rad[gloveIndex(3, 2)] = openHand().glove_rad[gloveIndex(3, 2)];
@@ -243,7 +249,7 @@ TEST(FingerBrake, EngagesAboveOnReleasesBelowOffAndHoldsBetween) {
 }
 
 TEST(HandBrakes, EachFingerFollowsTheLargestCurrentOfItsChannels) {
-  const HandMapping svh = HandMapping::defaultSvh();
+  const HandMapping svh = svhMapping();
   HandBrakes brakes(svh, 0.5, 0.3);
   Eigen::VectorXd currents = Eigen::VectorXd::Zero(9);
   currents[svh.channelIndex("index_distal")] = 0.7;      // index presses on the object
@@ -269,7 +275,7 @@ TEST(HandBrakes, EachFingerFollowsTheLargestCurrentOfItsChannels) {
 }
 
 TEST(HandBrakes, SihRingPinkyChannelBrakesBothFingersAndThresholdsArePerFinger) {
-  const HandMapping sih = HandMapping::defaultSih();
+  const HandMapping sih = sihMapping();
   HandBrakes brakes(sih, 1.0, 0.6);
   brakes.setThresholds(0, 2.0, 1.5);  // the thumb motor is stronger
   Eigen::VectorXd currents = Eigen::VectorXd::Zero(5);

@@ -13,10 +13,9 @@
 // `lower_pose` reading maps to lower_rad and its `upper_pose` reading to upper_rad (by default
 // open hand -> lower = open, fist -> upper = closed).
 //
-// Channel names used by the avatar hands (config/hands/*.yaml, the hand nodelets):
-//   Schunk SVH (right, 9): thumb_flexion, thumb_opposition, index_distal, index_proximal,
-//     middle_distal, middle_proximal, ring, pinky, finger_spread
-//   Schunk SIH (left, 5): thumb_flexion, thumb_opposition, index, middle, ring_pinky
+// The avatar hands' channels, their limits and glove inputs are those of their description files
+// (config/hands/svh.yaml: the Schunk SVH, right, 9 channels; config/hands/sih.yaml: the Schunk
+// SIH, left, 5 channels): fromDescription().
 #pragma once
 
 #include <string>
@@ -26,6 +25,7 @@
 #include <Eigen/Core>
 
 #include "avatar_telemanip/control/station_contract.h"
+#include "avatar_telemanip/plant/hand_description.h"
 
 namespace avatar_telemanip {
 namespace control {
@@ -104,13 +104,11 @@ class HandMapping {
                  const HandCalibration& thumb_opposed,
                  double min_span_rad = 0.05);
 
-  /// Schunk SVH (right hand), 9 channels, nominal gains for an uncalibrated glove whose open
-  /// hand reads 0.
-  static HandMapping defaultSvh();
-  /// Schunk SIH (left hand), 5 channels, likewise.
-  static HandMapping defaultSih();
-  static const std::vector<std::string>& svhChannelNames();
-  static const std::vector<std::string>& sihChannelNames();
+  /// The mapping a hand description gives (config/hands/<hand>.yaml, plant::readHandDescription):
+  /// per channel its limits, the glove readings it sums, the nominal span of that sum (the
+  /// uncalibrated gain), its calibration poses and the fingers whose brakes its current
+  /// switches. Throws std::invalid_argument naming a channel the constructor refuses.
+  static HandMapping fromDescription(const plant::HandDescription& hand);
 
  private:
   std::vector<HandChannel> channels_;

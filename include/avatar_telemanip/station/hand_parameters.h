@@ -30,9 +30,15 @@ void loadAvatarHandParameters(const ParameterSource& source, AvatarHandStationPa
 void loadOperatorHandParameters(const ParameterSource& source,
                                 control::OperatorHandParameters& p);
 
-/// The glove-to-hand mapping of an end-effector ("svh" or "sih"), calibrated when the poses are
-/// given. Throws std::invalid_argument for another end-effector.
-control::HandMapping avatarHandMapping(const std::string& end_effector,
+/// <source_dir>/config/hands/<end_effector>.yaml: the end-effector's description file.
+std::string handDescriptionPath(const std::string& source_dir, const std::string& end_effector);
+
+/// The glove-to-hand mapping of an end-effector from its description file
+/// (control::HandMapping::fromDescription), calibrated when the poses are given. Throws
+/// std::invalid_argument for an end-effector without a description file, naming the path, and
+/// for a file that is refused, naming the file, channel and key.
+control::HandMapping avatarHandMapping(const std::string& source_dir,
+                                       const std::string& end_effector,
                                        const AvatarHandStationParameters& p);
 
 }  // namespace station
