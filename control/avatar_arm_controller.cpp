@@ -466,6 +466,23 @@ void AvatarArmController::enterFade(const Eigen::Vector3d& position_m,
   ++diagnostics_.fades_started;
 }
 
+bool AvatarArmController::leaveForStaleOrJump(bool fresh, bool conflict) {
+  if (!fresh) {
+    if (!conflict) {
+      ++diagnostics_.command_timeouts;
+    }
+    enterHolding(law_input_.position_m, law_input_.orientation);
+    hold_feedforward_scale_ = feedforward_scale_;
+    return true;
+  }
+  if (command_jumped_) {
+    ++diagnostics_.goal_jumps;
+    enterFade(goal_position_m_, goal_orientation_);
+    return true;
+  }
+  return false;
+}
+
 void AvatarArmController::updateGoal(std::int64_t local_ns, double dt_s) {
   const AvatarArmTuning& tuning = diagnostics_.tuning_applied;
   // A publisher conflict or the station stop holds the arm (neither is a command timeout).
@@ -480,20 +497,9 @@ void AvatarArmController::updateGoal(std::int64_t local_ns, double dt_s) {
       }
       break;
     case AvatarArmState::kFadingIn:
-      if (!fresh) {
-        if (!conflict) {
-          ++diagnostics_.command_timeouts;
-        }
-        enterHolding(law_input_.position_m, law_input_.orientation);
-        hold_feedforward_scale_ = feedforward_scale_;
+      // A jump during a fade would move the goal by s times the jump: start again from here.
+      if (leaveForStaleOrJump(fresh, conflict))
         break;
-      }
-      if (command_jumped_) {
-        // A jump during a fade would move the goal by s times the jump: start again from here.
-        ++diagnostics_.goal_jumps;
-        enterFade(goal_position_m_, goal_orientation_);
-        break;
-      }
       fade_.advance(dt_s, tuning.fade_time_s);
       fade_.interpolate(target_position_m_, target_orientation_, goal_position_m_,
                         goal_orientation_);
@@ -502,19 +508,8 @@ void AvatarArmController::updateGoal(std::int64_t local_ns, double dt_s) {
       }
       break;
     case AvatarArmState::kFollowing:
-      if (!fresh) {
-        if (!conflict) {
-          ++diagnostics_.command_timeouts;
-        }
-        enterHolding(law_input_.position_m, law_input_.orientation);
-        hold_feedforward_scale_ = feedforward_scale_;
+      if (leaveForStaleOrJump(fresh, conflict))  // a jump fades in from the last tick's goal
         break;
-      }
-      if (command_jumped_) {
-        ++diagnostics_.goal_jumps;
-        enterFade(goal_position_m_, goal_orientation_);  // from the goal of the last tick
-        break;
-      }
       goal_position_m_ = target_position_m_;
       goal_orientation_ = target_orientation_;
       break;

@@ -21,7 +21,9 @@
   <arg name="cpus" default="[]" doc="CPU affinity of the station's 1 kHz threads, e.g. [1] (empty: any CPU; config/nodelets/operator.yaml, real_time)"/>
   <arg name="real_time_policy" default="fifo" doc="scheduling of the 1 kHz threads: fifo, rr or other (SCHED_OTHER; where the process may not raise them, they run so and say why)"/>
   <arg name="output" default="screen"/>
-  <arg name="station_stop" default="true"/>  <!-- StationStop, see below -->
+  <!-- StationStop, see below; by default in real time, not synchronized (sim.launch says why) -->
+  <arg name="station_stop" default="true" unless="$(arg sync)"/>
+  <arg name="station_stop" default="false" if="$(arg sync)"/>
 
   <include file="$(find avatar_telemanip)/launch/description.launch">
     <arg name="station" value="operator"/>

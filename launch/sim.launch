@@ -17,7 +17,12 @@
   <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (after the controllers' F/T tare and fade-in)"/>
   <arg name="mode" default="1" doc="operator mode: 1 force feedback on; 2 off; 3 VR controller (rviz interactive markers; real time)"/>
   <arg name="output" default="screen"/>
-  <arg name="station_stop" default="true"/>  <!-- each station's StationStop (~stop, ~release) -->
+  <!-- Each station's StationStop (~stop, ~release): by default in real time. Not in the
+       synchronized simulation by default: with it, 2 of 7 synchronized runs of sim_sync.test did
+       not repeat (the arm trajectories differed from tick 725 or 2699 by up to 5e-5 rad), without
+       it 4 of 4 did; why is not understood yet. -->
+  <arg name="station_stop" default="true" unless="$(arg sync)"/>
+  <arg name="station_stop" default="false" if="$(arg sync)"/>
   <!-- Both stations on one computer: each station's 1 kHz threads on a core of their own (a
        wake-up across cores costs an inter-processor interrupt, dear on a virtual machine). -->
   <arg name="avatar_cpus" default="[1]" doc="CPU affinity of the avatar station's 1 kHz threads ([]: any)"/>

@@ -109,6 +109,10 @@ class StationPlantNodelet : public nodelet::Nodelet {
     std::atomic<int> mode{0};
     std::atomic<int> reflex{0};
     std::atomic<int> last_reflex{0};      // the reason of the latest reflex stop
+    // The robot's one controlling client (as a Franka's FCI takes one): the first publisher of
+    // arm_command and of hand_command; another one's commands and recover calls are refused.
+    SingleSource command_source, hand_command_source;
+    std::atomic<std::uint64_t> recover_refused{0};
     // Its joint or axis, value and limit (stored after the reason; diagnostics reads them once a
     // second, so a second stop within that second can pair one stop's reason with the other's).
     std::atomic<int> last_reflex_joint{-1};
@@ -137,10 +141,14 @@ class StationPlantNodelet : public nodelet::Nodelet {
                                       const std::string& source_dir,
                                       const std::string& name);
   // Callback threads (real time) or the callback queue (synchronized).
-  void onCommand(int side, const ArmCommand::ConstPtr& msg);
-  void onHandCommand(int side, const HandCommand::ConstPtr& msg);
+  void onCommand(int side, const ros::MessageEvent<const ArmCommand>& event);
+  void onHandCommand(int side, const ros::MessageEvent<const HandCommand>& event);
   void onGloveBrakes(int side, const FingerBrakes::ConstPtr& msg);
-  bool onRecover(int side, std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+  bool onRecover(int side, ros::ServiceEvent<std_srvs::Trigger::Request,
+                                              std_srvs::Trigger::Response>& event);
+  /// ~hand_over: every command stream (and, synchronized, every link stream) to its next
+  /// publisher.
+  bool onHandOver(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
   // The drivers hand the inputs to the simulator (a refused finger command is counted).
   void applyTorqueCommand(int side, const TorqueCommand& command);
   void applyFingerCommand(int side, const FingerCommand& command);
@@ -184,7 +192,6 @@ class StationPlantNodelet : public nodelet::Nodelet {
   double syncWallS() const;
   bool syncConnected(std::string& missing) const;
   void onWatchdog(const ros::WallTimerEvent&);
-  bool onSyncHandOver(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
   /// The link streams' one-source rule in diagnostics (refused publishers, hand-overs).
   void diagnoseSyncSources(diagnostic_updater::DiagnosticStatusWrapper& status);
   /// `input` of `side` answered the states of `tick`: the next tick may be due.
@@ -230,7 +237,7 @@ class StationPlantNodelet : public nodelet::Nodelet {
   std::atomic<std::uint64_t> ticks_done_{0};
 
   // --- real time -------------------------------------------------------------------------------
-  double overrun_resync_s_ = 0.01;     // [s]
+  double overrun_resync_s_ = 0.002;    // [s]
   double min_answer_time_s_ = 0.0002;  // [s]
   std::atomic<std::uint64_t> overruns_{0};
   // guardedStep(): the simulator failed (for good), and why.
@@ -283,7 +290,8 @@ class StationPlantNodelet : public nodelet::Nodelet {
   boost::shared_ptr<LinkFrame> out_frame_;
   ros::Publisher frame_pub_, clock_pub_;
   ros::Subscriber frame_sub_;
-  ros::ServiceServer sync_hand_over_srv_;  // ~hand_over: every link stream to its next publisher
+  ros::ServiceServer hand_over_srv_;  // ~hand_over (onHandOver)
+  std::uint64_t commands_refused_reported_ = 0;  // diagnostics' 
   std::uint64_t sync_refused_reported_ = 0;  // diagnostics'
   rosgraph_msgs::Clock clock_msg_;
   std::vector<LinkFrame::ConstPtr> remote_frames_;  // ring by tick

@@ -5,7 +5,7 @@
 // where the rest lives and how the threads share the work.
 //
 // Parameters (private): station (avatar | operator), joint_state_rate (100 Hz), overrun_resync
-// (0.01 s, real time), min_answer_time (0.0002 s, real time: a tick that begins sooner after the
+// (0.002 s, real time), min_answer_time (0.0002 s, real time: a tick that begins sooner after the
 // last states were published, the loop catching up on its own lateness, does not count a missing
 // command toward the communication reflex, ArmInterface::excuseMissedCommand), scenario (a name of
 // config/scenarios/*.yaml, "" none: the operator's simulated human follows it, the avatar world
@@ -20,7 +20,11 @@
 //
 // Topics (in the station namespace), per side: <side>/arm_command (in, ArmCommand),
 // <side>/arm_state (ArmState, 1 kHz), <side>/ft_raw (WrenchStamped, 500 Hz, sensor frame),
-// <side>/recover (std_srvs/Trigger); joint_states (arm and finger joints, mimic joints included).
+// <side>/recover (std_srvs/Trigger); as a Franka's FCI takes one controlling client, the first
+// publisher of an arm's arm_command (and of its hand_command) is that arm's client: another
+// one's commands and recover calls are refused, counted and named in diagnostics, however long
+// the client has been silent, until ~hand_over (std_srvs/Trigger) hands every command stream
+// (synchronized: and every link stream) to its next publisher; joint_states (arm and finger joints, mimic joints included).
 // Hands: avatar, per side with a hand: <side>/hand_command (in, HandCommand: channel targets),
 // <side>/hand_state (HandState, 1 kHz: channel positions and motor currents, in the order of
 // config/hands/<hand>.yaml); operator: <side>/glove_state (GloveState, 1 kHz: the 20 glove
@@ -32,8 +36,7 @@
 // (avatar: hand_pose_command, glove_state; operator: feedback, finger_brakes), the controllers'
 // messages to the other station are taken from there (avatar: feedback, finger_brakes; operator:
 // hand_pose_command, glove_state), each stream from its one source (the first publisher seen;
-// another is refused, counted and named in diagnostics), and ~hand_over (std_srvs/Trigger,
-// synchronized mode) hands every stream to its next publisher.
+// another is refused, counted and named in diagnostics) until ~hand_over.
 #include "station_plant.h"
 
 #include <unistd.h>
@@ -246,17 +249,19 @@ void StationPlantNodelet::advertise(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     // Synchronized: a recorder over TCP may lag a few hundred ticks behind a fast run.
     arm.state_pub = nh.advertise<ArmState>(side + "/arm_state", sync_ ? 2000 : 10);
     arm.ft_pub = nh.advertise<geometry_msgs::WrenchStamped>(side + "/ft_raw", 10);
-    arm.command_sub = input_nh.subscribe<ArmCommand>(
-        side + "/arm_command", 10,
-        boost::bind(&StationPlantNodelet::onCommand, this, s, boost::placeholders::_1),
-        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+    const boost::function<void(const ros::MessageEvent<const ArmCommand>&)> on_command =
+        boost::bind(&StationPlantNodelet::onCommand, this, s, boost::placeholders::_1);
+    arm.command_sub = input_nh.subscribe<ArmCommand>(side + "/arm_command", 10, on_command,
+                                                     ros::VoidConstPtr(),
+                                                     ros::TransportHints().tcpNoDelay());
     const plant::Side ps = static_cast<plant::Side>(s);
     if (!simulator_->fingerChannelNames(ps).empty()) {
       arm.hand_state_pub = nh.advertise<HandState>(side + "/hand_state", 10);
+      const boost::function<void(const ros::MessageEvent<const HandCommand>&)> on_hand_command =
+          boost::bind(&StationPlantNodelet::onHandCommand, this, s, boost::placeholders::_1);
       arm.hand_command_sub = input_nh.subscribe<HandCommand>(
-          side + "/hand_command", 10,
-          boost::bind(&StationPlantNodelet::onHandCommand, this, s, boost::placeholders::_1),
-          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+          side + "/hand_command", 10, on_hand_command, ros::VoidConstPtr(),
+          ros::TransportHints().tcpNoDelay());
     }
     if (station_ == "operator") {
       arm.glove_state_pub = nh.advertise<GloveState>(side + "/glove_state", 10);
@@ -265,9 +270,10 @@ void StationPlantNodelet::advertise(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
           boost::bind(&StationPlantNodelet::onGloveBrakes, this, s, boost::placeholders::_1),
           ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
     }
-    arm.recover_srv = nh.advertiseService<std_srvs::Trigger::Request, std_srvs::Trigger::Response>(
-        side + "/recover", boost::bind(&StationPlantNodelet::onRecover, this, s,
-                                       boost::placeholders::_1, boost::placeholders::_2));
+    arm.recover_srv = nh.advertiseService<
+        ros::ServiceEvent<std_srvs::Trigger::Request, std_srvs::Trigger::Response>>(
+        side + "/recover",
+        boost::bind(&StationPlantNodelet::onRecover, this, s, boost::placeholders::_1));
   }
   joint_pub_.init(nh.advertise<sensor_msgs::JointState>("joint_states", 10), 8, joints_prototype_,
                   publishing_, sync_);
@@ -276,6 +282,8 @@ void StationPlantNodelet::advertise(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     objects_pub_.init(nh.advertise<geometry_msgs::PoseArray>("objects", 10), 8, objects_prototype_,
                       publishing_, sync_);
   }
+
+  hand_over_srv_ = pnh.advertiseService("hand_over", &StationPlantNodelet::onHandOver, this);
 
   bool fault_injection = false;
   readOptional(pnh, "fault_injection", fault_injection);
@@ -291,8 +299,29 @@ void StationPlantNodelet::advertise(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
                      {sync_ ? nullptr : &publishing_, sync_});
 }
 
+bool StationPlantNodelet::onHandOver(std_srvs::Trigger::Request&,
+                                     std_srvs::Trigger::Response& res) {
+  for (Arm& arm : arms_) {
+    arm.command_source.handOver();
+    arm.hand_command_source.handOver();
+  }
+  for (SyncSide& ss : sync_sides_) {
+    ss.source_a.handOver();
+    ss.source_b.handOver();
+  }
+  res.success = true;
+  res.message = "the next publisher of each command stream" +
+                std::string(sync_ ? " and each link stream" : "") + " is its source";
+  NODELET_WARN("StationPlant: %s handed over by a hand_over call",
+               sync_ ? "command and link streams" : "command streams");
+  return true;
+}
+
 // --- the inputs ------------------------------------------------------------------------------
-void StationPlantNodelet::onCommand(int side, const ArmCommand::ConstPtr& msg) {
+void StationPlantNodelet::onCommand(int side, const ros::MessageEvent<const ArmCommand>& event) {
+  if (!arms_[side].command_source.admit(event.getPublisherName()))
+    return;  // not the robot's controlling client
+  const ArmCommand::ConstPtr& msg = event.getConstMessage();
   TorqueCommand command;
   command.size = static_cast<int>(msg->tau.size() > static_cast<std::size_t>(kMaxCommandSize)
                                       ? kMaxCommandSize
@@ -308,7 +337,11 @@ void StationPlantNodelet::onCommand(int side, const ArmCommand::ConstPtr& msg) {
   arms_[side].commands->write(command);
 }
 
-void StationPlantNodelet::onHandCommand(int side, const HandCommand::ConstPtr& msg) {
+void StationPlantNodelet::onHandCommand(int side,
+                                        const ros::MessageEvent<const HandCommand>& event) {
+  if (!arms_[side].hand_command_source.admit(event.getPublisherName()))
+    return;  // not the hand's controlling client
+  const HandCommand::ConstPtr& msg = event.getConstMessage();
   FingerCommand command;
   // A longer command is refused as wrong-size by the simulator: keep one value too many.
   command.size = static_cast<int>(std::min<std::size_t>(msg->target_rad.size(), kMaxCommandSize));
@@ -334,10 +367,19 @@ void StationPlantNodelet::onGloveBrakes(int side, const FingerBrakes::ConstPtr& 
   arms_[side].glove_brakes->write(brakes);
 }
 
-bool StationPlantNodelet::onRecover(int side,
-                                    std_srvs::Trigger::Request&,
-                                    std_srvs::Trigger::Response& res) {
+bool StationPlantNodelet::onRecover(
+    int side, ros::ServiceEvent<std_srvs::Trigger::Request, std_srvs::Trigger::Response>& event) {
+  std_srvs::Trigger::Response& res = event.getResponse();
   Arm& arm = arms_[side];
+  const std::string client = arm.command_source.source();
+  if (!client.empty() && event.getCallerName() != client) {
+    // Only the controlling client recovers the robot it commands.
+    arm.recover_refused.fetch_add(1, std::memory_order_relaxed);
+    res.success = false;
+    res.message = "refused: " + event.getCallerName() + " is not the arm's controlling client (" +
+                  client + ")";
+    return true;
+  }
   if (sync_) {
     // The callback queue's one thread owns the simulator: recover between two ticks.
     const bool ok = simulator_->arm(static_cast<plant::Side>(side)).recover();
@@ -397,6 +439,8 @@ void StationPlantNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& 
   const std::uint64_t ticks = ticks_done_.load();
   const double rate_hz = loop_rate_.update(ticks, ros::WallTime::now().toSec());
   bool reflex = false;
+  std::uint64_t intruders = 0;
+  std::string last_intruder;
   for (int s = 0; s < plant::kNumSides; ++s) {
     Arm& arm = arms_[s];
     const std::string side = plant::toString(static_cast<plant::Side>(s));
@@ -430,6 +474,18 @@ void StationPlantNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& 
       arm.reflexes_reported = reflexes;
     }
     status.add(side + " commands received", arm.commands_received.load());
+    const std::uint64_t refused_client =
+        arm.command_source.refused() + arm.hand_command_source.refused();
+    status.add(side + " controlling client", arm.command_source.source());
+    status.add(side + " commands refused (not the controlling client)", refused_client);
+    status.add(side + " recover calls refused (not the controlling client)",
+               arm.recover_refused.load());
+    intruders += refused_client;
+    if (refused_client > 0) {
+      last_intruder = arm.command_source.refused() > 0 ? arm.command_source.lastRefused()
+                                                       : arm.hand_command_source.lastRefused();
+      status.add(side + " last refused client", last_intruder);
+    }
     status.add(side + " commands refused", arm.refused.load());
     status.add(side + " missed ticks", arm.missed.load());
     if (!sync_)
@@ -476,11 +532,22 @@ void StationPlantNodelet::diagnose(diagnostic_updater::DiagnosticStatusWrapper& 
   }
   const bool new_stalls = stalls.missed_ticks > last_diag_stalled_;
   last_diag_stalled_ = stalls.missed_ticks;
+  const bool intruded = intruders > commands_refused_reported_;
+  if (intruded) {
+    NODELET_WARN("StationPlant: refused %llu commands from %s, which is not the arm's controlling "
+                 "client (call ~hand_over to hand the command streams over)",
+                 static_cast<unsigned long long>(intruders - commands_refused_reported_),
+                 last_intruder.c_str());
+  }
+  commands_refused_reported_ = intruders;
   if (failed) {
     status.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
                    std::string("simulator failed, plant stopped: ") + step_failure_what_.data());
   } else if (reflex) {
     status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "an arm is stopped by a reflex");
+  } else if (intruded) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                   "commands from a client that does not control the robot refused");
   } else if (sync_ && new_stalls) {
     status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
                    "synchronized: ticks proceeded without every input");

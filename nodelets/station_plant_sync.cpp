@@ -115,9 +115,6 @@ void StationPlantNodelet::setUpSync(ros::NodeHandle& nh) {
                                        &StationPlantNodelet::onRemoteFrame, this, fast);
   if (publish_clock_)
     clock_pub_ = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
-  sync_hand_over_srv_ =
-      getPrivateNodeHandle().advertiseService("hand_over", &StationPlantNodelet::onSyncHandOver,
-                                              this);
   marker_ = boost::make_shared<QueuedCall>([this]() { onControllersAnswered(); });
   marker2_ = boost::make_shared<QueuedCall>([this]() { onAnswersTaken(); });
   queue_ = nh.getCallbackQueue();
@@ -144,18 +141,6 @@ ros::Subscriber StationPlantNodelet::subscribeOut(
         ((*out_frame_).*valid)[side] = true;
       };
   return nh.subscribe<M>(join(link_ns_, topic), 10, into_open_frame);
-}
-
-bool StationPlantNodelet::onSyncHandOver(std_srvs::Trigger::Request&,
-                                         std_srvs::Trigger::Response& res) {
-  for (SyncSide& ss : sync_sides_) {
-    ss.source_a.handOver();
-    ss.source_b.handOver();
-  }
-  res.success = true;
-  res.message = "the next publisher of each link stream is its source";
-  NODELET_WARN("StationPlant: link streams handed over by a hand_over call");
-  return true;
 }
 
 void StationPlantNodelet::diagnoseSyncSources(diagnostic_updater::DiagnosticStatusWrapper& status) {

@@ -380,6 +380,9 @@ class AvatarArmController {
   void enterHolding(const Eigen::Vector3d& position_m, const Eigen::Quaterniond& orientation);
   void enterFade(const Eigen::Vector3d& position_m, const Eigen::Quaterniond& orientation);
   void updateGoal(std::int64_t local_ns, double dt_s);
+  /// Fading in or following: a stale command (or a conflict) holds, a jump fades in again from
+  /// the last tick's goal; true when either happened.
+  bool leaveForStaleOrJump(bool fresh, bool conflict);
   void differentiateCommand(const Eigen::Vector3d& position_m,
                             const Eigen::Quaterniond& orientation,
                             std::int64_t stamp_ns);
