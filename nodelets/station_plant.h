@@ -237,7 +237,7 @@ class StationPlantNodelet : public nodelet::Nodelet {
   std::atomic<std::uint64_t> ticks_done_{0};
 
   // --- real time -------------------------------------------------------------------------------
-  double overrun_resync_s_ = 0.002;    // [s]
+  double overrun_resync_s_ = 0.01;     // [s]
   double min_answer_time_s_ = 0.0002;  // [s]
   std::atomic<std::uint64_t> overruns_{0};
   // guardedStep(): the simulator failed (for good), and why.

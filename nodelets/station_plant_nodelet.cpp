@@ -5,7 +5,7 @@
 // where the rest lives and how the threads share the work.
 //
 // Parameters (private): station (avatar | operator), joint_state_rate (100 Hz), overrun_resync
-// (0.002 s, real time), min_answer_time (0.0002 s, real time: a tick that begins sooner after the
+// (0.01 s, real time), min_answer_time (0.0002 s, real time: a tick that begins sooner after the
 // last states were published, the loop catching up on its own lateness, does not count a missing
 // command toward the communication reflex, ArmInterface::excuseMissedCommand), scenario (a name of
 // config/scenarios/*.yaml, "" none: the operator's simulated human follows it, the avatar world

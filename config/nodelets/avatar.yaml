@@ -19,10 +19,7 @@ plant:
   station: avatar
   sync: false              # the launch files set it from their sync arg (true: stepped over /clock)
   joint_state_rate: 100.0  # [Hz] joint_states for robot_state_publisher and rviz
-  # [s] a loop further behind than this drops the backlog and goes on from now: the simulated
-  # robot pauses through its simulator's own stall instead of racing through the missed ticks,
-  # whose torques answer states several ticks old (a delay no real robot's loop has).
-  overrun_resync: 0.002
+  overrun_resync: 0.01     # [s] a loop further behind than this drops the backlog
 # Feed-forward of the operator's hand motion (control::AvatarArmParameters): the controller's
 # defaults, the whole twist and acceleration. They are stable with force feedback closed through
 # the operator arm because the fed-back sensor wrench has the hand's own inertial force removed

@@ -19,7 +19,7 @@ plant:
   station: operator
   sync: false              # the launch files set it from their sync arg (true: stepped over /clock)
   joint_state_rate: 100.0  # [Hz]
-  overrun_resync: 0.002    # [s] (avatar.yaml says why)
+  overrun_resync: 0.01     # [s]
 left_arm:
   side: left
   avatar_ns: /avatar       # where the avatar station's topics are
