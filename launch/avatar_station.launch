@@ -12,7 +12,7 @@
   <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (the controllers tare their F/T sensors and fade in first)"/>
   <arg name="scenario" default="" doc="a name of config/scenarios/*.yaml (empty: none): the avatar world holds the objects it places"/>
   <arg name="manager" default="manager"/>
-  <arg name="manager_prefix" default="" doc="launch-prefix of the manager, e.g. 'taskset -c 1 chrt -r 80' (SCHED_RR on a core of its own, as a station computer runs its 1 kHz loops; SCHED_FIFO can hang roscpp's shutdown, README)"/>
+  <arg name="manager_prefix" default="" doc="launch-prefix of the manager, e.g. 'taskset -c 1 chrt -r 80' (SCHED_RR on a core of its own, as a station computer runs its 1 kHz loops; SCHED_FIFO can hang roscpp's shutdown, doc/performance.md)"/>
   <arg name="num_worker_threads" default="4"/>
   <arg name="cpus" default="[]" doc="CPU affinity of the station's 1 kHz threads, e.g. [1] (empty: any CPU; config/nodelets/avatar.yaml, real_time)"/>
   <arg name="real_time_policy" default="fifo" doc="scheduling of the 1 kHz threads: fifo, rr or other (SCHED_OTHER; where the process may not raise them, they run so and say why)"/>

@@ -16,7 +16,7 @@
   <arg name="mode" default="1" doc="operator mode of the user study: 1 force feedback on; 2 force feedback off; 3 VR controller (rviz interactive markers instead of the operator arms and gloves)"/>
   <arg name="vr" value="$(eval arg('mode') == 3)"/>
   <arg name="manager" default="manager"/>
-  <arg name="manager_prefix" default="" doc="launch-prefix of the manager, e.g. 'taskset -c 1 chrt -r 80' (SCHED_RR on a core of its own, as a station computer runs its 1 kHz loops; SCHED_FIFO can hang roscpp's shutdown, README)"/>
+  <arg name="manager_prefix" default="" doc="launch-prefix of the manager, e.g. 'taskset -c 1 chrt -r 80' (SCHED_RR on a core of its own, as a station computer runs its 1 kHz loops; SCHED_FIFO can hang roscpp's shutdown, doc/performance.md)"/>
   <arg name="num_worker_threads" default="4"/>
   <arg name="cpus" default="[]" doc="CPU affinity of the station's 1 kHz threads, e.g. [1] (empty: any CPU; config/nodelets/operator.yaml, real_time)"/>
   <arg name="real_time_policy" default="fifo" doc="scheduling of the 1 kHz threads: fifo, rr or other (SCHED_OTHER; where the process may not raise them, they run so and say why)"/>

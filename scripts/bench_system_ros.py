@@ -244,7 +244,7 @@ def main():
     goal_link_us = 300.0  # loopback p99 goal between managers (issue #9)
     tick_us = 1000.0      # the avatar's 1 kHz tick: a command waits for the next avatar state
     goal_e2e_us = tick_us + goal_link_us
-    goals_cost = {"avatar": 10.0, "operator": 40.0}  # medians, README (isolated benchmarks)
+    goals_cost = {"avatar": 10.0, "operator": 40.0}  # medians, doc/performance.md (isolated benchmarks)
     isolated = {}
     for item in args.isolated:
         kind, _, path = item.partition("=")
@@ -309,7 +309,7 @@ def main():
                          f"{goal:.0f} us")
             ratio = f"{fmt(c['median_of_window_medians_us'] / iso['median_us'], 2)} x alone"
         else:
-            reference = f"goal median {goal:.0f} us (README, the controller alone)"
+            reference = f"goal median {goal:.0f} us (doc/performance.md, the controller alone)"
             ratio = f"{fmt(c['median_of_window_medians_us'] / goal, 2)} x goal"
         print(f"| update cost, {name} ({c['windows']} windows of ~1 s, {c['samples']} ticks, loop "
               f"{fmt(c['loop_rate_hz_median'], 0)} Hz) | median "

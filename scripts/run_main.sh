@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job: set-up and build, then the most complete simulated run the package has, with
-# its report in output/ (see README, "The main job").
+# its report in output/ (see doc/evaluation.md, "The main job").
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 bash "$AT_SOURCE_DIR/scripts/setup.sh"

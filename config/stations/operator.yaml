@@ -61,7 +61,7 @@ mounts:
             home: [0.7796, 0.3135, 0.4368, -2.6226, -1.8945, 1.7895, 1.5613]}
   # Written by the workspace-analysis tool (`bash scripts/workspace.sh --write-preset`): the
   # mount that reaches the most of the 2,959 recorded hand poses of config/workspace/ (2,918,
-  # 98.6 %, against 2,727 for the initial mount; README's workspace table). The base sits
+  # 98.6 %, against 2,727 for the initial mount; doc/evaluation.md, Workspace). The base sits
   # behind, outside and above the operator's shoulder, so the arm reaches the wrist from
   # outside.
   optimised:

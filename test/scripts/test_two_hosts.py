@@ -49,7 +49,7 @@ passed six runs of nine; in one the avatar host's `rosbag record` hung after SIG
 now reindexed, below); after another the operator's manager kept spinning at 92 % of its core
 once told to shut down and outlived the run (roscpp's ros::spin() loops over the disabled
 callback queue during shutdown and, pinned at the same FIFO priority, starves the thread that
-ros::shutdown() joins: README, Performance). SCHED_RR shares the core among equal priorities
+ros::shutdown() joins: doc/performance.md). SCHED_RR shares the core among equal priorities
 and shuts down. In one RR run of three the avatar's fade-in after the link's return took 4.73 s
 instead of 3.0 +- 0.15 s, and began 1.07 s after the return: the link then delivered the
 commands it had buffered during the cut, a second old, and a jump among them restarted the
