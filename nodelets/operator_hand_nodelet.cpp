@@ -7,7 +7,7 @@
 // (0.1), brake_max_age_s (0.1).
 //
 // Topics: <side>/glove_state (in, GloveState from the glove, station namespace),
-// <avatar_ns>/<side>/glove_state (out, the same message, tcp_nodelay),
+// <avatar_ns>/<side>/glove_state (out, the same message; its subscribers ask for tcp_nodelay),
 // <avatar_ns>/<side>/finger_brakes (in, FingerBrakes, tcp_nodelay; one source: the first
 // publisher seen, another one's brake states are refused, counted and named in diagnostics,
 // however long the source has been silent, nodelets/single_source.h), <side>/glove_brakes (out,
