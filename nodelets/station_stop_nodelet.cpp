@@ -1,8 +1,7 @@
-// avatar_telemanip/StationStop: the stop a person can always reach, one per station (a process of
-// its own: the station launch files run it standalone, so it answers while the manager is
-// busy). A stop on either station holds every arm of both; each station holds its own arms from
-// its own service, so a stop works with the link down (the station that is
-// reached stops its own at once, and the other as soon as it hears).
+// avatar_telemanip/StationStop: the stop a person can always reach, one per station (the station
+// launch files run it standalone, a process of its own). A stop on either station holds every arm
+// of both; each station holds its own arms from its own service, so a stop works with the link
+// down (the station that is reached stops its own at once, and the other as soon as it hears).
 //
 // Parameters (private): remote_ns (the other station's namespace; avatar: /operator, operator:
 // /avatar).
