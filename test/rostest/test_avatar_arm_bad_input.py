@@ -156,6 +156,17 @@ class ArmStation(object):
                     self.plant_diagnostics.append((now, values))
 
     # --- queries ------------------------------------------------------------------------------
+    def watch(self, reference, duration_s):
+        """For duration_s: the largest distance of the hand from `reference` and the states seen
+        (sampled every 20 ms)."""
+        worst, states = 0.0, set()
+        end = rospy.get_time() + duration_s
+        while rospy.get_time() < end and not rospy.is_shutdown():
+            worst = max(worst, distance(self.hand_pose(), reference))
+            states.add(self.state())
+            rospy.sleep(0.02)
+        return worst, states
+
     def state(self):
         with self.lock:
             if self.use_feedback:

@@ -11,7 +11,6 @@ every finger if it were taken; phase C a valid closed glove, which does.
  - stale_stamp: the link delivers only old samples, so after the 0.1 s timeout the hand holds
    where it is (the last valid target, since the fingers stood there) and releases the brakes.
 """
-import math
 import sys
 import threading
 import unittest
@@ -35,9 +34,11 @@ def glove(closure):
     return values
 
 
-class AvatarHandBadInput(unittest.TestCase):
-    def setUp(self):
-        self.case = rospy.get_param("~case")
+class HandPlayer(object):
+    """Plays the right SVH hand (a perfect servo whose index motor presses with 0.5 A) and the
+    operator's glove, and records the nodelet's hand commands and finger brakes."""
+
+    def init_player(self):
         self.lock = threading.Lock()
         self.targets = []  # (receipt time [s], targets)
         self.brakes = []   # (receipt time [s], brake list)
@@ -60,26 +61,13 @@ class AvatarHandBadInput(unittest.TestCase):
         with self.lock:
             self.brakes.append((rospy.get_time(), list(msg.brake)))
 
-    def bad_message(self):
-        msg = GloveState()
-        msg.header.stamp = rospy.Time.now()
-        values = glove(1.0)
-        if self.case == "wrong_joint_count":
-            values = values[:19]
-        elif self.case == "nan":
-            values[5] = float("nan")
-        elif self.case == "stale_stamp":
-            msg.header.stamp = rospy.Time.now() - rospy.Duration(1.0)
-        else:
-            self.fail("unknown case %r" % self.case)
-        msg.joints_rad = values
-        return msg
-
     def run_phase(self, duration_s, make_glove):
+        """Plays the hand for duration_s; the glove sends make_glove() (None: silent)."""
         rate = rospy.Rate(RATE_HZ)
         end = rospy.get_time() + duration_s
         while rospy.get_time() < end and not rospy.is_shutdown():
-            self.glove_pub.publish(make_glove())
+            if make_glove is not None:
+                self.glove_pub.publish(make_glove())
             state = HandState()
             state.header.stamp = rospy.Time.now()
             with self.lock:
@@ -97,14 +85,38 @@ class AvatarHandBadInput(unittest.TestCase):
             return msg
         return make
 
-    def test_bad_glove_message_is_rejected_and_the_hand_holds(self):
-        # Wait for the nodelet to answer hand states.
+    def wait_answering(self, closure):
+        """Plays until the nodelet answers hand states (at most 20 s)."""
         deadline = rospy.get_time() + 20.0
         while rospy.get_time() < deadline:
-            self.run_phase(0.1, self.valid(0.5))
+            self.run_phase(0.1, self.valid(closure))
             with self.lock:
                 if self.targets and self.brakes:
-                    break
+                    return
+
+
+class AvatarHandBadInput(HandPlayer, unittest.TestCase):
+    def setUp(self):
+        self.case = rospy.get_param("~case")
+        self.init_player()
+
+    def bad_message(self):
+        msg = GloveState()
+        msg.header.stamp = rospy.Time.now()
+        values = glove(1.0)
+        if self.case == "wrong_joint_count":
+            values = values[:19]
+        elif self.case == "nan":
+            values[5] = float("nan")
+        elif self.case == "stale_stamp":
+            msg.header.stamp = rospy.Time.now() - rospy.Duration(1.0)
+        else:
+            self.fail("unknown case %r" % self.case)
+        msg.joints_rad = values
+        return msg
+
+    def test_bad_glove_message_is_rejected_and_the_hand_holds(self):
+        self.wait_answering(0.5)
         self.run_phase(1.0, self.valid(0.5))
         with self.lock:
             held = self.targets[-1][1]

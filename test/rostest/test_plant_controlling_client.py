@@ -10,8 +10,6 @@ arm keeps following and the hand moves less than 2 mm. A recover call from this 
 client) is refused, naming the caller; the plant's ~hand_over answers.
 """
 import os
-import signal
-import subprocess
 import sys
 import unittest
 
@@ -21,29 +19,11 @@ from avatar_telemanip.msg import AvatarFeedback
 from std_srvs.srv import Trigger
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from test_avatar_arm_bad_input import ArmStation, MAX_HAND_MOTION_M, distance  # noqa: E402
+import impostor  # noqa: E402
+from test_avatar_arm_bad_input import ArmStation, MAX_HAND_MOTION_M  # noqa: E402
 
 PKG = "avatar_telemanip"
 REFUSED_KEY = "right commands refused (not the controlling client)"
-IMPOSTOR = """
-import rospy
-from avatar_telemanip.msg import ArmCommand
-rospy.init_node("impostor")
-pub = rospy.Publisher("/avatar/right/arm_command", ArmCommand, queue_size=10, tcp_nodelay=True)
-rate = rospy.Rate(500)
-tick = 0
-while not rospy.is_shutdown():
-    tick += 1
-    m = ArmCommand()
-    m.header.stamp = rospy.Time.now()
-    m.tick = tick
-    m.tau = [20.0] * 7
-    pub.publish(m)
-    try:
-        rate.sleep()
-    except rospy.ROSInterruptException:
-        break
-"""
 
 
 class PlantControllingClient(unittest.TestCase):
@@ -52,18 +32,7 @@ class PlantControllingClient(unittest.TestCase):
         self.impostor = None
 
     def tearDown(self):
-        if self.impostor is not None and self.impostor.poll() is None:
-            os.killpg(self.impostor.pid, signal.SIGINT)
-            self.impostor.wait()
-
-    def watch(self, reference, duration_s):
-        worst, states = 0.0, set()
-        end = rospy.get_time() + duration_s
-        while rospy.get_time() < end and not rospy.is_shutdown():
-            worst = max(worst, distance(self.station.hand_pose(), reference))
-            states.add(self.station.state())
-            rospy.sleep(0.02)
-        return worst, states
+        impostor.stop(self.impostor)
 
     def refusing(self):
         with self.station.lock:
@@ -73,18 +42,17 @@ class PlantControllingClient(unittest.TestCase):
     def test_only_the_controlling_client_commands_the_robot(self):
         s = self.station
         reference = s.start_following(self)
-        self.impostor = subprocess.Popen(
-            [sys.executable, "-c", IMPOSTOR, "__name:=impostor"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=os.setsid)
+        self.impostor = impostor.start("/avatar/right/arm_command", "avatar_telemanip/ArmCommand",
+                                       500, {"tau": [20.0] * 7})
         deadline = rospy.get_time() + 15.0
         while rospy.get_time() < deadline and not self.refusing():
-            worst, _ = self.watch(reference, 0.1)
+            worst, _ = self.station.watch(reference, 0.1)
             self.assertLess(worst, MAX_HAND_MOTION_M)
         refusing = self.refusing()
         self.assertTrue(refusing, "the plant never refused the impostor's torques")
         self.assertEqual(refusing[-1].get("right last refused client"), "/impostor")
         self.assertEqual(refusing[-1].get("right controlling client"), "/avatar/manager")
-        worst, states = self.watch(reference, 2.0)
+        worst, states = self.station.watch(reference, 2.0)
         print("FIGURE: impostor torques (20 Nm per joint, 500 Hz) to the plant: hand moved %.3f mm "
               "in 2 s (states %s), %s commands refused"
               % (1e3 * worst, sorted(states), self.refusing()[-1].get(REFUSED_KEY)))

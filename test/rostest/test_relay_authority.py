@@ -15,8 +15,6 @@ the relay's input at 100 Hz:
    publisher, the relay) fades in toward its pose: the hand moves more than 5 mm.
 """
 import os
-import signal
-import subprocess
 import sys
 import unittest
 
@@ -27,34 +25,13 @@ from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import Trigger
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import impostor  # noqa: E402
 from test_avatar_arm_bad_input import (ArmStation, BAD_OFFSET_M, MAX_HAND_MOTION_M,  # noqa: E402
-                                       TORSO, distance, offset)
+                                       TORSO, offset)
 
 PKG = "avatar_telemanip"
 COMMAND_TIMEOUT_S = 0.1  # the AvatarArm's (config/nodelets/avatar.yaml)
 RELAY_INPUT = "/operator/link/right/hand_pose_command"
-IMPOSTOR = """
-import rospy
-from avatar_telemanip.msg import HandPoseCommand
-rospy.init_node("impostor")
-pub = rospy.Publisher(%r, HandPoseCommand, queue_size=10, tcp_nodelay=True)
-rate = rospy.Rate(100)
-seq = 0
-while not rospy.is_shutdown():
-    seq += 1
-    m = HandPoseCommand()
-    m.header.stamp = rospy.Time.now()
-    m.header.frame_id = %r
-    m.seq = seq
-    p, o = m.pose_torso_hand.position, m.pose_torso_hand.orientation
-    p.x, p.y, p.z = %r, %r, %r
-    o.x, o.y, o.z, o.w = %r, %r, %r, %r
-    pub.publish(m)
-    try:
-        rate.sleep()
-    except rospy.ROSInterruptException:
-        break
-"""
 
 
 class RelayAuthority(unittest.TestCase):
@@ -69,9 +46,7 @@ class RelayAuthority(unittest.TestCase):
         self.impostor = None
 
     def tearDown(self):
-        if self.impostor is not None and self.impostor.poll() is None:
-            os.killpg(self.impostor.pid, signal.SIGINT)
-            self.impostor.wait()
+        impostor.stop(self.impostor)
 
     def on_diagnostics(self, msg):
         for status in msg.status:
@@ -79,31 +54,21 @@ class RelayAuthority(unittest.TestCase):
                 self.relay.append((rospy.get_time(), status.level,
                                    dict((kv.key, kv.value) for kv in status.values)))
 
-    def watch(self, reference, duration_s):
-        worst = 0.0
-        end = rospy.get_time() + duration_s
-        states = set()
-        while rospy.get_time() < end and not rospy.is_shutdown():
-            worst = max(worst, distance(self.station.hand_pose(), reference))
-            states.add(self.station.state())
-            rospy.sleep(0.02)
-        return worst, states
-
     def test_an_impostor_is_never_followed_through_the_relay(self):
         s = self.station
         reference = s.start_following(self)
         (x, y, z), (qx, qy, qz, qw) = offset(reference, BAD_OFFSET_M)
         # A node of its own (its own caller id), numbering and stamping its commands as an
         # operator would.
-        script = IMPOSTOR % (RELAY_INPUT, TORSO, x, y, z, qx, qy, qz, qw)
-        self.impostor = subprocess.Popen(
-            [sys.executable, "-c", script, "__name:=impostor"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=os.setsid)
+        self.impostor = impostor.start(RELAY_INPUT, "avatar_telemanip/HandPoseCommand", 100, {
+            "header": {"frame_id": TORSO},
+            "pose_torso_hand": {"position": {"x": x, "y": y, "z": z},
+                                "orientation": {"x": qx, "y": qy, "z": qz, "w": qw}}})
         # The impostor's node takes a moment to start and connect: wait for the relay to refuse.
         deadline = rospy.get_time() + 15.0
         while rospy.get_time() < deadline and not any(
                 int(v.get("messages refused (not the source)", "0")) > 0 for _, _, v in self.relay):
-            worst, _ = self.watch(reference, 0.1)
+            worst, _ = self.station.watch(reference, 0.1)
             self.assertLess(worst, MAX_HAND_MOTION_M)
         refusing = [v for _, _, v in self.relay
                     if int(v.get("messages refused (not the source)", "0")) > 0]
@@ -111,7 +76,7 @@ class RelayAuthority(unittest.TestCase):
         self.assertEqual(refusing[-1].get("last refused publisher"), "/impostor")
         self.assertEqual(refusing[-1].get("source"), rospy.get_name())
         s.reset_gap()
-        worst_streaming, states_streaming = self.watch(reference, 2.0)
+        worst_streaming, states_streaming = self.station.watch(reference, 2.0)
         stream_gap_s = s.max_stream_gap_s
         # The arm's own account of the window (why it left following, if it did).
         counters = dict((k, v) for k, v in (s.diagnostics_after(rospy.get_time()) or {}).items()
@@ -119,7 +84,7 @@ class RelayAuthority(unittest.TestCase):
                                  "command timeouts", "commands accepted"))
         # The operator falls silent; the impostor goes on.
         s.pause_stream()
-        worst_silent, states_silent = self.watch(reference, 2.0)
+        worst_silent, states_silent = self.station.watch(reference, 2.0)
         print("FIGURE: impostor through the relay (20 ms): hand moved %.3f mm while the operator "
               "streamed (states %s), %.3f mm with the operator silent 2 s (states %s)"
               % (1e3 * worst_streaming, sorted(states_streaming), 1e3 * worst_silent,
@@ -144,7 +109,7 @@ class RelayAuthority(unittest.TestCase):
         # An explicit hand-over: the impostor is the relay's source now.
         rospy.wait_for_service("/avatar/link_to_avatar/hand_over", timeout=5.0)
         self.assertTrue(rospy.ServiceProxy("/avatar/link_to_avatar/hand_over", Trigger)().success)
-        worst_after, _ = self.watch(reference, 2.0)
+        worst_after, _ = self.station.watch(reference, 2.0)
         print("FIGURE: after ~hand_over the impostor's commands move the hand %.1f mm in 2 s"
               % (1e3 * worst_after))
         self.assertGreater(worst_after, 0.005, "after the hand-over the new source commands")

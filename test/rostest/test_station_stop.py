@@ -30,16 +30,6 @@ PKG = "avatar_telemanip"
 
 
 class StationStop(unittest.TestCase):
-    def watch(self, reference, duration_s):
-        worst = 0.0
-        states = set()
-        end = rospy.get_time() + duration_s
-        while rospy.get_time() < end and not rospy.is_shutdown():
-            worst = max(worst, distance(self.station.hand_pose(), reference))
-            states.add(self.station.state())
-            rospy.sleep(0.02)
-        return worst, states
-
     def test_a_stop_holds_the_arm_until_every_stop_is_released(self):
         self.station = s = ArmStation("right")
         remote = rospy.Publisher("/operator/station_stop_request", Bool, queue_size=1, latch=True)
@@ -56,12 +46,12 @@ class StationStop(unittest.TestCase):
         while s.state() != AvatarFeedback.STATE_HOLDING and rospy.get_time() < stopped_at + 2.0:
             rospy.sleep(0.005)
         held_after = rospy.get_time() - stopped_at
-        worst_stopped, states_stopped = self.watch(reference, 1.5)
+        worst_stopped, states_stopped = self.station.watch(reference, 1.5)
         # The other station's stop stands: a local release does not let the arm go.
         remote.publish(Bool(data=True))
         rospy.sleep(0.3)
         reply = release()
-        worst_remote, states_remote = self.watch(reference, 1.5)
+        worst_remote, states_remote = self.station.watch(reference, 1.5)
         remote.publish(Bool(data=False))
         released_at = rospy.get_time()
         moved = 0.0
