@@ -175,6 +175,7 @@ TEST_F(DeferredPublisherTest, AStreamAddedAfterTheStartIsPublishedThere) {
   for (const std::thread::id& id : sink.threads)
     EXPECT_NE(id, std::this_thread::get_id());
   EXPECT_EQ(second.published(), 1u);
+  thread.stop();  // before the streams it drains go out of scope
 }
 
 TEST_F(DeferredPublisherTest, MoreStreamsThanTheThreadHoldsAreRefusedByName) {
