@@ -61,6 +61,7 @@
 #include "avatar_telemanip/AvatarFeedback.h"
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/nodelets/conversions.h"
+#include "avatar_telemanip/nodelets/controller_threads.h"
 #include "avatar_telemanip/nodelets/deferred_publisher.h"
 #include "avatar_telemanip/nodelets/tare_diagnostics.h"
 #include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
@@ -131,12 +132,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     pose_sub_ = input_nh.subscribe(side_ + "/hand_pose_command", 10,
                                    &AvatarArmNodelet::onPoseCommand, this, fast);
     const std::string who = "AvatarArm " + side_;
-    if (inputs_.threaded()) {  // real time
-      publishing_.start(threads_, ThreadRole::kPublisher, who);
-      threads_.raiseTransportThread(who);
-    }
-    inputs_.start(threads_, ThreadRole::kInputs, who);
-    state_queue_.start(threads_, ThreadRole::kState, who);
+    startControllerThreads(threads_, publishing_, inputs_, state_queue_, who);
 
     reconfigure_ =
         std::make_unique<dynamic_reconfigure::Server<AvatarArmConfig>>(reconfigure_mutex_, pnh);
@@ -145,7 +141,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
 
     diagnostics_.start(nh, getName(), "avatar_" + side_ + "_arm", "avatar " + side_ + " arm",
                        [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); },
-                       {inputs_.threaded() ? &publishing_ : nullptr, false});
+                       controllerDiagnostics(publishing_, inputs_));
 
     recover_caller_.start(nh, side_ + "/recover", "AvatarArm " + side_);
     resume_server_ = pnh.advertiseService("resume", &AvatarArmNodelet::onResume, this);

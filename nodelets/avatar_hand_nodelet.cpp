@@ -49,6 +49,7 @@
 #include "avatar_telemanip/HandCommand.h"
 #include "avatar_telemanip/HandState.h"
 #include "avatar_telemanip/control/avatar_hand_controller.h"
+#include "avatar_telemanip/nodelets/controller_threads.h"
 #include "avatar_telemanip/nodelets/deferred_publisher.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
@@ -115,15 +116,12 @@ class AvatarHandNodelet : public nodelet::Nodelet {
     glove_sub_ =
         input_nh.subscribe(side_ + "/glove_state", 10, &AvatarHandNodelet::onGlove, this, fast);
     const std::string who = "AvatarHand " + side_;
-    if (!direct)
-      publishing_.start(threads_, ThreadRole::kPublisher, who);
-    inputs_.start(threads_, ThreadRole::kInputs, who);
-    state_queue_.start(threads_, ThreadRole::kState, who);
+    startControllerThreads(threads_, publishing_, inputs_, state_queue_, who);
     glove_source_.start(pnh, "glove samples", side_ + "/glove_state", who);
 
     diagnostics_.start(nh, getName(), "avatar_" + side_ + "_hand", "avatar " + side_ + " hand",
                        [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); },
-                       {inputs_.threaded() ? &publishing_ : nullptr, false});
+                       controllerDiagnostics(publishing_, inputs_));
     NODELET_INFO("AvatarHand %s: %s, %d channels, %s", side_.c_str(), hand_.c_str(), channels,
                  calibrated_ ? "calibrated to the operator" : "nominal glove ranges");
   }

@@ -60,6 +60,7 @@
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/OperatorArmConfig.h"
 #include "avatar_telemanip/nodelets/conversions.h"
+#include "avatar_telemanip/nodelets/controller_threads.h"
 #include "avatar_telemanip/nodelets/deferred_publisher.h"
 #include "avatar_telemanip/nodelets/tare_diagnostics.h"
 #include "avatar_telemanip/nodelets/ft_calibration_parameter.h"
@@ -157,12 +158,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     feedback_sub_ =
         input_nh.subscribe(remote + "feedback", 10, &OperatorArmNodelet::onFeedback, this, fast);
     const std::string who = "OperatorArm " + side_;
-    if (!direct) {
-      publishing_.start(threads_, ThreadRole::kPublisher, who);
-      threads_.raiseTransportThread(who);
-    }
-    inputs_.start(threads_, ThreadRole::kInputs, who);
-    state_queue_.start(threads_, ThreadRole::kState, who);
+    startControllerThreads(threads_, publishing_, inputs_, state_queue_, who);
 
     reconfigure_ =
         std::make_unique<dynamic_reconfigure::Server<OperatorArmConfig>>(reconfigure_mutex_, pnh);
@@ -174,7 +170,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     station_stop_sub_ = nh.subscribe("station_stop", 1, &OperatorArmNodelet::onStationStop, this);
     diagnostics_.start(nh, getName(), "operator_" + side_ + "_arm", "operator " + side_ + " arm",
                        [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); },
-                       {inputs_.threaded() ? &publishing_ : nullptr, false});
+                       controllerDiagnostics(publishing_, inputs_));
     NODELET_INFO("OperatorArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
                  side_.c_str(), station_->tare().result().mass_kg);
   }

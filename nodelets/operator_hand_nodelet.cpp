@@ -37,6 +37,7 @@
 #include "avatar_telemanip/FingerBrakes.h"
 #include "avatar_telemanip/GloveState.h"
 #include "avatar_telemanip/control/operator_hand_controller.h"
+#include "avatar_telemanip/nodelets/controller_threads.h"
 #include "avatar_telemanip/nodelets/deferred_publisher.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
@@ -90,15 +91,12 @@ class OperatorHandNodelet : public nodelet::Nodelet {
     brakes_sub_ = input_nh.subscribe(remote + "finger_brakes", 10, &OperatorHandNodelet::onBrakes,
                                      this, fast);
     const std::string who = "OperatorHand " + side_;
-    if (!direct)
-      publishing_.start(threads_, ThreadRole::kPublisher, who);
-    inputs_.start(threads_, ThreadRole::kInputs, who);
-    state_queue_.start(threads_, ThreadRole::kState, who);
+    startControllerThreads(threads_, publishing_, inputs_, state_queue_, who);
     brakes_source_.start(pnh, "brake states", remote + "finger_brakes", who);
 
     diagnostics_.start(nh, getName(), "operator_" + side_ + "_hand", "operator " + side_ + " hand",
                        [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); },
-                       {inputs_.threaded() ? &publishing_ : nullptr, false});
+                       controllerDiagnostics(publishing_, inputs_));
     NODELET_INFO("OperatorHand %s: glove -> %sglove_state, %sfinger_brakes -> glove", side_.c_str(),
                  remote.c_str(), remote.c_str());
   }

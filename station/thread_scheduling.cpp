@@ -15,6 +15,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "avatar_telemanip/plant/enum_names.h"
+
 namespace avatar_telemanip {
 namespace station {
 namespace {
@@ -76,15 +78,12 @@ SchedulingPolicy parseSchedulingPolicy(const std::string& name) {
 }
 
 const char* toString(SchedulingPolicy policy) {
-  switch (policy) {
-    case SchedulingPolicy::kOther:
-      return "SCHED_OTHER";
-    case SchedulingPolicy::kFifo:
-      return "SCHED_FIFO";
-    case SchedulingPolicy::kRoundRobin:
-      return "SCHED_RR";
-  }
-  return "unknown";
+  static constexpr EnumName<SchedulingPolicy> kNames[] = {
+      {SchedulingPolicy::kOther, "SCHED_OTHER"},
+      {SchedulingPolicy::kFifo, "SCHED_FIFO"},
+      {SchedulingPolicy::kRoundRobin, "SCHED_RR"},
+  };
+  return nameOf(policy, kNames);
 }
 
 void ThreadScheduling::check() const {

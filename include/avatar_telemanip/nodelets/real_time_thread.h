@@ -5,10 +5,12 @@
 //   real_time/cpus         [int]               ([]: any CPU) affinity of the station's 1 kHz threads
 //   real_time/lock_memory  bool                (true) mlockall once per process, where unlimited
 //   real_time/priority/<role>  int, 1..98      loop 80 (the plant's loop, as a robot driver's),
+//                                              transport 79 (roscpp's poll thread, below),
+//                                              inputs 79 (each controller's input thread: a
+//                                              command or sample is in its buffer before the
+//                                              next state takes it),
 //                                              state 78 (each controller's robot-state thread),
-//                                              inputs 76 (each controller's input thread),
-//                                              publisher 74 (the deferred publishers' thread),
-//                                              transport 72 (roscpp's poll thread, below)
+//                                              publisher 77 (the deferred publishers' thread)
 //
 // The transport thread: roscpp does every TCP read and write of a process on one poll thread
 // (a message published to the other station is written there, and what arrives from it is read
@@ -47,37 +49,27 @@ namespace nodelets {
 
 enum class ThreadRole { kLoop, kState, kInputs, kPublisher, kTransport };
 
-inline const char* roleKey(ThreadRole role) {
-  switch (role) {
-    case ThreadRole::kLoop:
-      return "loop";
-    case ThreadRole::kState:
-      return "state";
-    case ThreadRole::kInputs:
-      return "inputs";
-    case ThreadRole::kPublisher:
-      return "publisher";
-    case ThreadRole::kTransport:
-      return "transport";
+/// Each role's parameter key and default priority (the shipped config/nodelets/*.yaml's).
+struct ThreadRoleSpec {
+  ThreadRole role;
+  const char* key;
+  int default_priority;
+};
+constexpr ThreadRoleSpec kThreadRoles[] = {
+    {ThreadRole::kLoop, "loop", 80},           {ThreadRole::kState, "state", 78},
+    {ThreadRole::kInputs, "inputs", 79},       {ThreadRole::kPublisher, "publisher", 77},
+    {ThreadRole::kTransport, "transport", 79},
+};
+
+inline const ThreadRoleSpec& roleSpec(ThreadRole role) {
+  for (const ThreadRoleSpec& spec : kThreadRoles) {
+    if (spec.role == role)
+      return spec;
   }
-  return "unknown";
+  return kThreadRoles[0];  // every enumerator is in the table
 }
 
-inline int defaultPriority(ThreadRole role) {
-  switch (role) {
-    case ThreadRole::kLoop:
-      return 80;
-    case ThreadRole::kState:
-      return 78;
-    case ThreadRole::kInputs:
-      return 76;
-    case ThreadRole::kPublisher:
-      return 74;
-    case ThreadRole::kTransport:
-      return 72;
-  }
-  return 1;
-}
+inline const char* roleKey(ThreadRole role) { return roleSpec(role).key; }
 
 /// A thread role's scheduling from the station namespace `station_nh` (throws ParameterError
 /// naming the key).
@@ -93,7 +85,8 @@ inline station::ThreadScheduling readThreadScheduling(const ros::NodeHandle& sta
                          e.what());
   }
   const std::string priority_key = std::string("real_time/priority/") + roleKey(role);
-  s.priority = s.policy == station::SchedulingPolicy::kOther ? 0 : defaultPriority(role);
+  s.priority =
+      s.policy == station::SchedulingPolicy::kOther ? 0 : roleSpec(role).default_priority;
   if (s.policy != station::SchedulingPolicy::kOther)
     readOptional(station_nh, priority_key, s.priority);
   readOptional(station_nh, "real_time/cpus", s.cpus);
@@ -189,6 +182,9 @@ class ThreadPlan {
     }
     lock_memory_ = readLockMemory(station_nh);
   }
+
+  /// Whether read() was given `role`.
+  bool uses(ThreadRole role) const { return used_[index(role)]; }
 
   /// Raises roscpp's poll thread of this process to the scheduling of ThreadRole::kTransport
   /// (read() it first); once per process, the first plan that asks; every plan that asked
