@@ -234,6 +234,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       // The diagnostics thread reads these scalars.
       beta_.store(t.beta, std::memory_order_relaxed);
       ft_share_.store(station_out.ft_share, std::memory_order_relaxed);
+      feedback_fade_.store(t.feedback_fade, std::memory_order_relaxed);
       status_.store(static_cast<int>(out.status), std::memory_order_relaxed);
       feedback_accepted_.store(t.feedback_accepted, std::memory_order_relaxed);
       feedback_rejected_.store(t.feedback_rejected, std::memory_order_relaxed);
@@ -327,6 +328,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     status.add("ticks", ticks);
     status.add("beta", beta_.load());
     status.add("F/T share", ft_share_.load());
+    status.add("feedback fade", feedback_fade_.load());
     status.add("feedback fresh", feedback_fresh_.load());
     status.add("feedback accepted", feedback_accepted_.load());
     status.add("feedback rejected", feedback_rejected_.load());
@@ -400,6 +402,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   station::RateMeter loop_rate_;  // [Hz] robot states between diagnostics reports
   std::atomic<std::uint64_t> ticks_{0};
   std::atomic<double> beta_{1.0};
+  std::atomic<double> feedback_fade_{0.0};  // [0, 1] of the force feedback applied (telemetry)
   std::atomic<double> ft_share_{1.0};  // [0, 1] of the wrist wrench applied (0: sensor stale)
   std::atomic<int> status_{0};
   std::atomic<int> last_feedback_status_{0};

@@ -54,6 +54,7 @@
 #include "avatar_telemanip/LinkFrame.h"
 #include "avatar_telemanip/control/realtime_buffer.h"
 #include "avatar_telemanip/nodelets/deferred_publisher.h"
+#include "avatar_telemanip/nodelets/fixed_rate_schedule.h"
 #include "avatar_telemanip/nodelets/input_queue.h"
 #include "avatar_telemanip/nodelets/message_pool.h"
 #include "avatar_telemanip/nodelets/periodic_diagnostics.h"
@@ -156,6 +157,10 @@ class StationPlantNodelet : public nodelet::Nodelet {
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
   // ~inject_step_failure (only with ~fault_injection true): the next step throws.
   bool onInjectStepFailure(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+  // ~inject_stall (only with ~fault_injection true, real time): the loop thread sleeps
+  // kInjectedStallMs once before its next tick, as a machine that took its core away.
+  bool onInjectStall(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+  static constexpr int kInjectedStallMs = 8;  // below overrun_resync's default 10 ms
 
   /// One simulator step, from the loop thread or the callback queue. An exception from the
   /// simulator (or an injected one) is caught: the plant stops for good (no further step, no
@@ -166,7 +171,10 @@ class StationPlantNodelet : public nodelet::Nodelet {
 
   // --- station_plant_real_time.cpp: the loop thread --------------------------------------------
   void loop();
-  void tick(bool publish_joints, bool publish_objects, bool excuse_missed);
+  /// One tick of the grid point `due`: its states are stamped with the ROS time of `due`, the
+  /// robot's sample time, not with when a late loop got to it.
+  void tick(SteadyClock::time_point due, bool publish_joints, bool publish_objects,
+            bool excuse_missed);
   /// The newest command of each input, handed over by the callback threads.
   void takeRealTimeInputs();
 
@@ -243,9 +251,11 @@ class StationPlantNodelet : public nodelet::Nodelet {
   // guardedStep(): the simulator failed (for good), and why.
   std::atomic<bool> step_failed_{false};
   std::atomic<bool> inject_step_failure_{false};
+  std::atomic<bool> inject_stall_{false};
   std::array<char, 256> step_failure_what_{};
   bool step_failure_logged_ = false;  // the diagnostics thread's
   ros::ServiceServer inject_failure_srv_;
+  ros::ServiceServer inject_stall_srv_;
   std::atomic<std::uint64_t> late_ticks_{0};  // ticks too soon after the last states
   // Written by the loop thread, read by the diagnostics timer: |wake-up interval - 1 ms| and how
   // late sleep_until() returned [ns].

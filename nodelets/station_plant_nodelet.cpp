@@ -291,6 +291,8 @@ void StationPlantNodelet::advertise(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     // For the tests of what follows a simulator failure; off unless asked for.
     inject_failure_srv_ =
         pnh.advertiseService("inject_step_failure", &StationPlantNodelet::onInjectStepFailure, this);
+    inject_stall_srv_ =
+        pnh.advertiseService("inject_stall", &StationPlantNodelet::onInjectStall, this);
   }
 
   // Wall clock in the synchronized mode: a stalled run still reports.
@@ -422,6 +424,14 @@ bool StationPlantNodelet::onInjectStepFailure(std_srvs::Trigger::Request&,
   inject_step_failure_.store(true);
   res.success = true;
   res.message = "the next simulator step throws";
+  return true;
+}
+
+bool StationPlantNodelet::onInjectStall(std_srvs::Trigger::Request&,
+                                        std_srvs::Trigger::Response& res) {
+  inject_stall_.store(true);
+  res.success = true;
+  res.message = "the loop sleeps " + std::to_string(kInjectedStallMs) + " ms before its next tick";
   return true;
 }
 

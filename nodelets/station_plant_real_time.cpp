@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 
 #include "avatar_telemanip/nodelets/fixed_rate_schedule.h"
 
@@ -32,14 +33,17 @@ void StationPlantNodelet::loop() {
     // Catching up, this tick follows the last states too soon for any controller to answer
     // them: a missing command is this loop's lateness, not the controller's.
     const bool excuse = wake - published < min_answer;
-    tick(ticks % joint_state_every_ == 0, ticks % objects_every_ == 0, excuse);
+    tick(schedule.target(), ticks % joint_state_every_ == 0, ticks % objects_every_ == 0, excuse);
     published = SteadyClock::now();
     tick_cost_.record(std::chrono::duration_cast<std::chrono::nanoseconds>(published - wake).count());
     ++ticks;
   }
 }
 
-void StationPlantNodelet::tick(bool publish_joints, bool publish_objects, bool excuse_missed) {
+void StationPlantNodelet::tick(SteadyClock::time_point due, bool publish_joints,
+                               bool publish_objects, bool excuse_missed) {
+  if (inject_stall_.exchange(false))
+    std::this_thread::sleep_for(std::chrono::milliseconds(kInjectedStallMs));
   takeRealTimeInputs();
   if (excuse_missed) {
     late_ticks_.fetch_add(1, std::memory_order_relaxed);
@@ -48,7 +52,15 @@ void StationPlantNodelet::tick(bool publish_joints, bool publish_objects, bool e
   }
   if (!guardedStep())
     return;
-  publishState(ros::Time::now(), publish_joints, publish_objects);
+  // The sample time of this tick's state is its grid point: the ticks a late loop runs back to
+  // back each stand for 1 ms of the robot. Stamped when they ran (microseconds apart), they made
+  // the controllers differentiate over microseconds: the operator's pose commands after a stall
+  // of its plant came 0.1 ms apart for 1 ms of hand motion each, and the avatar's feed-forward of
+  // their velocity and acceleration stopped its wrist on the velocity reflex.
+  const ros::Time now = ros::Time::now();
+  const double late_s = std::chrono::duration<double>(SteadyClock::now() - due).count();
+  publishState(late_s > 0.0 && late_s < now.toSec() ? now - ros::Duration(late_s) : now,
+               publish_joints, publish_objects);
 }
 
 bool StationPlantNodelet::guardedStep() {

@@ -125,6 +125,46 @@ def manager_memory(names):
     return out
 
 
+def machine_counters():
+    """(context switches, busy jiffies, all jiffies) of the whole machine since boot (/proc/stat)."""
+    ctxt, busy, total = 0, 0, 0
+    with open("/proc/stat") as f:
+        for line in f:
+            fields = line.split()
+            if fields[0] == "ctxt":
+                ctxt = int(fields[1])
+            elif fields[0] == "cpu":
+                values = [int(x) for x in fields[1:11]]
+                total = sum(values)
+                busy = total - values[3] - values[4]  # idle, iowait
+    return ctxt, busy, total
+
+
+def process_counters(pid):
+    """(context switches, voluntary ones, CPU seconds) summed over the threads of pid."""
+    switches, voluntary, cpu_s = 0, 0, 0.0
+    tick = os.sysconf("SC_CLK_TCK")
+    try:
+        for tid in os.listdir(f"/proc/{pid}/task"):
+            try:
+                with open(f"/proc/{pid}/task/{tid}/status") as f:
+                    for line in f:
+                        if line.startswith("voluntary_ctxt_switches"):
+                            n = int(line.split()[1])
+                            switches += n
+                            voluntary += n
+                        elif line.startswith("nonvoluntary_ctxt_switches"):
+                            switches += int(line.split()[1])
+                with open(f"/proc/{pid}/task/{tid}/stat") as f:
+                    fields = f.read().rsplit(")", 1)[1].split()
+                    cpu_s += (int(fields[11]) + int(fields[12])) / tick
+            except OSError:
+                continue  # a thread that ended
+    except OSError:
+        pass
+    return switches, voluntary, cpu_s
+
+
 def loadavg():
     with open("/proc/loadavg") as f:
         return [float(x) for x in f.read().split()[:3]]
@@ -165,9 +205,14 @@ def main():
           f"{args.duration:.0f} s", file=sys.stderr)
     managers = [m for m in args.managers.split(",") if m]
     memory_start = manager_memory(managers + [args.reference_manager])
+    pids = dict((m, memory_start.get(m, {}).get("pid")) for m in managers)
+    counters_start = dict((m, process_counters(p)) for m, p in pids.items() if p)
+    machine_start = machine_counters()
     probe.recording = True
     time.sleep(args.duration)
     probe.recording = False
+    machine_end = machine_counters()
+    counters_end = dict((m, process_counters(p)) for m, p in pids.items() if p)
     time.sleep(0.2)  # callbacks in flight
     memory_end = manager_memory(managers + [args.reference_manager])
     load_after = loadavg()
@@ -379,6 +424,19 @@ def main():
               f"({fmt(100.0 * superseded / max(1, sent), 2)} %) | - | - |")
         print(f"| feedback samples this probe received, {side} (the latency rows' sample) | "
               f"{len(probe.feedback[side])} in {args.duration:.0f} s | 1 kHz | - |")
+    window_s = args.duration
+    for name in managers:
+        if name not in counters_start or name not in counters_end:
+            continue
+        (c0, v0, t0_s), (c1, v1, t1_s) = counters_start[name], counters_end[name]
+        print(f"| context switches, {name} (all its threads, /proc/<pid>/task/*/status) | "
+              f"{fmt((c1 - c0) / window_s, 0)} /s ({fmt((v1 - v0) / window_s, 0)} voluntary), "
+              f"{fmt((c1 - c0) / window_s / 1000.0, 1)} per 1 ms tick; CPU "
+              f"{fmt(100.0 * (t1_s - t0_s) / window_s, 0)} % of one core | - | - |")
+    ctxt = (machine_end[0] - machine_start[0]) / window_s
+    busy = 100.0 * (machine_end[1] - machine_start[1]) / max(1, machine_end[2] - machine_start[2])
+    print(f"| the whole machine ({os.cpu_count()} CPUs, /proc/stat) | {fmt(ctxt, 0)} context "
+          f"switches/s; busy {fmt(busy, 0)} % of all CPUs | - | - |")
     ref = memory_end.get(args.reference_manager, {})
     for name in managers:
         m = memory_end.get(name, {})

@@ -11,10 +11,13 @@ real_time:
   lock_memory: true        # mlockall once per process, where the lock is unlimited
   priority:                # 1..98, below the kernel's own threads at 99
     loop: 80               # the plant's loop (a hardware driver's control thread)
+    # The threads that hand each message on share one priority below the loop's, so that none
+    # preempts another mid-message (graded 79/78/77 they doubled the machine's context switches:
+    # doc/performance.md, Context switches).
     transport: 79          # roscpp's poll thread: every TCP read and write of the process
-    inputs: 79             # commands, F/T samples, feedback: before the next state takes them
-    state: 78              # each controller's robot-state callback
-    publisher: 77          # topics to the other station and telemetry
+    inputs: 79             # commands, F/T samples, feedback
+    state: 79              # each controller's robot-state callback
+    publisher: 79          # topics to the other station and telemetry
 plant:
   station: avatar
   sync: false              # the launch files set it from their sync arg (true: stepped over /clock)

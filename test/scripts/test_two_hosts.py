@@ -27,10 +27,9 @@ so the cut does not hide them):
    feedback stamps; where the recorder fell behind and left a gap of up to MAX_RECORDING_GAP_S
    where the fade ends, the fade's end is known to lie in that gap, and the interval must meet
    the tolerance) and follows again;
- - no joint torque of any of the four arms (arm_command, tick by tick, but for the answers to
-   states in a reflex stop, which the braked robot does not apply) changes faster than
-   MAX_TORQUE_RATE_NM_PER_S over the whole recording, and no arm is in a reflex stop from the cut
-   to the end.
+ - no joint torque of any of the four arms (arm_command, tick by tick) changes faster than
+   MAX_TORQUE_RATE_NM_PER_S over the whole recording, and neither plant counts a reflex stop of
+   any arm from the cut to the end (their diagnostics, which this process reads).
 
 Where the machine does not allow network namespaces (`ip netns add` refused: no CAP_SYS_ADMIN,
 or no `ip`), the test prints that it is skipped and why, and writes its JUnit case as skipped.
@@ -56,7 +55,10 @@ and shuts down. In one RR run of three the avatar's fade-in after the link's ret
 instead of 3.0 +- 0.15 s, and began 1.07 s after the return: the link then delivered the
 commands it had buffered during the cut, a second old, and a jump among them restarted the
 fade. The avatar arm now refuses commands older than max_command_age_s (0.25 s) and fades in
-with the first fresh one, 0.05 s after the return.
+with the first fresh one, 0.05 s after the return. In about one run in six an avatar wrist
+then stopped on its velocity reflex, seconds after the return: the states of a late plant loop's
+catch-up ticks were stamped microseconds apart, and so were the operator's pose commands made
+from them (doc/performance.md, Context switches and stamps); states carry their grid times now.
 
 Usage: /usr/bin/python3 test/scripts/test_two_hosts.py --junit FILE [--build-dir DIR]
        [--scenario NAME] [--scenario-arg ARG] [--keep] [--schedule auto|rr|fifo|default]
@@ -189,49 +191,76 @@ def distance(a, b):
 
 # ------------------------------------------------------------------ live state and recordings
 class Live:
-    """This process's subscriptions (it runs in the avatar namespace): enough to know when both
-    stations teleoperate."""
+    """This process's subscription (it runs in the avatar namespace): /diagnostics alone, about
+    1 Hz per nodelet, enough to know when both stations teleoperate and how many reflex stops each
+    plant counted. The 1 kHz topics are only recorded: each subscriber to them is one more
+    serialisation and TCP write per message in the stations, on the two cores they run on."""
 
     def __init__(self, rospy, msgs):
         self.rospy = rospy
-        self.state = None  # (receipt time, feedback state)
+        self.state = None  # (receipt time, the avatar arm's state name)
         self.following_since = None
-        self.fade = None  # (receipt time, operator feedback_fade)
-        self.labels = None
+        self.fade = None  # (receipt time, the operator arm's feedback fade)
         self.plant_rates = {}  # plant -> lowest loop rate reported [Hz] (first report aside)
-        self.subs = [
-            rospy.Subscriber("/diagnostics", msgs.DiagnosticArray, self.on_diagnostics,
-                             queue_size=50),
-            rospy.Subscriber("/avatar/%s/feedback" % SIDE, msgs.AvatarFeedback, self.on_feedback,
-                             queue_size=100, tcp_nodelay=True),
-            rospy.Subscriber("/operator/%s/telemetry" % SIDE, msgs.Float64MultiArray,
-                             self.on_telemetry, queue_size=10)]
-
-    def on_feedback(self, msg):
-        now = time.time()
-        if msg.state == FOLLOWING and (self.state is None or self.state[1] != FOLLOWING):
-            self.following_since = now
-        self.state = (now, msg.state)
-
-    def on_telemetry(self, msg):
-        if self.labels is None and msg.layout.dim:
-            self.labels = msg.layout.dim[0].label.split(",")
-        if self.labels and "feedback_fade" in self.labels:
-            self.fade = (time.time(), msg.data[self.labels.index("feedback_fade")])
+        self.reflexes = {}  # plant -> [(receipt time, {side: (reflex stops, last reflex)})]
+        self.subs = [rospy.Subscriber("/diagnostics", msgs.DiagnosticArray, self.on_diagnostics,
+                                      queue_size=50)]
 
     def on_diagnostics(self, msg):
+        now = time.time()
         for status in msg.status:
-            if not status.name.endswith("plant: plant"):
-                continue
-            for kv in status.values:
-                if kv.key == "loop rate [Hz]":
-                    try:
-                        rate = float(kv.value)
-                    except ValueError:
-                        continue
-                    if rate > 0.0:  # a plant's first report after its start says 0
-                        name = status.name.split(":")[0]
-                        self.plant_rates[name] = min(rate, self.plant_rates.get(name, rate))
+            name = status.name.split(":")[0]
+            values = dict((kv.key, kv.value) for kv in status.values)
+            if name == "avatar/%s_arm" % SIDE and "state" in values:
+                state = values["state"]
+                if state == "following" and (self.state is None or self.state[1] != state):
+                    self.following_since = now
+                self.state = (now, state)
+            elif name == "operator/%s_arm" % SIDE and "feedback fade" in values:
+                self.fade = (now, float(values["feedback fade"]))
+            elif status.name.endswith("plant: plant"):
+                try:
+                    rate = float(values.get("loop rate [Hz]", "0"))
+                except ValueError:
+                    rate = 0.0
+                if rate > 0.0:  # a plant's first report after its start says 0
+                    self.plant_rates[name] = min(rate, self.plant_rates.get(name, rate))
+                counts = {}
+                for side in ("left", "right"):
+                    if side + " reflex stops" in values:
+                        counts[side] = (int(values[side + " reflex stops"]),
+                                        values.get(side + " last reflex", "?"))
+                if counts:
+                    self.reflexes.setdefault(name, []).append((now, counts))
+
+    def reported_since(self, t):
+        """Whether both plants reported after time t."""
+        return all(any(r > t for r, _ in self.reflexes.get(p, []))
+                   for p in ("avatar/plant", "operator/plant"))
+
+    def reflexes_between(self, t0, t1):
+        """[(plant, side, stops, last reflex)] for each arm whose plant counted more reflex stops
+        in its last report at or before t1 than in its last report before t0; each plant must
+        have reported before t0 and after t1 (else Failed)."""
+        out = []
+        for plant in ("avatar/plant", "operator/plant"):
+            reports = self.reflexes.get(plant, [])
+            before = [c for r, c in reports if r < t0]
+            after = [c for r, c in reports if r > t1]
+            require(before and after, "%s: no diagnostics %s" % (
+                plant, "before the cut" if not before else "after the recording's end"))
+            for side in ("left", "right"):
+                n0 = before[-1].get(side, (0, ""))[0]
+                n1, last = after[0].get(side, (0, ""))
+                if n1 > n0:
+                    out.append((plant, side, n1 - n0, last))
+        return out
+
+    def teleoperating(self):
+        now = time.time()
+        return (self.state is not None and self.fade is not None and now - self.state[0] < 2.5
+                and now - self.fade[0] < 2.5 and self.state[1] == "following"
+                and now - self.following_since >= STEADY_FOLLOWING_S and self.fade[1] >= 1.0)
 
     def real_time_kept(self):
         """(kept, text): both plants reported loop rates of at least MIN_PLANT_RATE_HZ."""
@@ -240,12 +269,6 @@ class Live:
         return (len(rates) >= 2 and min(rates.values()) >= MIN_PLANT_RATE_HZ,
                 "lowest plant loop rates %s (needed: %.0f Hz)" % (text or "none reported",
                                                                  MIN_PLANT_RATE_HZ))
-
-    def teleoperating(self):
-        now = time.time()
-        return (self.state is not None and self.fade is not None and now - self.state[0] < 0.5
-                and now - self.fade[0] < 0.5 and self.state[1] == FOLLOWING
-                and now - self.following_since >= STEADY_FOLLOWING_S and self.fade[1] >= 1.0)
 
 
 def read_bag(path, topics):
@@ -259,8 +282,9 @@ def read_bag(path, topics):
 
 
 # ------------------------------------------------------------------ the assertions
-def check_recordings(case, avatar_bag, operator_bag, chain, t_cut, t_restore):
-    """Every expectation is checked and reported; the failures are raised together."""
+def check_recordings(case, avatar_bag, operator_bag, chain, t_cut, t_restore, reflexes):
+    """Every expectation is checked and reported; the failures are raised together. `reflexes`:
+    the arms whose plant counted reflex stops from the cut to the end (Live.reflexes_between)."""
     failures = []
 
     def expect(condition, text):
@@ -369,16 +393,17 @@ def check_recordings(case, avatar_bag, operator_bag, chain, t_cut, t_restore):
     expect(zero is not None, "the operator's force feedback did not fade out during the cut")
     expect(back is not None, "the operator's force feedback did not come back")
 
-    # Torque rates and reflexes, all four arms.
+    # Torque rates, all four arms; reflexes, all four arms.
     worst = (0.0, "-")
     for bag, station in ((avatar_bag, "avatar"), (operator_bag, "operator")):
         for side in ("left", "right"):
             topic = "/%s/%s/arm_command" % (station, side)
             commands = bag[topic]
             expect(len(commands) > 1000, "too few %s recorded (%d)" % (topic, len(commands)))
-            arm_states = bag["/%s/%s/arm_state" % (station, side)]
             # The answer to a state in a reflex stop is not applied (the brakes hold the arm):
-            # those ticks are counted as reflexes below, not as torque changes.
+            # where that arm's states are recorded, those ticks are not torque changes. Any other
+            # arm that stopped fails below.
+            arm_states = bag.get("/%s/%s/arm_state" % (station, side), [])
             braked = set(int(m.tick) for m in arm_states if m.mode == MODE_REFLEX)
             for a, b in zip(commands, commands[1:]):
                 ticks = int(b.tick) - int(a.tick)
@@ -389,14 +414,13 @@ def check_recordings(case, avatar_bag, operator_bag, chain, t_cut, t_restore):
                 rate = max(abs(x - y) for x, y in zip(a.tau, b.tau)) / (ticks * PERIOD_S)
                 if rate > worst[0]:
                     worst = (rate, "%s at tick %d" % (topic, b.tick))
-            reflex_states = [m for m in arm_states
-                             if m.mode == MODE_REFLEX and stamp(m) >= t_cut]
-            if reflex_states:
-                case.note("/%s/%s/arm_state: reflex stop (reason %d) in %d states, the first at "
-                          "%.3f s after the cut" % (station, side, reflex_states[0].reflex,
-                                                    len(reflex_states),
-                                                    stamp(reflex_states[0]) - t_cut))
-            expect(not reflex_states, "/%s/%s/arm_state reports a reflex stop" % (station, side))
+    for plant, side, stops, last in reflexes:
+        first = next((m for m in avatar_bag.get("/avatar/%s/arm_state" % side, [])
+                      if m.mode == MODE_REFLEX and stamp(m) >= t_cut), None)
+        case.note("%s: %s arm: %d reflex stop(s) from the cut to the end, the last by %s%s"
+                  % (plant, side, stops, last, "" if first is None else
+                     ", the first %.3f s after the cut" % (stamp(first) - t_cut)))
+        expect(False, "%s: the %s arm stopped on a reflex (%s)" % (plant, side, last))
     case.note("largest torque change %.1f Nm/s (%s; limit %.0f Nm/s)"
               % (worst[0], worst[1], MAX_TORQUE_RATE_NM_PER_S))
     expect(worst[0] <= MAX_TORQUE_RATE_NM_PER_S * (1.0 + 1e-9),
@@ -482,11 +506,8 @@ def run_case(build_dir, case, args, work, hosts, procs):
         if path and path not in sys.path:
             sys.path.insert(0, path)
     import rospy
-    from avatar_telemanip.msg import AvatarFeedback
     from diagnostic_msgs.msg import DiagnosticArray
-    from std_msgs.msg import Float64MultiArray
-    msgs = argparse.Namespace(AvatarFeedback=AvatarFeedback, Float64MultiArray=Float64MultiArray,
-                              DiagnosticArray=DiagnosticArray)
+    msgs = argparse.Namespace(DiagnosticArray=DiagnosticArray)
     rospy.init_node("two_hosts_test", disable_signals=True)
     try:
         live = Live(rospy, msgs)
@@ -494,11 +515,14 @@ def run_case(build_dir, case, args, work, hosts, procs):
                 "no /avatar/robot_description:\n" + procs.log("avatar_launch"))
         chain = Chain(rospy.get_param("/avatar/robot_description"), "avatar/torso",
                       "avatar/%s/hand" % SIDE)
+        # What the checks read, and no more: every topic recorded is serialised and sent once
+        # more by the stations, on the two cores they run on. Reflex stops come from the plants'
+        # counters (Live), not from the four arms' states.
         topics = {
-            "avatar": ["/avatar/%s/%s" % (s, t) for s in ("left", "right")
-                       for t in ("arm_state", "arm_command", "feedback")],
-            "operator": ["/operator/%s/%s" % (s, t) for s in ("left", "right")
-                         for t in ("arm_state", "arm_command", "telemetry")],
+            "avatar": ["/avatar/%s/%s" % (SIDE, t) for t in ("arm_state", "feedback")] +
+                      ["/avatar/%s/arm_command" % s for s in ("left", "right")],
+            "operator": ["/operator/%s/telemetry" % SIDE] +
+                        ["/operator/%s/arm_command" % s for s in ("left", "right")],
         }
         bags = {}
         for host in ("avatar", "operator"):
@@ -534,6 +558,9 @@ def run_case(build_dir, case, args, work, hosts, procs):
             "teleoperation did not resume within %.0f s of the link's return (avatar state %s, "
             "operator share %s)" % (RESUME_TIMEOUT_S, live.state, live.fade))
         time.sleep(AFTER_S)
+        t_end = time.time()
+        # The plants' reflex counters as they stood at the end (reported about once a second).
+        wait_for(lambda: live.reported_since(t_end), 5.0)
     finally:
         rospy.signal_shutdown("done")
     for name, p in list(procs.procs):
@@ -560,7 +587,8 @@ def run_case(build_dir, case, args, work, hosts, procs):
         operator_bag["_times_/operator/%s/telemetry" % SIDE] = [
             t.to_sec() for _, _, t in bag.read_messages(topics=["/operator/%s/telemetry" % SIDE])]
     try:
-        check_recordings(case, avatar_bag, operator_bag, chain, t_cut, t_restore)
+        check_recordings(case, avatar_bag, operator_bag, chain, t_cut, t_restore,
+                         live.reflexes_between(t_cut, t_end))
         require(not not_resumed, not_resumed)
     except Failed as e:
         failure = "; ".join(x for x in (not_resumed, str(e)) if x)

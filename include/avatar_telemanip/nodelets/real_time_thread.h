@@ -56,8 +56,8 @@ struct ThreadRoleSpec {
   int default_priority;
 };
 constexpr ThreadRoleSpec kThreadRoles[] = {
-    {ThreadRole::kLoop, "loop", 80},           {ThreadRole::kState, "state", 78},
-    {ThreadRole::kInputs, "inputs", 79},       {ThreadRole::kPublisher, "publisher", 77},
+    {ThreadRole::kLoop, "loop", 80},           {ThreadRole::kState, "state", 79},
+    {ThreadRole::kInputs, "inputs", 79},       {ThreadRole::kPublisher, "publisher", 79},
     {ThreadRole::kTransport, "transport", 79},
 };
 
