@@ -82,10 +82,18 @@ void AvatarArmController::differentiateCommand(const Eigen::Vector3d& position_m
     resetCommandDerivatives();  // a gap: start again from rest
     return;
   }
+  // Commands are the operator robot's ticks, one control period apart at least: stamps closer
+  // than that are not a hand's sample times. A station whose robot caught up after a stall
+  // stamped the ticks it ran back to back a tenth of a tick apart, each a tick of motion on:
+  // differentiated as stamped, ten times the hand's speed and a 1100 Nm task torque
+  // (test_avatar_arm_controller_commands, CommandStamps). The derivatives take one period then.
+  const double dt_derivative_s = std::max(dt_s, parameters_.control_period_s);
+  if (dt_derivative_s > dt_s)
+    ++diagnostics_.command_stamps_too_close;
   Vector6d raw_twist;
-  raw_twist.head<3>() = (position_m - command_position_m_) / dt_s;
+  raw_twist.head<3>() = (position_m - command_position_m_) / dt_derivative_s;
   raw_twist.tail<3>() =
-      CartesianImpedance::orientationError(orientation, command_orientation_) / dt_s;
+      CartesianImpedance::orientationError(orientation, command_orientation_) / dt_derivative_s;
   if (raw_twist.head<3>().norm() > parameters_.max_command_speed_m_per_s ||
       raw_twist.tail<3>().norm() > parameters_.max_command_angular_speed_rad_per_s) {
     // Faster than a hand moves (a step below the jump threshold, a re-targeting publisher):
@@ -102,7 +110,8 @@ void AvatarArmController::differentiateCommand(const Eigen::Vector3d& position_m
   for (int i = 0; i < periods; ++i) {
     command_twist_filter_.update(raw_twist);
   }
-  const Vector6d raw_acceleration = (command_twist_filter_.value() - previous_twist) / dt_s;
+  const Vector6d raw_acceleration =
+      (command_twist_filter_.value() - previous_twist) / dt_derivative_s;
   for (int i = 0; i < periods; ++i) {
     command_acceleration_filter_.update(raw_acceleration);
   }

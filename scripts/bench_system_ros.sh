@@ -16,8 +16,9 @@
 # as a station computer's camera pipelines load it), UNPRIVILEGED (0; 1 runs the launch without
 # CAP_SYS_NICE and CAP_IPC_LOCK and with RLIMIT_RTPRIO 0, as an ordinary user: the nodelets then
 # keep SCHED_OTHER and say so), LAUNCH_ARGS (more sim.launch arguments), AVATAR_PREFIX / OPERATOR_PREFIX (launch-prefix of each station's manager,
-# e.g. 'taskset -c 1 chrt -f 80' / 'taskset -c 0 chrt -f 80'; default none), OUT_DIR (a fresh /tmp folder; the YAML figures and the ROS logs stay
-# there). Runs its own master on a free port.
+# e.g. 'taskset -c 1 chrt -f 80' / 'taskset -c 0 chrt -f 80'; default none), OUT_DIR (a fresh /tmp folder; the YAML figures, the table and the ROS logs stay
+# there), RESULTS_FILE (doc/results_system_ros.md: the table with how it was run; empty: not
+# written). Runs its own master on a free port.
 set -euo pipefail
 # shellcheck disable=SC1091
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
@@ -28,6 +29,7 @@ FOLLOW_TIMEOUT="${FOLLOW_TIMEOUT:-180}"
 OUT_DIR="${OUT_DIR:-$(mktemp -d /tmp/avatar_bench_system_ros.XXXXXX)}"
 AVATAR_PREFIX="${AVATAR_PREFIX:-}"
 OPERATOR_PREFIX="${OPERATOR_PREFIX:-}"
+RESULTS_FILE="${RESULTS_FILE-$AT_SOURCE_DIR/doc/results_system_ros.md}"
 
 if [[ ! -e "$AT_BUILD_DIR/devel/lib/libavatar_telemanip_nodelets.so" ]]; then
   echo "bench_system_ros.sh: $AT_BUILD_DIR has no libavatar_telemanip_nodelets.so; build it first:" >&2
@@ -110,8 +112,22 @@ LAUNCH_PID=$!
 status=0
 python3 "$AT_SOURCE_DIR/scripts/bench_system_ros.py" --duration "$DURATION" \
   --follow-timeout "$FOLLOW_TIMEOUT" --load-before "$LOAD_BEFORE" \
-  --out "$OUT_DIR/figures.yaml" "${ISOLATED_ARGS[@]}" || status=$?
+  --out "$OUT_DIR/figures.yaml" "${ISOLATED_ARGS[@]}" | tee "$OUT_DIR/table.md" || status=$?
 if ((status != 0)); then
   echo "bench_system_ros.sh: the probe failed (see $OUT_DIR/roslaunch.log and $OUT_DIR/log)" >&2
+elif [[ -n "$RESULTS_FILE" ]]; then
+  # The page the docs link to (doc/performance.md); a run replaces it.
+  commit="$(git -C "$AT_SOURCE_DIR" rev-parse --short HEAD 2>/dev/null || echo unknown)"
+  {
+    echo "# The running ROS system in real time"
+    echo
+    echo "Written by \`scripts/bench_system_ros.sh\` on $(date -u +%Y-%m-%d), commit $commit," \
+      "$(nproc) cores: \`sim.launch scenario:=$SCENARIO\` with its defaults, ${DURATION} s while" \
+      "the avatar follows; busy processes ${BUSY:-0}, unprivileged ${UNPRIVILEGED:-0}," \
+      "launch arguments '${LAUNCH_ARGS:-}'; a run replaces this page."
+    echo
+    cat "$OUT_DIR/table.md"
+  } > "$RESULTS_FILE"
+  echo "bench_system_ros.sh: the table is in $RESULTS_FILE" >&2
 fi
 exit "$status"

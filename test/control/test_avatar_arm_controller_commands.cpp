@@ -149,6 +149,64 @@ TEST(CommandStep, AStepFasterThanAHandIsFollowedWithinTheGoalBounds) {
   EXPECT_LT(unbounded.peak_speed_m_per_s, bound);
 }
 
+// The operator's robot stalls 5 ms and then runs the ticks it missed back to back: the commands
+// of those ticks come in one avatar tick, each one tick of hand motion on, stamped as the
+// operator's ticks ran, `stamp_step_ms` apart. Returns the largest task torque [Nm] the
+// controller asks for over the 100 ticks that follow (before the output's clamp and rate limit).
+double peakTorqueAfterACatchUpBurst(double stamp_step_ms, std::uint64_t* too_close = nullptr) {
+  Loop loop("left", [](control::AvatarArmParameters&) {});
+  const Eigen::Isometry3d home = loop.homeInTorso();
+  const Eigen::Quaterniond orientation(home.linear());
+  const double speed_m_per_s = 0.1;
+  const double t_move_s = 4.0;
+  auto at = [&](double t_s) -> Eigen::Vector3d {
+    return home.translation() +
+           Eigen::Vector3d(0.0, speed_m_per_s * std::max(0.0, t_s - t_move_s), 0.0);
+  };
+  std::uint64_t sequence = 0;
+  while (loop.time() < t_move_s + 0.5) {
+    loop.submit(makeCommand(at(loop.time()), orientation, loop.plant().stampNs(), ++sequence));
+    loop.tick(false);
+  }
+  // The stall: no command for 5 ticks, then the six of ticks t0 .. t0 + 5 ms in one tick.
+  const double t0_s = loop.time();
+  const std::int64_t t0_ns = loop.plant().stampNs();
+  for (int i = 0; i < 5; ++i)
+    loop.tick(false);
+  const std::int64_t burst_ns = loop.plant().stampNs() - static_cast<std::int64_t>(5 * stamp_step_ms * 1e6);
+  for (int k = 0; k <= 5; ++k) {
+    const std::int64_t stamp_ns = stamp_step_ms >= 1.0
+                                      ? t0_ns + k * kMs
+                                      : burst_ns + static_cast<std::int64_t>(k * stamp_step_ms * 1e6);
+    loop.submit(makeCommand(at(t0_s + 1e-3 * k), orientation, stamp_ns, ++sequence));
+  }
+  double peak_nm = 0.0;
+  for (int i = 0; i < 100; ++i) {
+    const control::AvatarArmOutput& out = loop.tick(false);
+    EXPECT_EQ(out.state, AvatarArmState::kFollowing);
+    peak_nm = std::max(peak_nm, out.tau_cmd_nm.cwiseAbs().maxCoeff());
+    loop.submit(makeCommand(at(loop.time()), orientation, loop.plant().stampNs(), ++sequence));
+  }
+  if (too_close != nullptr)
+    *too_close = loop.controller().diagnostics().command_stamps_too_close;
+  return peak_nm;
+}
+
+TEST(CommandStamps, CommandsStampedBackToBackAfterAStallAreNotTakenForAFastHand) {
+  const double as_sampled = peakTorqueAfterACatchUpBurst(1.0);
+  std::uint64_t too_close = 0;
+  const double back_to_back = peakTorqueAfterACatchUpBurst(0.1, &too_close);
+  std::printf("FIGURE: the six commands of a 5 ms operator stall in one tick, hand at 0.1 m/s: "
+              "largest task torque %.2f Nm stamped 0.1 ms apart, %.2f Nm stamped 1 ms apart "
+              "(%llu commands stamped under a tick apart)\n",
+              back_to_back, as_sampled, static_cast<unsigned long long>(too_close));
+  EXPECT_EQ(too_close, 5u);
+  // Differentiated as stamped: 1099 Nm. What is left is the burst's first command, stamped 5.5 ms
+  // after the one before for 1 ms of motion, which slows the goal's fed-forward motion for a tick.
+  EXPECT_LT(back_to_back, as_sampled + 5.0)
+      << "commands stamped back to back were differentiated as a hand ten times as fast";
+}
+
 // A link outage of 1 s while the operator's hand moved 5 cm, then the link delivers its buffer
 // (the commands of the outage, 1 ms apart) ten per tick before the fresh ones. The controller
 // takes the newest command of each tick: those older than max_command_age_s (0.25 s) are refused

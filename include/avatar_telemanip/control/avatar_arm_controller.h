@@ -297,6 +297,9 @@ struct AvatarArmDiagnostics {
   bool station_stopped = false;            // the station stop holds the arm
   std::uint64_t commands_clamped = 0;      // commands outside the workspace box
   std::uint64_t commands_superseded = 0;   // taken with a newer one in the same tick
+  /// Commands stamped less than a control period after the one before (differentiated over one
+  /// period).
+  std::uint64_t command_stamps_too_close = 0;
   std::uint64_t commands_overflowed = 0;   // refused by a full queue (ticks stalled)
   bool last_command_clamped = false;       // the latest accepted command was
   std::uint64_t goal_limited_ticks = 0;    // ticks the goal limiter held the goal back
