@@ -160,7 +160,7 @@ class StationPlantNodelet : public nodelet::Nodelet {
   // ~inject_stall (only with ~fault_injection true, real time): the loop thread sleeps
   // kInjectedStallMs once before its next tick, as a machine that took its core away.
   bool onInjectStall(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
-  static constexpr int kInjectedStallMs = 8;  // below overrun_resync's default 10 ms
+  static constexpr int kInjectedStallMs = 5;  // half overrun_resync's default 10 ms
 
   /// One simulator step, from the loop thread or the callback queue. An exception from the
   /// simulator (or an injected one) is caught: the plant stops for good (no further step, no
