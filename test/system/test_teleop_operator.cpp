@@ -270,6 +270,11 @@ TEST(TeleopOperator, PredictionLeadsTheMeasuredAvatarJointsByTheAdded200ms) {
     EXPECT_GT(r->joint_range_rad, 0.3);  // the motion is large enough to align
     EXPECT_EQ(r->avatar_stops, 0u);
     EXPECT_EQ(r->ticks_not_following, 0);
+    // Aligned, the prediction is the avatar's motion, not only as late: a prediction on the other
+    // elbow branch, or one that lags right but swings less, leaves tenths of a radian here
+    // (measured: 0.005 rad at 1 ms each way, 0.014 rad at 100 ms, over a range of 0.68 rad).
+    EXPECT_LT(r->rms_received_rad, 0.03);
+    EXPECT_LT(r->rms_avatar_rad, 0.03);
   }
   EXPECT_NEAR(added_ms, 200.0, 0.2 * 200.0);
   EXPECT_NEAR(delayed.lead_avatar_ms - base.lead_avatar_ms, 100.0, 0.2 * 100.0);
