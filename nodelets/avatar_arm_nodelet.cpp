@@ -72,6 +72,7 @@
 #include "avatar_telemanip/nodelets/recover_caller.h"
 #include "avatar_telemanip/nodelets/robot_contract.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
+#include "avatar_telemanip/nodelets/tuning_in_force.h"
 #include "avatar_telemanip/station/avatar_arm_station.h"
 #include "avatar_telemanip/station/rate_meter.h"
 #include "avatar_telemanip/station/tick_cost_histogram.h"
@@ -256,16 +257,8 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     t.fade_time_s = config.fade_time;
     t.jump_threshold_m = config.jump_threshold_translation;
     t.jump_threshold_rad = config.jump_threshold_rotation;
-    try {
-      station_->setTuning(t);
-      last_config_ = config;
-    } catch (const std::invalid_argument& e) {
-      // The server clamps to the cfg's limits but lets a NaN through: refused here. The server
-      // keeps (and reports) the config the callback leaves, so hand back the tuning in force;
-      // otherwise the refused value would ride along with, and sink, every later change.
-      NODELET_ERROR("AvatarArm %s: tuning refused: %s", side_.c_str(), e.what());
-      config = last_config_;
-    }
+    // The server clamps to the cfg's limits but lets a NaN through: refused by the station.
+    tuning_.apply(config, "AvatarArm " + side_, [&] { station_->setTuning(t); });
   }
 
   // --- diagnostics -----------------------------------------------------------------------
@@ -360,7 +353,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   control::PoseCommand command_scratch_;
 
   boost::recursive_mutex reconfigure_mutex_;
-  AvatarArmConfig last_config_ = AvatarArmConfig::__getDefault__();  // the tuning in force
+  TuningInForce<AvatarArmConfig> tuning_{AvatarArmConfig::__getDefault__()};
   std::unique_ptr<dynamic_reconfigure::Server<AvatarArmConfig>> reconfigure_;
   PeriodicDiagnostics diagnostics_;
   control::AvatarArmDiagnostics diagnostics_snapshot_;

@@ -72,6 +72,7 @@
 #include "avatar_telemanip/nodelets/robot_contract.h"
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
 #include "avatar_telemanip/nodelets/source_rule.h"
+#include "avatar_telemanip/nodelets/tuning_in_force.h"
 #include "avatar_telemanip/station/operator_arm_station.h"
 #include "avatar_telemanip/station/rate_meter.h"
 #include "avatar_telemanip/station/tick_cost_histogram.h"
@@ -302,16 +303,10 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     t.observer_rise_time_s = config.observer_rise_time;
     t.observer_bin = config.observer_bin;
     t.null_space_stiffness_nm_per_rad = config.nullspace_stiffness;
-    try {
+    tuning_.apply(config, "OperatorArm " + side_, [&] {
       station_->submitTuning(t);
       station_->setForceFeedbackEnabled(config.force_feedback);
-      last_config_ = config;
-    } catch (const std::invalid_argument& e) {
-      // The server keeps (and reports) the config the callback leaves: hand back the one in
-      // force, or the refused value would ride along with every later change.
-      NODELET_ERROR("OperatorArm %s: tuning refused: %s", side_.c_str(), e.what());
-      config = last_config_;
-    }
+    });
   }
 
   // --- diagnostics -----------------------------------------------------------------------
@@ -396,7 +391,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   std::atomic<bool> station_stopped_{false};
 
   boost::recursive_mutex reconfigure_mutex_;
-  OperatorArmConfig last_config_ = OperatorArmConfig::__getDefault__();  // the tuning in force
+  TuningInForce<OperatorArmConfig> tuning_{OperatorArmConfig::__getDefault__()};
   std::unique_ptr<dynamic_reconfigure::Server<OperatorArmConfig>> reconfigure_;
   PeriodicDiagnostics diagnostics_;
   station::RateMeter loop_rate_;  // [Hz] robot states between diagnostics reports
