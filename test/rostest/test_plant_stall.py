@@ -15,6 +15,8 @@ the right arm from 0.5 s before the stall to 0.5 s after it:
    stamps, saw a hand moving several times as fast (the operator's pose commands after such a
    stall stopped the avatar's wrist on its velocity reflex).
 """
+import os
+import sys
 import threading
 import unittest
 
@@ -22,6 +24,9 @@ import rospy
 import rostest
 from avatar_telemanip.msg import ArmState
 from std_srvs.srv import Trigger
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import waiting  # noqa: E402
 
 PKG = "avatar_telemanip"
 STALL_S = 0.005
@@ -41,13 +46,7 @@ class PlantStall(unittest.TestCase):
             self.states.append((now, int(msg.tick), msg.header.stamp.to_sec()))
 
     def wait_for(self, condition, timeout_s, what):
-        deadline = rospy.get_time() + timeout_s
-        while rospy.get_time() < deadline and not rospy.is_shutdown():
-            with self.lock:
-                if condition():
-                    return
-            rospy.sleep(0.05)
-        self.fail("timed out after %.0f s waiting for %s" % (timeout_s, what))
+        waiting.wait_for(self, self.lock, condition, timeout_s, what)
 
     def test_catch_up_ticks_keep_their_sample_times(self):
         self.wait_for(lambda: len(self.states) > 2000, 30.0, "2000 arm states")

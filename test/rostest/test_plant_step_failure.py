@@ -10,6 +10,8 @@ diagnostics come, the next simulator step is made to throw (~inject_step_failure
  - the manager survives: the AvatarArm nodelet in it goes on publishing its diagnostics, and the
    plant's diagnostics keep coming.
 """
+import os
+import sys
 import threading
 import unittest
 
@@ -18,6 +20,9 @@ import rostest
 from avatar_telemanip.msg import ArmState
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from std_srvs.srv import Trigger
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import waiting  # noqa: E402
 
 PKG = "avatar_telemanip"
 
@@ -47,13 +52,7 @@ class PlantStepFailure(unittest.TestCase):
                     self.arm.append(now)
 
     def wait_for(self, condition, timeout_s, what):
-        deadline = rospy.get_time() + timeout_s
-        while rospy.get_time() < deadline and not rospy.is_shutdown():
-            with self.lock:
-                if condition():
-                    return
-            rospy.sleep(0.05)
-        self.fail("timed out after %.0f s waiting for %s" % (timeout_s, what))
+        waiting.wait_for(self, self.lock, condition, timeout_s, what)
 
     def test_a_failed_step_stops_the_plant_and_the_manager_survives(self):
         self.wait_for(lambda: len(self.states) > 1000, 30.0, "1000 arm states")

@@ -112,6 +112,22 @@ class Processes:
             self.end(p)
 
 
+def run_cases(junit_path, suite_name, named_checks):
+    """Runs each (name, check) as a Case: check(case) notes what it saw and sets case.failure;
+    an exception it raises is its failure. Writes the JUnit file; the exit status of report()."""
+    cases = []
+    for name, check in named_checks:
+        case = Case(name)
+        cases.append(case)
+        t0 = time.time()
+        try:
+            check(case)
+        except Exception as e:  # reported as the case's failure
+            case.failure = "%s: %s" % (type(e).__name__, e)
+        case.seconds = time.time() - t0
+    return report(junit_path, suite_name, cases)
+
+
 def report(junit_path, suite_name, cases):
     """Writes the JUnit file, prints a line per case; the exit status (1 when a case failed)."""
     write_junit(junit_path, suite_name, cases)

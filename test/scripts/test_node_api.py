@@ -24,10 +24,9 @@ import glob
 import os
 import re
 import sys
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from script_test_support import Case, report  # noqa: E402
+from script_test_support import run_cases  # noqa: E402
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 PAGE = os.path.join(ROOT, "doc", "nodes.md")
@@ -149,18 +148,9 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--junit", required=True)
     args = parser.parse_args()
-    cases = []
-    for name, fn in (("the_check_fires_on_a_made_up_page", self_check),
-                     ("the_node_api_page_lists_what_the_nodelets_read", check_package)):
-        case = Case(name)
-        cases.append(case)
-        t0 = time.time()
-        try:
-            fn(case)
-        except Exception as e:  # reported as the case's failure
-            case.failure = "%s: %s" % (type(e).__name__, e)
-        case.seconds = time.time() - t0
-    return report(args.junit, "node_api", cases)
+    return run_cases(args.junit, "node_api",
+                     [("the_check_fires_on_a_made_up_page", self_check),
+                      ("the_node_api_page_lists_what_the_nodelets_read", check_package)])
 
 
 if __name__ == "__main__":

@@ -22,10 +22,9 @@ import re
 import shlex
 import subprocess
 import sys
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from script_test_support import Case, find_build_dir, report  # noqa: E402
+from script_test_support import find_build_dir, run_cases  # noqa: E402
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 LAYERS = {"plant": ["plant"], "control": ["plant", "control"],
@@ -131,19 +130,11 @@ def main():
     parser.add_argument("--build-dir")
     args = parser.parse_args()
     build_dir = args.build_dir or find_build_dir(args.junit)
-    cases = []
-    for name, fn in [("the_check_sees_ros_and_upward_includes", lambda c: self_check(build_dir, c))] + \
-            [("%s_is_ros_free_and_includes_no_layer_above" % layer,
-              (lambda l: lambda c: check_layer(build_dir, l, c))(layer)) for layer in LAYERS]:
-        case = Case(name)
-        cases.append(case)
-        t0 = time.time()
-        try:
-            fn(case)
-        except Exception as e:  # reported as the case's failure
-            case.failure = "%s: %s" % (type(e).__name__, e)
-        case.seconds = time.time() - t0
-    return report(args.junit, "ros_free_layers", cases)
+    return run_cases(args.junit, "ros_free_layers",
+                     [("the_check_sees_ros_and_upward_includes", lambda c: self_check(build_dir, c))] +
+                     [("%s_is_ros_free_and_includes_no_layer_above" % layer,
+                       (lambda l: lambda c: check_layer(build_dir, l, c))(layer))
+                      for layer in LAYERS])
 
 
 if __name__ == "__main__":
