@@ -297,7 +297,8 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     status.add("goal jumps (fade started again)", d.goal_jumps);
     status.add("commands outside the workspace (clamped)", d.commands_clamped);
     status.add("commands superseded (taken with a newer one in one tick)", d.commands_superseded);
-    status.add("commands stamped under a tick apart (differentiated over a tick)", d.command_stamps_too_close);
+    status.add("commands stamped under a tick apart (differentiated over a tick)",
+               d.command_stamps_too_close);
     status.add("commands lost (queue full: robot ticks stalled)", d.commands_overflowed);
     status.add("clock steps back (command order restarted)", d.clock_steps);
     status.add("command hand-overs", d.hand_overs);

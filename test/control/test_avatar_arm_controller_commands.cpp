@@ -168,17 +168,16 @@ double peakTorqueAfterACatchUpBurst(double stamp_step_ms, std::uint64_t* too_clo
     loop.submit(makeCommand(at(loop.time()), orientation, loop.plant().stampNs(), ++sequence));
     loop.tick(false);
   }
-  // The stall: no command for 5 ticks, then the six of ticks t0 .. t0 + 5 ms in one tick.
+  // The stall: no command for 5 ticks, then the six of ticks t0 .. t0 + 5 ms in one tick, the
+  // last stamped now (1 ms apart: stamped t0 .. t0 + 5 ms, as sampled).
   const double t0_s = loop.time();
-  const std::int64_t t0_ns = loop.plant().stampNs();
   for (int i = 0; i < 5; ++i)
     loop.tick(false);
-  const std::int64_t burst_ns = loop.plant().stampNs() - static_cast<std::int64_t>(5 * stamp_step_ms * 1e6);
+  const std::int64_t now_ns = loop.plant().stampNs();
+  const auto step_ns = static_cast<std::int64_t>(stamp_step_ms * 1e6);
   for (int k = 0; k <= 5; ++k) {
-    const std::int64_t stamp_ns = stamp_step_ms >= 1.0
-                                      ? t0_ns + k * kMs
-                                      : burst_ns + static_cast<std::int64_t>(k * stamp_step_ms * 1e6);
-    loop.submit(makeCommand(at(t0_s + 1e-3 * k), orientation, stamp_ns, ++sequence));
+    loop.submit(
+        makeCommand(at(t0_s + 1e-3 * k), orientation, now_ns - (5 - k) * step_ns, ++sequence));
   }
   double peak_nm = 0.0;
   for (int i = 0; i < 100; ++i) {

@@ -30,8 +30,6 @@ class TuningInForce {
     }
   }
 
-  const Config& inForce() const { return in_force_; }
-
  private:
   Config in_force_;
 };
