@@ -159,7 +159,7 @@ if(CATKIN_ENABLE_TESTING)
       target_include_directories(${name} SYSTEM PRIVATE ${kdl_parser_INCLUDE_DIRS}
         ${orocos_kdl_INCLUDE_DIRS})
       target_link_libraries(${name} avatar_telemanip_${layer} ${kdl_parser_LIBRARIES}
-        ${orocos_kdl_LIBRARIES} GTest::gtest_main)
+        ${orocos_kdl_LIBRARIES} yaml-cpp GTest::gtest_main)
       target_compile_definitions(${name} PRIVATE
         AVATAR_TELEMANIP_URDF_DIR="${AVATAR_TELEMANIP_URDF_OUT}"
         AVATAR_TELEMANIP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

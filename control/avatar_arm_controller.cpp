@@ -327,7 +327,7 @@ const AvatarArmOutput& AvatarArmController::update(const plant::RobotState& stat
 
   applyTuningStep();
   takeCommands(now_ns, local_ns);
-  if (has_command_ && !command_new_) {
+  if (has_command_ && !command_new_ && parameters_.goal_extrapolation) {
     extrapolateCommand(dt_s);
   }
   takeSensorSample();

@@ -11,6 +11,7 @@
   <arg name="rt_link" value="$(eval not arg('sync') and (float(arg('link_delay_ms')) > 0 or float(arg('link_drop')) > 0))"/>
   <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (the controllers tare their F/T sensors and fade in first)"/>
   <arg name="scenario" default="" doc="a name of config/scenarios/*.yaml (empty: none): the avatar world holds the objects it places"/>
+  <arg name="controller" default="" doc="the arm controllers' preset: tuned (the paper's laws with the package's additions) or paper (as published); empty: the station file's (config/stations/avatar.yaml: controller)"/>
   <arg name="manager" default="manager"/>
   <arg name="manager_prefix" default="" doc="launch-prefix of the manager, e.g. 'taskset -c 1 chrt -r 80' (SCHED_RR on a core of its own, as a station computer runs its 1 kHz loops; SCHED_FIFO can hang roscpp's shutdown, doc/performance.md)"/>
   <arg name="num_worker_threads" default="4"/>
@@ -28,6 +29,10 @@
   <group ns="avatar">
     <rosparam command="load" ns="station" file="$(find avatar_telemanip)/config/stations/avatar.yaml"/>
     <rosparam command="load" file="$(find avatar_telemanip)/config/nodelets/avatar.yaml"/>
+    <!-- The controller presets (config/controllers/), the one the arms run chosen by controller -->
+    <rosparam command="load" ns="controllers/paper" file="$(find avatar_telemanip)/config/controllers/paper.yaml"/>
+    <rosparam command="load" ns="controllers/tuned" file="$(find avatar_telemanip)/config/controllers/tuned.yaml"/>
+    <param name="controller" value="$(arg controller)"/>
     <rosparam param="real_time/cpus" subst_value="true">$(arg cpus)</rosparam>
     <param name="real_time/policy" value="$(arg real_time_policy)"/>
     <param name="plant/sync" value="$(arg sync)"/>
@@ -66,9 +71,9 @@
           output="$(arg output)" args="standalone avatar_telemanip/StationStop">
       <param name="remote_ns" value="/operator"/>
     </node>
-    <node pkg="nodelet" type="nodelet" name="left_arm" output="$(arg output)"
+    <node pkg="nodelet" type="nodelet" name="left_arm" output="$(arg output)" clear_params="true"
           args="load avatar_telemanip/AvatarArm $(arg manager)"/>
-    <node pkg="nodelet" type="nodelet" name="right_arm" output="$(arg output)"
+    <node pkg="nodelet" type="nodelet" name="right_arm" output="$(arg output)" clear_params="true"
           args="load avatar_telemanip/AvatarArm $(arg manager)"/>
     <node pkg="nodelet" type="nodelet" name="left_hand" output="$(arg output)"
           args="load avatar_telemanip/AvatarHand $(arg manager)"/>

@@ -15,6 +15,7 @@
   <arg name="mount" default="" doc="arm mount preset: initial or optimised (default: the station file's)"/>
   <arg name="mode" default="1" doc="operator mode of the user study: 1 force feedback on; 2 force feedback off; 3 VR controller (rviz interactive markers instead of the operator arms and gloves)"/>
   <arg name="vr" value="$(eval arg('mode') == 3)"/>
+  <arg name="controller" default="" doc="the arm controllers' preset: tuned (the paper's laws with the package's additions) or paper (as published); empty: the station file's (config/stations/operator.yaml: controller)"/>
   <arg name="manager" default="manager"/>
   <arg name="manager_prefix" default="" doc="launch-prefix of the manager, e.g. 'taskset -c 1 chrt -r 80' (SCHED_RR on a core of its own, as a station computer runs its 1 kHz loops; SCHED_FIFO can hang roscpp's shutdown, doc/performance.md)"/>
   <arg name="num_worker_threads" default="4"/>
@@ -37,6 +38,10 @@
     <rosparam command="load" ns="avatar_station" file="$(find avatar_telemanip)/config/stations/avatar.yaml"/>
     <rosparam command="load" ns="station" file="$(find avatar_telemanip)/config/stations/operator.yaml"/>
     <rosparam command="load" file="$(find avatar_telemanip)/config/nodelets/operator.yaml"/>
+    <!-- The controller presets (config/controllers/), the one the arms run chosen by controller -->
+    <rosparam command="load" ns="controllers/paper" file="$(find avatar_telemanip)/config/controllers/paper.yaml"/>
+    <rosparam command="load" ns="controllers/tuned" file="$(find avatar_telemanip)/config/controllers/tuned.yaml"/>
+    <param name="controller" value="$(arg controller)"/>
     <rosparam param="real_time/cpus" subst_value="true">$(arg cpus)</rosparam>
     <param name="real_time/policy" value="$(arg real_time_policy)"/>
     <param name="plant/sync" value="$(arg sync)"/>
@@ -84,9 +89,9 @@
       <!-- mode 2: the arms' force_feedback (dynamic_reconfigure, cfg/OperatorArm.cfg) starts off -->
       <param if="$(eval arg('mode') == 2)" name="left_arm/force_feedback" value="false"/>
       <param if="$(eval arg('mode') == 2)" name="right_arm/force_feedback" value="false"/>
-      <node pkg="nodelet" type="nodelet" name="left_arm" output="$(arg output)"
+      <node pkg="nodelet" type="nodelet" name="left_arm" output="$(arg output)" clear_params="true"
             args="load avatar_telemanip/OperatorArm $(arg manager)"/>
-      <node pkg="nodelet" type="nodelet" name="right_arm" output="$(arg output)"
+      <node pkg="nodelet" type="nodelet" name="right_arm" output="$(arg output)" clear_params="true"
             args="load avatar_telemanip/OperatorArm $(arg manager)"/>
       <node pkg="nodelet" type="nodelet" name="left_hand" output="$(arg output)"
             args="load avatar_telemanip/OperatorHand $(arg manager)"/>

@@ -16,6 +16,7 @@
   <arg name="scenario" default="" doc="a name of config/scenarios/*.yaml (empty: none): the simulated human follows it, the avatar world holds its objects"/>
   <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (after the controllers' F/T tare and fade-in)"/>
   <arg name="mode" default="1" doc="operator mode: 1 force feedback on; 2 off; 3 VR controller (rviz interactive markers; real time)"/>
+  <arg name="controller" default="" doc="the arm controllers' preset of both stations: tuned or paper (config/controllers/); empty: the station files'"/>
   <arg name="output" default="screen"/>
   <!-- Each station's StationStop (~stop, ~release): by default in real time. Not in the
        synchronized simulation by default: with it, 2 of 7 synchronized runs of sim_sync.test did
@@ -43,6 +44,7 @@
     <arg name="real_time_policy" value="$(arg real_time_policy)"/>
     <arg name="sync_timeout" value="$(arg sync_timeout)"/>
     <arg name="output" value="$(arg output)"/>
+    <arg name="controller" value="$(arg controller)"/>
     <arg name="station_stop" value="$(arg station_stop)"/>
   </include>
   <include file="$(find avatar_telemanip)/launch/operator_station.launch">
@@ -59,6 +61,7 @@
     <arg name="mount" value="$(arg mount)"/>
     <arg name="mode" value="$(arg mode)"/>
     <arg name="output" value="$(arg output)"/>
+    <arg name="controller" value="$(arg controller)"/>
     <arg name="station_stop" value="$(arg station_stop)"/>
   </include>
   <include if="$(arg rviz)" file="$(find avatar_telemanip)/launch/rviz.launch"/>

@@ -4,7 +4,8 @@
 // this nodelet converts messages around it.
 //
 // Parameters: side (private, left | right); the station's robot_description and
-// station/arms/<side>/home (config/stations/avatar.yaml, the null-space posture) in the
+// station/arms/<side>/home (config/stations/avatar.yaml, the null-space posture), controller and
+// controllers/<name>/avatar_arm (the controller preset, nodelets/controller_preset.h) in the
 // nodelet's namespace; private, optional: ft_calibration_file, and the keys
 // station::loadAvatarArmStationParameters reads (ft_tare_samples, reflex_wait_s, ...); the
 // dynamic_reconfigure values of cfg/AvatarArm.cfg.
@@ -61,6 +62,7 @@
 #include "avatar_telemanip/AvatarFeedback.h"
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/nodelets/conversions.h"
+#include "avatar_telemanip/nodelets/controller_preset.h"
 #include "avatar_telemanip/nodelets/controller_threads.h"
 #include "avatar_telemanip/nodelets/deferred_publisher.h"
 #include "avatar_telemanip/nodelets/tare_diagnostics.h"
@@ -101,6 +103,9 @@ class AvatarArmNodelet : public nodelet::Nodelet {
       Vector7d home = Vector7d::Zero();
       readOptionalVector<7>(nh, "station/arms/" + side_ + "/home", home);
       station::AvatarArmStationParameters p;
+      station::loadAvatarArmLawParameters(
+          controllerPresetSection(nh, station::kAvatarArmPresetSection, controller_),
+          p.controller);
       station::loadAvatarArmStationParameters(RosParameterSource(pnh), p);
       // The workspace box (torso frame) of the station file, when it has one.
       const std::string box = "station/arms/" + side_ + "/workspace/";
@@ -148,8 +153,9 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     resume_server_ = pnh.advertiseService("resume", &AvatarArmNodelet::onResume, this);
     hand_over_server_ = pnh.advertiseService("hand_over", &AvatarArmNodelet::onHandOver, this);
     station_stop_sub_ = nh.subscribe("station_stop", 1, &AvatarArmNodelet::onStationStop, this);
-    NODELET_INFO("AvatarArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
-                 side_.c_str(), station_->tare().result().mass_kg);
+    NODELET_INFO("AvatarArm %s: controller %s; taring the F/T sensor (%.2f kg mounted), then "
+                 "answering states",
+                 side_.c_str(), controller_.c_str(), station_->tare().result().mass_kg);
   }
 
   // --- the robot's thread (arm_state) ----------------------------------------------------
@@ -271,6 +277,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     const control::AvatarArmDiagnostics& d = diagnostics_snapshot_;
     const double rate_hz = loop_rate_.update(d.ticks, ros::WallTime::now().toSec());
     status.add("state", control::toString(d.state));
+    status.add("controller", controller_);
     status.add("loop rate [Hz]", rate_hz);
     status.add("ticks", d.ticks);
     status.add("last status", control::toString(d.last_status));
@@ -339,6 +346,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   }
 
   std::string side_;
+  std::string controller_;  // the controller preset
   std::unique_ptr<station::AvatarArmStation> station_;
   station::TickCostHistogram update_cost_;  // station_->update() [ns], the robot's thread
 

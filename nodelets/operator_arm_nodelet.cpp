@@ -6,7 +6,8 @@
 // Parameters: side (private, left | right); in the nodelet's (station) namespace:
 // robot_description (the operator station), avatar_description (the avatar station's URDF, for the
 // predictive avatar model), station/arms/<side>/home (null-space pose), avatar_station/arms/<side>/
-// home (the avatar's home, the prediction's seed); private, optional: avatar_ns ("/avatar"),
+// home (the avatar's home, the prediction's seed), controller and controllers/<name>/operator_arm
+// (the controller preset, nodelets/controller_preset.h); private, optional: avatar_ns ("/avatar"),
 // telemetry_rate (100 Hz), ft_calibration_file, and the keys
 // station::loadOperatorArmStationParameters reads (ft_tare_samples, feedback_timeout_s, ...); the
 // dynamic_reconfigure values of cfg/OperatorArm.cfg.
@@ -60,6 +61,7 @@
 #include "avatar_telemanip/HandPoseCommand.h"
 #include "avatar_telemanip/OperatorArmConfig.h"
 #include "avatar_telemanip/nodelets/conversions.h"
+#include "avatar_telemanip/nodelets/controller_preset.h"
 #include "avatar_telemanip/nodelets/controller_threads.h"
 #include "avatar_telemanip/nodelets/deferred_publisher.h"
 #include "avatar_telemanip/nodelets/tare_diagnostics.h"
@@ -117,6 +119,9 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       readOptionalVector<7>(nh, "station/arms/" + side_ + "/home", operator_home);
       readOptionalVector<7>(nh, "avatar_station/arms/" + side_ + "/home", avatar_home);
       station::OperatorArmStationParameters p;
+      station::loadOperatorArmLawParameters(
+          controllerPresetSection(nh, station::kOperatorArmPresetSection, controller_),
+          p.controller);
       station::loadOperatorArmStationParameters(RosParameterSource(pnh), p);
       std::string calibration_file;
       readOptional(pnh, "ft_calibration_file", calibration_file);
@@ -161,6 +166,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     const std::string who = "OperatorArm " + side_;
     startControllerThreads(threads_, publishing_, inputs_, state_queue_, who);
 
+    seedTuning(pnh);
     reconfigure_ =
         std::make_unique<dynamic_reconfigure::Server<OperatorArmConfig>>(reconfigure_mutex_, pnh);
     reconfigure_->setCallback(boost::bind(&OperatorArmNodelet::onReconfigure, this,
@@ -172,8 +178,9 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     diagnostics_.start(nh, getName(), "operator_" + side_ + "_arm", "operator " + side_ + " arm",
                        [this](diagnostic_updater::DiagnosticStatusWrapper& s) { diagnose(s); },
                        controllerDiagnostics(publishing_, inputs_));
-    NODELET_INFO("OperatorArm %s: taring the F/T sensor (%.2f kg mounted), then answering states",
-                 side_.c_str(), station_->tare().result().mass_kg);
+    NODELET_INFO("OperatorArm %s: controller %s; taring the F/T sensor (%.2f kg mounted), then "
+                 "answering states",
+                 side_.c_str(), controller_.c_str(), station_->tare().result().mass_kg);
   }
 
   // --- the robot's thread (arm_state) ----------------------------------------------------
@@ -285,6 +292,21 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     station_stopped_.store(msg->data);
   }
 
+  /// The loaded values of the keys cfg/OperatorArm.cfg tunes (the preset's, or this arm's own)
+  /// start the tuning: the server takes its start values from the private namespace.
+  void seedTuning(ros::NodeHandle& pnh) {
+    const control::OperatorArmControllerParams& c = station_->controller().params();
+    auto seed = [&pnh](const char* key, double value) {
+      if (!pnh.hasParam(key))
+        pnh.setParam(key, value);
+    };
+    seed("command_gain", c.command_gain);
+    seed("feedback_gain", c.force_feedback.feedback_gain);
+    seed("torque_feedback_scale", c.force_feedback.torque_scale);
+    seed("feedback_cutoff", c.force_feedback.sensor_cutoff_hz);
+    seed("avatar_velocity_threshold", c.avatar_model.limits.velocity_threshold_rad_per_s);
+  }
+
   void onReconfigure(OperatorArmConfig& config, std::uint32_t) {
     control::OperatorArmTuning t = station_->controller().params().initialTuning();
     t.command_gain = config.command_gain;
@@ -319,6 +341,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     const double rate_hz = loop_rate_.update(ticks, ros::WallTime::now().toSec());
     const auto controller_status = static_cast<control::OperatorControllerStatus>(status_.load());
     status.add("status", control::toString(controller_status));
+    status.add("controller", controller_);
     status.add("loop rate [Hz]", rate_hz);
     status.add("ticks", ticks);
     status.add("beta", beta_.load());
@@ -368,6 +391,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   }
 
   std::string side_;
+  std::string controller_;  // the controller preset
   double telemetry_rate_hz_ = 100.0;  // [Hz]
   int telemetry_every_ = 10;          // [ticks]
   int telemetry_counter_ = 0;

@@ -23,8 +23,7 @@ void loadAvatarArmStationParameters(const ParameterSource& source, AvatarArmStat
   readChecked(source, "contact_stop_window_s", c, c.contact_stop_window_s);
   readChecked(source, "max_torque_step_nm", c, c.max_torque_step_nm);
   readChecked(source, "effort_limit_fraction", c, c.effort_limit_fraction);
-  readChecked(source, "velocity_feedforward", c, c.velocity_feedforward);
-  readChecked(source, "acceleration_feedforward", c, c.acceleration_feedforward);
+  loadAvatarArmLawParameters(source, c);
   readChecked(source, "future_stamp_tolerance_s", c, c.command.future_stamp_tolerance_s);
   readChecked(source, "max_command_age_s", c, c.command.max_command_age_s);
   readChecked(source, "goal_max_speed_m_per_s", c, c.goal_limits.max_speed_m_per_s);
@@ -36,6 +35,15 @@ void loadAvatarArmStationParameters(const ParameterSource& source, AvatarArmStat
   readChecked(source, "max_position_error_m", c, c.max_position_error_m);
   readChecked(source, "max_orientation_error_rad", c, c.max_orientation_error_rad);
   readWristSensorKeys(source, p);
+}
+
+void loadAvatarArmLawParameters(const ParameterSource& source, control::AvatarArmParameters& c) {
+  // Eq. (10).
+  readChecked(source, "velocity_feedforward", c, c.velocity_feedforward);
+  readChecked(source, "acceleration_feedforward", c, c.acceleration_feedforward);
+  readChecked(source, "goal_extrapolation", c, c.goal_extrapolation);
+  // Eq. (4): what is fed back.
+  readChecked(source, "sensor_inertia_compensation", c, c.sensor_inertia_compensation);
 }
 
 std::uint64_t AvatarArmStation::drawSession() {

@@ -28,6 +28,30 @@ void loadOperatorArmStationParameters(const ParameterSource& source,
   readRecoveryAndTuningKeys(source, c);
   readWristSensorKeys(source, p);
   readChecked(source, "ft_fade_time_s", p, p.ft_fade_time_s);
+  loadOperatorArmLawParameters(source, c);
+}
+
+void loadOperatorArmLawParameters(const ParameterSource& source,
+                                  control::OperatorArmControllerParams& c) {
+  // Eq. (2).
+  readChecked(source, "command_gain", c, c.command_gain);
+  readChecked(source, "command_force_deadband_n", c, c.command_force_deadband_n);
+  readChecked(source, "command_torque_deadband_nm", c, c.command_torque_deadband_nm);
+  readChecked(source, "max_command_force_n", c, c.max_command_force_n);
+  readChecked(source, "max_command_torque_nm", c, c.max_command_torque_nm);
+  readChecked(source, "avatar_alpha_scales_command", c, c.avatar_alpha_scales_command);
+  // Eq. (3), (4).
+  control::ForceFeedbackParams& f = c.force_feedback;
+  readChecked(source, "feedback_gain", c, f.feedback_gain);
+  readChecked(source, "torque_feedback_scale", c, f.torque_scale);
+  readChecked(source, "feedback_cutoff", c, f.sensor_cutoff_hz);
+  readChecked(source, "max_feedback_force_n", c, f.max_force_n);
+  readChecked(source, "max_feedback_torque_nm", c, f.max_torque_nm);
+  readChecked(source, "diff_cutoff_hz", c, f.diff_cutoff_hz);
+  readChecked(source, "diff_deadband_n", c, f.diff_deadband_n);
+  // Eq. (8).
+  readChecked(source, "avatar_velocity_threshold", c,
+              c.avatar_model.limits.velocity_threshold_rad_per_s);
 }
 
 OperatorArmStation::OperatorArmStation(const std::string& operator_xml,

@@ -4,6 +4,7 @@
 #include <exception>
 #include <stdexcept>
 
+#include "avatar_telemanip/station/controller_preset.h"
 #include "avatar_telemanip/station/hand_parameters.h"
 #include "avatar_telemanip/station/sync_link.h"
 #include "avatar_telemanip/station/yaml_parameter_source.h"
@@ -107,6 +108,17 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
   const station::YamlParameterSource operator_params =
       station::YamlParameterSource::fromFile(config_.source_dir +
                                              "/config/nodelets/operator.yaml");
+  // Each station's controller preset, applied before the nodelets' own keys, as they do.
+  auto preset = [&](const std::string& station_name) {
+    const station::YamlParameterSource station_file = station::YamlParameterSource::fromFile(
+        config_.source_dir + "/config/stations/" + station_name + ".yaml");
+    std::string& name = station_name == "avatar" ? avatar_controller_ : operator_controller_;
+    name = station::controllerPresetName(config_.controller, station_file);
+    return station::YamlParameterSource::fromFile(
+        station::controllerPresetPath(config_.source_dir, name));
+  };
+  const station::YamlParameterSource avatar_preset = preset("avatar");
+  const station::YamlParameterSource operator_preset = preset("operator");
   std::array<station::AvatarHandStationParameters, kNumSides> avatar_hand;
   for (int s = 0; s < kNumSides; ++s) {
     const std::string name = plant::toString(static_cast<Side>(s));
@@ -161,14 +173,15 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
     ap.controller = config_.avatar_arm;
     ap.controller.workspace_min_m = avatar_config.workspace_min_m[s];
     ap.controller.workspace_max_m = avatar_config.workspace_max_m[s];
-    if (config_.use_station_config)
+    if (config_.use_station_config) {
+      station::loadAvatarArmLawParameters(
+          *avatar_preset.section(station::kAvatarArmPresetSection), ap.controller);
       station::loadAvatarArmStationParameters(*avatar_params.section(name + "_arm"), ap);
-    if (config_.avatar_velocity_feedforward)
-      ap.controller.velocity_feedforward = *config_.avatar_velocity_feedforward;
-    if (config_.avatar_acceleration_feedforward)
-      ap.controller.acceleration_feedforward = *config_.avatar_acceleration_feedforward;
+    }
     if (config_.ft_tare_samples)
       ap.ft_tare_samples = *config_.ft_tare_samples;
+    if (config_.adjust_avatar_arm)
+      config_.adjust_avatar_arm(side, ap);
     // The configured maximum age is the margin over the network; the simulated link's own
     // delay comes on top (a link slower than the age limit would deliver only stale commands).
     ap.controller.command.max_command_age_s +=
@@ -179,10 +192,15 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
     // Operator arm: the station the OperatorArm nodelet runs.
     station::OperatorArmStationParameters opp;
     opp.controller = config_.operator_arm;
-    if (config_.use_station_config)
+    if (config_.use_station_config) {
+      station::loadOperatorArmLawParameters(
+          *operator_preset.section(station::kOperatorArmPresetSection), opp.controller);
       station::loadOperatorArmStationParameters(*operator_params.section(name + "_arm"), opp);
+    }
     if (config_.ft_tare_samples)
       opp.ft_tare_samples = *config_.ft_tare_samples;
+    if (config_.adjust_operator_arm)
+      config_.adjust_operator_arm(side, opp);
     operator_arm_[s] = std::make_unique<station::OperatorArmStation>(
         operator_xml, avatar_xml, side, operator_config.home_q[s], avatar_config.home_q[s], opp);
     operator_arm_[s]->setForceFeedbackEnabled(config_.force_feedback);

@@ -13,7 +13,8 @@
 //    effort (Fig. 9); predicted versus measured avatar joints (Fig. 8); the real-time factor.
 //
 // Usage: teleop_sim --source-dir DIR --urdf-dir DIR [--output-dir DIR]
-//        [--scenarios a,b,...] [--delay-ms D] [--lead-in-s S] [--no-force-feedback]
+//        [--controller paper|tuned|FILE.yaml] [--scenarios a,b,...] [--delay-ms D]
+//        [--lead-in-s S] [--no-force-feedback] [--no-csv]
 //        [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]
 //        [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]
 //        [--feedback-cutoff-hz F]
@@ -25,7 +26,9 @@
 //        V]
 //        [--no-avatar-prediction] [--no-avatar-alpha-on-command]
 //        [--avatar-integrator semi_explicit_euler2|semi_explicit_euler]
-// The feed-forward shares (0..1) of the avatar impedance: 0 and 0 is Eq. (10) exactly.
+// --controller: the arm controllers' preset (config/controllers/; default: the station files'
+// `controller`, tuned); the other flags change it. The feed-forward shares (0..1) of the avatar
+// impedance: 0 and 0 is Eq. (10).
 #include <sys/stat.h>
 #include <algorithm>
 #include <chrono>
@@ -55,6 +58,8 @@ struct Options {
   std::string source_dir;
   std::string urdf_dir;
   std::string output_dir = "output/teleop";
+  std::string controller;  // preset name or .yaml; empty: the station files'
+  bool write_csv = true;    // the 1 kHz <task>.csv files
   std::vector<std::string> scenarios{"puzzle", "handshake", "high_five", "explore_artifact",
                                      "vase_place_harsh"};
   double delay_ms = 1.0;  // one way
@@ -89,7 +94,8 @@ struct Options {
   std::cerr
       << "teleop_sim: " << message << "\n"
       << "usage: teleop_sim --source-dir DIR --urdf-dir DIR [--output-dir DIR]\n"
-         "       [--scenarios a,b,...] [--delay-ms D] [--lead-in-s S] [--no-force-feedback]\n"
+         "       [--controller paper|tuned|FILE.yaml] [--scenarios a,b,...] [--delay-ms D]\n"
+         "       [--lead-in-s S] [--no-force-feedback] [--no-csv]\n"
          "       [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]\n"
          "       [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]\n"
          "       [--feedback-cutoff-hz F]\n"
@@ -127,6 +133,10 @@ Options parse(int argc, char** argv) {
       o.urdf_dir = value();
     } else if (a == "--output-dir") {
       o.output_dir = value();
+    } else if (a == "--no-csv") {
+      o.write_csv = false;
+    } else if (a == "--controller") {
+      o.controller = value();
     } else if (a == "--scenarios") {
       try {
         o.scenarios = at::system::parseListArgument(a, value());
@@ -376,6 +386,10 @@ int run(const Options& o) {
   std::array<double, 2> side_error_sum_mm{};
   std::array<long long, 2> side_ticks{};
   std::array<int, 2> side_tasks{};
+  std::string controller;  // the presets the stations ran
+  // summary.json: the figures above per task and arm, and over the run (scripts/ablation.py).
+  std::ostringstream rows_json;
+  double sum_effort = 0.0, min_beta = 1.0;
   std::ofstream shifts(o.output_dir + "/error_vs_shift.csv");
   shifts << "task,side,shift_ms,error_mm\n";
 
@@ -388,25 +402,58 @@ int run(const Options& o) {
     config.delay_operator_to_avatar_ticks = delay_ticks;
     config.delay_avatar_to_operator_ticks = delay_ticks;
     config.force_feedback = o.force_feedback;
-    if (o.velocity_feedforward >= 0.0)
-      config.avatar_velocity_feedforward = o.velocity_feedforward;
-    if (o.stiffness_n_per_m > 0.0)
-      config.avatar_arm.tuning.translational_stiffness_n_per_m = o.stiffness_n_per_m;
-    if (o.rotational_stiffness_nm_per_rad > 0.0)
-      config.avatar_arm.tuning.rotational_stiffness_nm_per_rad = o.rotational_stiffness_nm_per_rad;
-    if (o.feedback_cutoff_hz >= 0.0)
-      config.operator_arm.force_feedback.sensor_cutoff_hz = o.feedback_cutoff_hz;
-    if (o.diff_cutoff_hz > 0.0)
-      config.operator_arm.force_feedback.diff_cutoff_hz = o.diff_cutoff_hz;
-    config.operator_arm.force_feedback.diff_enabled = o.lower_arm_feedback;
-    if (o.command_gain >= 0.0)
-      config.operator_arm.command_gain = o.command_gain;
-    if (o.feedback_max_torque_nm > 0.0)
-      config.operator_arm.force_feedback.max_torque_nm = o.feedback_max_torque_nm;
-    if (o.feedback_gain >= 0.0)
-      config.operator_arm.force_feedback.feedback_gain = o.feedback_gain;
-    if (o.torque_feedback_scale >= 0.0)
-      config.operator_arm.force_feedback.torque_scale = o.torque_feedback_scale;
+    config.controller = o.controller;
+    // The flags below act after the controller preset and the station files.
+    config.adjust_avatar_arm = [&o](Side, at::station::AvatarArmStationParameters& p) {
+      at::control::AvatarArmParameters& a = p.controller;
+      if (o.velocity_feedforward >= 0.0)
+        a.velocity_feedforward = o.velocity_feedforward;
+      if (o.acceleration_feedforward >= 0.0)
+        a.acceleration_feedforward = o.acceleration_feedforward;
+      if (o.stiffness_n_per_m > 0.0)
+        a.tuning.translational_stiffness_n_per_m = o.stiffness_n_per_m;
+      if (o.rotational_stiffness_nm_per_rad > 0.0)
+        a.tuning.rotational_stiffness_nm_per_rad = o.rotational_stiffness_nm_per_rad;
+    };
+    config.adjust_operator_arm = [&o](Side, at::station::OperatorArmStationParameters& p) {
+      at::control::OperatorArmControllerParams& c = p.controller;
+      if (o.feedback_cutoff_hz >= 0.0)
+        c.force_feedback.sensor_cutoff_hz = o.feedback_cutoff_hz;
+      if (o.diff_cutoff_hz > 0.0)
+        c.force_feedback.diff_cutoff_hz = o.diff_cutoff_hz;
+      if (!o.lower_arm_feedback)
+        c.force_feedback.diff_enabled = false;
+      if (o.command_gain >= 0.0)
+        c.command_gain = o.command_gain;
+      if (o.feedback_max_torque_nm > 0.0)
+        c.force_feedback.max_torque_nm = o.feedback_max_torque_nm;
+      if (o.feedback_gain >= 0.0)
+        c.force_feedback.feedback_gain = o.feedback_gain;
+      if (o.torque_feedback_scale >= 0.0)
+        c.force_feedback.torque_scale = o.torque_feedback_scale;
+      if (o.observer_bin > 0)
+        c.observer.bin = o.observer_bin;
+      if (!o.observer) {
+        // As a person switches it off with dynamic_reconfigure: v rises only above 1e6 (an
+        // oscillation of 7,800 N), so beta stays 1.
+        c.observer.amplitude_max = 1e6;
+        c.observer.amplitude_min = 1e6 - 1.0;
+      }
+      if (o.operator_limit_gain_scale >= 0.0) {
+        c.operator_limits.position_gain *= o.operator_limit_gain_scale;
+        c.operator_limits.velocity_gain *= o.operator_limit_gain_scale;
+      }
+      if (o.avatar_velocity_threshold > 0.0)
+        c.avatar_model.limits.velocity_threshold_rad_per_s = o.avatar_velocity_threshold;
+      if (o.avatar_limit_gain_scale >= 0.0) {
+        c.avatar_model.limits.position_gain *= o.avatar_limit_gain_scale;
+        c.avatar_model.limits.velocity_gain *= o.avatar_limit_gain_scale;
+      }
+      if (!o.avatar_prediction)
+        c.avatar_limit_avoidance_enabled = false;
+      if (!o.avatar_alpha_on_command)
+        c.avatar_alpha_scales_command = false;
+    };
     if (o.human_stiffness_n_per_m >= 0.0 || o.human_damping_n_s_per_m >= 0.0) {
       at::plant::SimulatedHumanParameters human;
       if (o.human_stiffness_n_per_m >= 0.0)
@@ -415,31 +462,12 @@ int run(const Options& o) {
         human.damping_n_s_per_m = o.human_damping_n_s_per_m;
       config.operator_human = human;
     }
-    if (o.observer_bin > 0)
-      config.operator_arm.observer.bin = o.observer_bin;
-    if (!o.observer) {
-      // As a person switches it off with dynamic_reconfigure: v rises only above 1e6 (an
-      // oscillation of 7,800 N), so beta stays 1.
-      config.operator_arm.observer.amplitude_max = 1e6;
-      config.operator_arm.observer.amplitude_min = 1e6 - 1.0;
-    }
-    if (o.acceleration_feedforward >= 0.0)
-      config.avatar_acceleration_feedforward = o.acceleration_feedforward;
-    if (o.operator_limit_gain_scale >= 0.0) {
-      config.operator_arm.operator_limits.position_gain *= o.operator_limit_gain_scale;
-      config.operator_arm.operator_limits.velocity_gain *= o.operator_limit_gain_scale;
-    }
-    if (o.avatar_velocity_threshold > 0.0)
-      config.operator_arm.avatar_model.limits.velocity_threshold_rad_per_s =
-          o.avatar_velocity_threshold;
-    if (o.avatar_limit_gain_scale >= 0.0) {
-      config.operator_arm.avatar_model.limits.position_gain *= o.avatar_limit_gain_scale;
-      config.operator_arm.avatar_model.limits.velocity_gain *= o.avatar_limit_gain_scale;
-    }
-    config.operator_arm.avatar_limit_avoidance_enabled = o.avatar_prediction;
-    config.operator_arm.avatar_alpha_scales_command = o.avatar_alpha_on_command;
     config.avatar_integrator = o.avatar_integrator;
     at::system::TeleopSystem system(config, &scenario);
+    controller = system.operatorController() == system.avatarController()
+                     ? system.operatorController()
+                     : "operator " + system.operatorController() + ", avatar " +
+                           system.avatarController();
     system.setScenario(&scenario, o.lead_in_s);
 
     const double end_s = o.lead_in_s + scenario.durationS() + o.tail_s;
@@ -536,7 +564,8 @@ int run(const Options& o) {
       if (object_max_rise[i] > 0.01)
         std::cout << "   " << avatar_world.objectName(i) << " lifted " << object_max_rise[i]
                   << " m at most" << std::endl;
-    writeCsv(o.output_dir + "/" + name + ".csv", samples[0], samples[1]);
+    if (o.write_csv)
+      writeCsv(o.output_dir + "/" + name + ".csv", samples[0], samples[1]);
     for (int s = 0; s < 2; ++s) {
       const Side side = static_cast<Side>(s);
       const ArmResult r = evaluate(samples[s], o.max_shift_ms);
@@ -561,6 +590,24 @@ int run(const Options& o) {
           static_cast<unsigned long long>(operator_reflexes[s]), rtf);
       operator_reflexes_total += operator_reflexes[s];
       table << line;
+      char json[640];
+      std::snprintf(json, sizeof(json),
+                    "%s    {\"task\": \"%s\", \"arm\": \"%s\", \"mean_error_mm\": %.6g, "
+                    "\"min_error_mm\": %.6g, \"latency_ms\": %d, \"max_prediction_error_rad\": "
+                    "%.6g, \"mean_effort_n\": %.6g, \"min_beta\": %.6g, \"stops\": "
+                    "[%llu, %llu, %llu, %llu, %llu], \"operator_reflexes\": %llu}",
+                    rows_json.tellp() > 0 ? ",\n" : "", name.c_str(), at::plant::toString(side),
+                    std::isfinite(r.mean_error_mm) ? r.mean_error_mm : -1.0,
+                    std::isfinite(r.min_error_mm) ? r.min_error_mm : -1.0, r.latency_ms,
+                    r.max_prediction_error_rad, r.mean_effort_n, r.min_beta,
+                    static_cast<unsigned long long>(stops.by_kind[0]),
+                    static_cast<unsigned long long>(stops.by_kind[1]),
+                    static_cast<unsigned long long>(stops.by_kind[2]),
+                    static_cast<unsigned long long>(stops.by_kind[3]),
+                    static_cast<unsigned long long>(stops.by_kind[4]),
+                    static_cast<unsigned long long>(operator_reflexes[s]));
+      rows_json << json;
+      min_beta = std::min(min_beta, r.min_beta);
       std::cout << "   " << at::plant::toString(side) << ": mean error " << r.mean_error_mm
                 << " mm over " << r.evaluated << " ticks, latency " << r.latency_ms << " ms"
                 << std::endl;
@@ -571,6 +618,7 @@ int run(const Options& o) {
       if (std::isfinite(r.mean_error_mm) && travel_m > 0.05) {
         sum_error += r.mean_error_mm;
         sum_latency += r.latency_ms;
+        sum_effort += r.mean_effort_n;
         ++arms_counted;
         side_error_sum_mm[s] += r.mean_error_mm * static_cast<double>(r.evaluated);
         side_ticks[s] += r.evaluated;
@@ -581,8 +629,9 @@ int run(const Options& o) {
               << ")" << std::endl;
   }
 
-  std::cout << "\n### Tracking, latency and safety stops (one-way link delay " << delay_ticks
-            << " ms, force feedback " << (o.force_feedback ? "on" : "off") << ")\n\n"
+  std::cout << "\n### Tracking, latency and safety stops (controller " << controller
+            << ", one-way link delay " << delay_ticks << " ms, force feedback "
+            << (o.force_feedback ? "on" : "off") << ")\n\n"
             << table.str() << "\n";
   if (arms_counted > 0) {
     std::cout << "Mean over the " << arms_counted
@@ -608,7 +657,23 @@ int run(const Options& o) {
             << stops_total[3] << ", other " << stops_total[4]
             << "; reflex stops of the operator arms: " << operator_reflexes_total << ".\n"
             << "Data: " << o.output_dir << "/<task>.csv (1 kHz), " << o.output_dir
-            << "/error_vs_shift.csv\n";
+            << "/error_vs_shift.csv, " << o.output_dir << "/summary.json\n";
+  std::ofstream summary(o.output_dir + "/summary.json");
+  const double n = std::max(1, arms_counted);
+  summary.precision(7);
+  summary << "{\n  \"controller\": \"" << controller << "\",\n  \"delay_ms\": " << delay_ticks
+          << ",\n  \"force_feedback\": " << (o.force_feedback ? "true" : "false")
+          << ",\n  \"arms_counted\": " << arms_counted
+          << ",\n  \"mean_error_mm\": " << sum_error / n
+          << ",\n  \"mean_latency_ms\": " << sum_latency / n
+          << ",\n  \"mean_effort_n\": " << sum_effort / n << ",\n  \"min_beta\": " << min_beta
+          << ",\n  \"stops\": {\"torque\": " << stops_total[0] << ", \"velocity\": "
+          << stops_total[1] << ", \"force\": " << stops_total[2]
+          << ", \"communication\": " << stops_total[3] << ", \"other\": " << stops_total[4]
+          << "},\n  \"operator_reflexes\": " << operator_reflexes_total
+          << ",\n  \"rows\": [\n" << rows_json.str() << "\n  ]\n}\n";
+  if (!summary)
+    throw std::runtime_error("cannot write '" + o.output_dir + "/summary.json'");
   return 0;
 }
 }  // namespace

@@ -23,18 +23,12 @@ plant:
   sync: false              # the launch files set it from their sync arg (true: stepped over /clock)
   joint_state_rate: 100.0  # [Hz] joint_states for robot_state_publisher and rviz
   overrun_resync: 0.01     # [s] a loop further behind than this drops the backlog
-# Feed-forward of the operator's hand motion (control::AvatarArmParameters): the controller's
-# defaults, the whole twist and acceleration. They are stable with force feedback closed through
-# the operator arm because the fed-back sensor wrench has the hand's own inertial force removed
-# (sensor_inertia_compensation, default on); without it the hand's inertia that its F/T sensor
-# measures drove a 40 Hz oscillation of both arms, and only 0.7 of the twist and no
-# acceleration kept the loop stable (tools/teleop_sim, --velocity-feedforward and
-# --acceleration-feedforward).
+# The control law's keys (velocity_feedforward, acceleration_feedforward, goal_extrapolation,
+# sensor_inertia_compensation) come from the controller preset (config/controllers/*.yaml); a key
+# set here for one arm wins over it.
 left_arm:
   side: left
   ft_tare_samples: 100     # [samples] at 500 Hz: 0.2 s of standing still at start-up
-  velocity_feedforward: 1.0
-  acceleration_feedforward: 1.0
   # [s] a hand pose command stamped longer ago than this is refused: after a link outage the
   # link delivers what it buffered, where the operator's hand was (the fade-in starts from the
   # first fresh command instead)
@@ -42,8 +36,6 @@ left_arm:
 right_arm:
   side: right
   ft_tare_samples: 100
-  velocity_feedforward: 1.0
-  acceleration_feedforward: 1.0
   max_command_age_s: 0.25
 # Hand controllers (control::AvatarHandController); the hand (svh | sih) is the station file's
 # arms/<side>/end_effector.

@@ -23,6 +23,10 @@ plant:
   sync: false              # the launch files set it from their sync arg (true: stepped over /clock)
   joint_state_rate: 100.0  # [Hz]
   overrun_resync: 0.01     # [s]
+# The control law's keys (command_gain, the deadbands and bounds of Eq. (2) and (4),
+# feedback_cutoff, diff_deadband_n, avatar_velocity_threshold, ...) come from the controller preset
+# (config/controllers/*.yaml) and start the tuning (cfg/OperatorArm.cfg); a key set here for one arm
+# wins over it.
 left_arm:
   side: left
   avatar_ns: /avatar       # where the avatar station's topics are

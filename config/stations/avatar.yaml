@@ -10,6 +10,10 @@
 
 station: avatar
 
+# The arm controllers' preset (config/controllers/<name>.yaml): tuned (the paper's laws with the
+# package's additions) or paper (as published); the launch argument controller:= overrides it.
+controller: tuned
+
 # The simulator's integrator (plant/station_simulator.h): the fixed-step semi_explicit_euler
 # (one dynamics evaluation per 1 ms tick) or the error-controlled semi_explicit_euler2 (two per
 # tick, about 2.1 x the cost). Every task and test of the package runs with the fixed step,

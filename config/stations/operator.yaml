@@ -13,6 +13,10 @@
 
 station: operator
 
+# The arm controllers' preset (config/controllers/<name>.yaml): tuned (the paper's laws with the
+# package's additions) or paper (as published); the launch argument controller:= overrides it.
+controller: tuned
+
 # The simulator's integrator (plant/station_simulator.h): semi_explicit_euler2 (error-controlled)
 # or semi_explicit_euler (fixed 1 ms step, one dynamics evaluation per tick: the station step
 # drops from about 217 to 99 us, but the human's coupling to the gloves then integrates

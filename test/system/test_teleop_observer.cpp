@@ -64,13 +64,15 @@ struct LoopRun {
 
 LoopRun run(const std::string& name, Mode mode, double display_cutoff_hz, Start start) {
   TeleopSystemConfig c = baseConfig();
-  c.operator_arm.observer.bin = kBin;
-  c.operator_arm.avatar_alpha_scales_command = false;
-  c.operator_arm.force_feedback.sensor_cutoff_hz = display_cutoff_hz;
-  if (mode == Mode::kObserverOff) {
-    c.operator_arm.observer.amplitude_max = 1e6;
-    c.operator_arm.observer.amplitude_min = 1e6 - 1.0;
-  }
+  c.adjust_operator_arm = [&](Side, station::OperatorArmStationParameters& p) {
+    p.controller.observer.bin = kBin;
+    p.controller.avatar_alpha_scales_command = false;
+    p.controller.force_feedback.sensor_cutoff_hz = display_cutoff_hz;
+    if (mode == Mode::kObserverOff) {
+      p.controller.observer.amplitude_max = 1e6;
+      p.controller.observer.amplitude_min = 1e6 - 1.0;
+    }
+  };
   const plant::Scenario motion = scenario(name);
   TeleopSystem s(c, &motion);
   s.setScenario(&motion, kLeadInS);

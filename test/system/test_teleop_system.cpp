@@ -150,8 +150,12 @@ struct ReachingFeedback {
 ReachingFeedback reachingFeedback(bool compensation) {
   const plant::Scenario motion = reaching();
   TeleopSystemConfig c = baseConfig();
-  c.avatar_arm.sensor_inertia_compensation = compensation;
-  c.operator_arm.force_feedback.sensor_cutoff_hz = 0.0;  // displayed unfiltered
+  c.adjust_avatar_arm = [compensation](Side, station::AvatarArmStationParameters& p) {
+    p.controller.sensor_inertia_compensation = compensation;
+  };
+  c.adjust_operator_arm = [](Side, station::OperatorArmStationParameters& p) {
+    p.controller.force_feedback.sensor_cutoff_hz = 0.0;  // displayed unfiltered
+  };
   TeleopSystem s(c, &motion);
   s.setScenario(&motion, kLeadInS);
   const int ticks = static_cast<int>((kLeadInS + motion.durationS()) / kControlPeriodS);

@@ -193,6 +193,9 @@ struct AvatarArmParameters {
   /// (0, pi] rad.
   double max_position_error_m = 0.05;
   double max_orientation_error_rad = 0.3;
+  /// Between commands the goal moves on (the last command's motion, brought to a stop as below)
+  /// instead of holding at the last command as plain Eq. (10) does.
+  bool goal_extrapolation = true;
   /// [s] T of the goal's stop between commands: 15 ms slows a goal moving at 0.3 m/s to 16 mm/s
   /// (5 %) by the 100 ms timeout, 14 mm past the last command, the torque changing by under
   /// 0.75 Nm per tick while it brakes (tests' plant).

@@ -52,12 +52,18 @@ struct AvatarArmStationParameters {
 /// Reads the AvatarArm component's keys (the `<side>_arm` section of config/nodelets/avatar.yaml,
 /// or the nodelet's private namespace): reflex_wait_s, recover_retry_s, max_contact_stops,
 /// contact_stop_window_s, max_torque_step_nm,
-/// effort_limit_fraction, velocity_feedforward, acceleration_feedforward, tuning_time_constant_s,
-/// future_stamp_tolerance_s, max_command_age_s, ft_tare_samples, max_ft_age_s. Throws
-/// ParameterError naming
-/// the key and the range the controller allows. (ft_calibration_file is read by the caller, which
+/// effort_limit_fraction, tuning_time_constant_s, future_stamp_tolerance_s, max_command_age_s,
+/// the goal limits, the error bounds, ft_tare_samples, max_ft_age_s, and those of
+/// loadAvatarArmLawParameters. Throws ParameterError naming the key and the range the
+/// controller allows. (ft_calibration_file is read by the caller, which
 /// loads the file into `calibration`.)
 void loadAvatarArmStationParameters(const ParameterSource& source, AvatarArmStationParameters& p);
+
+/// The keys of the control law that the controller presets set (config/controllers/*.yaml,
+/// section avatar_arm; also read by loadAvatarArmStationParameters): Eq. (10)
+/// velocity_feedforward, acceleration_feedforward, goal_extrapolation; Eq. (4)
+/// sensor_inertia_compensation.
+void loadAvatarArmLawParameters(const ParameterSource& source, control::AvatarArmParameters& c);
 
 struct AvatarArmStationOutput {
   /// False while the F/T sensor is tared: send nothing, the robot stays braked.

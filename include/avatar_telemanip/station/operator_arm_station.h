@@ -59,10 +59,20 @@ struct OperatorArmStationParameters {
 /// Reads the OperatorArm component's keys (the `<side>_arm` section of
 /// config/nodelets/operator.yaml, or the nodelet's private namespace): feedback_timeout_s,
 /// torque_rate_limit_nm_per_s, fault_decay_time_s, tuning_time_constant_s, reflex_wait_s,
-/// recover_retry_s, ft_tare_samples, max_ft_age_s, ft_fade_time_s. Throws ParameterError naming
-/// the key and the range.
+/// recover_retry_s, ft_tare_samples, max_ft_age_s, ft_fade_time_s, and those of
+/// loadOperatorArmLawParameters. Throws ParameterError naming the key and the range.
 void loadOperatorArmStationParameters(const ParameterSource& source,
                                       OperatorArmStationParameters& p);
+
+/// The keys of the control law that the controller presets set (config/controllers/*.yaml,
+/// section operator_arm; also read by loadOperatorArmStationParameters): Eq. (2) command_gain,
+/// command_force_deadband_n, command_torque_deadband_nm, max_command_force_n,
+/// max_command_torque_nm, avatar_alpha_scales_command; Eq. (3), (4) feedback_gain,
+/// torque_feedback_scale, feedback_cutoff, max_feedback_force_n, max_feedback_torque_nm,
+/// diff_cutoff_hz, diff_deadband_n; Eq. (8) avatar_velocity_threshold. The names of those that
+/// cfg/OperatorArm.cfg tunes are its names, so a value set here is the tuning's start value.
+void loadOperatorArmLawParameters(const ParameterSource& source,
+                                  control::OperatorArmControllerParams& c);
 
 /// A raw wrist F/T sample of the operator's arm.
 struct RawWrench {

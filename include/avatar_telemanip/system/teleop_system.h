@@ -41,6 +41,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -88,17 +89,20 @@ struct TeleopSystemConfig {
   /// The F/T tare's samples (500 Hz) of all four arms at start-up instead of the nodelets'
   /// ft_tare_samples (config/nodelets/*.yaml; 100, 0.2 s); unset: theirs.
   std::optional<int> ft_tare_samples;
-  /// Controller parameters; the mount, sensor and posture fields are filled from the stations'
-  /// URDFs and station files.
+  /// Controller parameters the files are applied over; the mount, sensor and posture fields are
+  /// filled from the stations' URDFs and station files.
   control::AvatarArmParameters avatar_arm;
-  /// Apply the arm entries of config/nodelets/avatar.yaml and operator.yaml (what the arm
-  /// nodelets are configured with, read by the same loaders: station/) over avatar_arm and
-  /// operator_arm.
-  bool use_station_config = true;
-  /// Overrides applied last (evaluations, tests).
-  std::optional<double> avatar_velocity_feedforward;
-  std::optional<double> avatar_acceleration_feedforward;
   control::OperatorArmControllerParams operator_arm;
+  /// Apply, over avatar_arm and operator_arm, the controller preset and then the arm entries of
+  /// config/nodelets/avatar.yaml and operator.yaml (what the arm nodelets are configured with,
+  /// read by the same loaders: station/).
+  bool use_station_config = true;
+  /// The controller preset of both stations (station/controller_preset.h: a name of
+  /// config/controllers/*.yaml or a .yaml path); empty: each station file's `controller`.
+  std::string controller;
+  /// Applied to each arm's station parameters after the files (evaluations, tests).
+  std::function<void(Side, station::OperatorArmStationParameters&)> adjust_operator_arm;
+  std::function<void(Side, station::AvatarArmStationParameters&)> adjust_avatar_arm;
   /// Hand controllers per side (index = Side): glove validation and timeouts, brake thresholds
   /// [A] (avatar); brake timeouts (operator). With hands_from_nodelet_config the constructor
   /// replaces them by the nodelets' values, read from <source_dir>/config/nodelets/avatar.yaml
@@ -207,6 +211,9 @@ class TeleopSystem {
   /// True once all four arms' F/T tares are done and their controllers command them (each arm
   /// starts on its own, as its nodelet does).
   bool running() const { return running_; }
+  /// The controller presets the stations run (a name or a file, station/controller_preset.h).
+  const std::string& operatorController() const { return operator_controller_; }
+  const std::string& avatarController() const { return avatar_controller_; }
 
   plant::StationSimulator& avatarStation() { return *avatar_; }
   plant::StationSimulator& operatorStation() { return *operator_; }
@@ -256,6 +263,8 @@ class TeleopSystem {
   std::array<SideRecord, kNumSides> record_{};
   std::array<control::VrController*, kNumSides> vr_{};  // mode 3 per side (not owned)
   bool running_ = false;
+  std::string operator_controller_;
+  std::string avatar_controller_;
   std::unique_ptr<StepWorker> worker_;  // the avatar station's thread (parallel())
 };
 
