@@ -269,10 +269,16 @@ void resolveChannels(EndEffectorTree& tree, const std::string& sp) {
   }
 }
 
-/// Each build's mass and the palm's; end_effector takes the mass properties of the whole
-/// end-effector in the sensor frame (fingers at zero).
-MassAccumulator accumulateMasses(EndEffectorTree& tree, UrdfMassProperties& end_effector) {
+/// Each build's mass and the palm's (the unmodelled load on the palm); end_effector takes the
+/// mass properties of the whole end-effector in the sensor frame (fingers at zero).
+MassAccumulator accumulateMasses(EndEffectorTree& tree,
+                                 const StationSimulatorConfig::UnmodelledLoad& unmodelled,
+                                 UrdfMassProperties& end_effector) {
   MassAccumulator palm_mass, total_mass;
+  if (unmodelled.mass_kg > 0.0) {
+    palm_mass.add(unmodelled.mass_kg, unmodelled.com_in_sensor_m, Eigen::Matrix3d::Zero());
+    total_mass.add(unmodelled.mass_kg, unmodelled.com_in_sensor_m, Eigen::Matrix3d::Zero());
+  }
   for (const OwnedLink& l : tree.owned) {
     if (l.owner < 0)
       palm_mass.addLink(*l.link, l.pose_owner_link);
@@ -432,7 +438,8 @@ void World::addEndEffector(int side,
   const HandDescription hand = readHandDescription(config, side, sp);
   EndEffectorTree tree = walkEndEffector(model, *sensor_link, hand);
   resolveChannels(tree, sp);
-  const MassAccumulator palm_mass = accumulateMasses(tree, arm.end_effector);
+  const MassAccumulator palm_mass =
+      accumulateMasses(tree, config.unmodelled_load[side], arm.end_effector);
   SimTK::Body::Rigid palm_body(toSimTK(palm_mass.bodyResult()));
   MobilizedBody::Weld distal(matter.updMobilizedBody(arm.sensor_body), arm.X_sensorbody_sensor,
                              palm_body, Transform());

@@ -159,6 +159,12 @@ void StationSimulatorConfig::validate() const {
     ft[s].validate();
     if (!home_q[s].allFinite())
       throw std::invalid_argument("StationSimulatorConfig.home_q has a non-finite value");
+    const UnmodelledLoad& load = unmodelled_load[s];
+    if (!(load.mass_kg >= 0.0 && load.mass_kg <= 5.0) || !load.com_in_sensor_m.allFinite() ||
+        load.com_in_sensor_m.norm() > 0.5)
+      throw std::invalid_argument(
+          "StationSimulatorConfig.unmodelled_load: mass outside [0, 5] kg or its point not "
+          "finite and within 0.5 m of the sensor");
   }
   contact.validate();
   finger_servo.validate();

@@ -12,7 +12,11 @@ summary.json, and writes two Markdown tables to OUT:
 The `tuned` run is the main job's own (--tuned DIR, its summary.json) or is run here.
 
     scripts/ablation.py --teleop-sim BIN --source-dir SRC --urdf-dir URDF --output-dir OUT
-                        [--tuned DIR] [--scenarios a,b,...]
+                        [--tuned DIR] [--tare DIR] [--scenarios a,b,...] [--sim-arg=ARG ...]
+
+--sim-arg: an argument given to every run (e.g. --sim-arg=--ft-calibration --sim-arg=DIR);
+--tare DIR: a tuned run with the start-up tare instead of the calibration, reported beside the
+`tuned` run in a third table, tare.md.
 """
 import argparse
 import json
@@ -33,10 +37,12 @@ def run_teleop_sim(args, controller, out_dir, label):
                "--output-dir", out_dir, "--controller", controller, "--no-csv"]
     if args.scenarios:
         command += ["--scenarios", args.scenarios]
+    command += args.sim_arg
     start = time.monotonic()
     with open(os.path.join(out_dir, "teleop.log"), "w") as log:
         code = subprocess.call(command, stdout=log, stderr=subprocess.STDOUT)
-    if code != 0:
+    # 3: a task's simulation failed; the others ran and the summary says which (failed_tasks).
+    if code not in (0, 3):
         sys.exit("ablation: teleop_sim failed (%d) for %s; see %s/teleop.log" %
                  (code, label, out_dir))
     print("  %-28s %5.1f s" % (label, time.monotonic() - start), flush=True)
@@ -136,6 +142,8 @@ def change(tuned, s):
             parts.append("force x%.2f" % effort)
     if abs(s["min_beta"] - tuned["min_beta"]) >= 0.05:
         parts.append("min beta %+.2f" % (s["min_beta"] - tuned["min_beta"]))
+    for failed in s.get("failed_tasks", []):
+        parts.append("the simulation failed in %s at %.2f s" % (failed["task"], failed["at_s"]))
     return ", ".join(parts) if parts else "nothing beyond 5 %"
 
 
@@ -147,6 +155,9 @@ def main():
     parser.add_argument("--output-dir", required=True)
     parser.add_argument("--tuned", help="a tuned run's output folder (its summary.json)")
     parser.add_argument("--scenarios", help="tasks (default: teleop_sim's, the main job's)")
+    parser.add_argument("--sim-arg", action="append", default=[],
+                        help="an argument for every teleop_sim run")
+    parser.add_argument("--tare", help="a tuned run with the tare (its summary.json)")
     args = parser.parse_args()
     controllers = os.path.join(args.source_dir, "config", "controllers")
     with open(os.path.join(controllers, "paper.yaml")) as f:
@@ -188,11 +199,28 @@ def main():
                 "Each addition's keys (config/controllers/additions.yaml) at the paper's values, "
                 "everything else tuned; means over the arms that perform a task, stops summed "
                 "over the tasks.", ""] + ablation_table(tuned, paper, rows)
+    if args.tare:
+        tare = load_summary(args.tare)
+        tare_lines = [
+            "### F/T correction in the tasks: calibration / tare", "",
+            "`tuned`, the sensors corrected by the least-squares calibration (the runs above) or "
+            "by the start-up tare.", "",
+            "| correction | mean error [mm] | latency [ms] | avatar stops (t/v/f/c/o) | "
+            "operator reflexes | mean operator force [N] | min beta |",
+            "|---|---|---|---|---|---|---|"]
+        for name, run in (("calibration", tuned), ("tare", tare)):
+            tare_lines.append("| %s | %.2f | %.0f | %s | %d | %.2f | %.2f |" % (
+                name, run["mean_error_mm"], run["mean_latency_ms"], stops_text(run["stops"]),
+                run["operator_reflexes"], run["mean_effort_n"], run["min_beta"]))
+        with open(os.path.join(out, "tare.md"), "w") as f:
+            f.write("\n".join(tare_lines) + "\n")
+    else:
+        tare_lines = []
     with open(os.path.join(out, "presets.md"), "w") as f:
         f.write("\n".join(presets) + "\n")
     with open(os.path.join(out, "ablation.md"), "w") as f:
         f.write("\n".join(ablation) + "\n")
-    print("\n" + "\n".join(presets) + "\n\n" + "\n".join(ablation) + "\n")
+    print("\n" + "\n\n".join("\n".join(t) for t in (presets, ablation, tare_lines) if t) + "\n")
 
 
 if __name__ == "__main__":

@@ -24,12 +24,37 @@ mkdir -p "$BENCH_DIR"
 
 section() { echo; echo "== $1"; printf '\n## %s\n\n' "$1" >> "$SUMMARY"; }
 
+URDF_DIR="$AT_BUILD_DIR/devel/share/avatar_telemanip/urdf"
+# Each simulated hand carries 0.15 kg that its URDF does not (a cable loom 3 cm beside it), as a
+# real one carries cables and screws: the F/T calibration finds it, the start-up tare cannot.
+UNMODELLED_LOAD=0.15
+FT_LOG="$OUT/ft_calibration.log"
+rm -f "$FT_LOG" "$OUT/ablation.log"
+if [ -x "$BIN/ft_calibrate" ]; then
+  section "F/T calibration of the four sensors (least squares, 20 poses) against the tare"
+  printf 'Each simulated hand carries %s kg that its URDF does not.\n\n' "$UNMODELLED_LOAD" >> "$SUMMARY"
+  for station in avatar operator; do
+    "$BIN/ft_calibrate" --station "$station" --source-dir "$AT_SOURCE_DIR" --urdf-dir "$URDF_DIR" \
+      --output-dir "$OUT/ft_calibration" --unmodelled-load "$UNMODELLED_LOAD"
+  done | tee "$FT_LOG" | tee -a "$SUMMARY"
+fi
+
 if [ -x "$BIN/teleop_sim" ]; then
   section "Simulated bimanual teleoperation (synchronized)"
-  "$BIN/teleop_sim" --source-dir "$AT_SOURCE_DIR" --urdf-dir "$AT_BUILD_DIR/devel/share/avatar_telemanip/urdf" \
-    --output-dir "$OUT/teleop" | tee "$TELEOP_LOG" | tee -a "$SUMMARY"
+  SIM_ARGS=(--unmodelled-load "$UNMODELLED_LOAD" --ft-calibration "$OUT/ft_calibration")
+  "$BIN/teleop_sim" --source-dir "$AT_SOURCE_DIR" --urdf-dir "$URDF_DIR" \
+    --output-dir "$OUT/teleop" "${SIM_ARGS[@]}" | tee "$TELEOP_LOG" | tee -a "$SUMMARY"
   /usr/bin/python3 "$AT_SOURCE_DIR/scripts/plot_teleop.py" "$OUT/teleop"
   printf '\nPlots: %s\n' "$(cd "$OUT/teleop" && ls fig*.png | tr '\n' ' ')" >> "$SUMMARY"
+
+  section "Controller presets (paper, tuned) and the ablation of tuned's additions"
+  echo "  the tuned run with the tare instead of the calibration"
+  "$BIN/teleop_sim" --source-dir "$AT_SOURCE_DIR" --urdf-dir "$URDF_DIR" --no-csv \
+    --output-dir "$OUT/teleop_tare" --unmodelled-load "$UNMODELLED_LOAD" > "$OUT/teleop_tare.log"
+  /usr/bin/python3 "$AT_SOURCE_DIR/scripts/ablation.py" --teleop-sim "$BIN/teleop_sim" \
+    --source-dir "$AT_SOURCE_DIR" --urdf-dir "$URDF_DIR" --output-dir "$OUT/ablation" \
+    --tuned "$OUT/teleop" --tare "$OUT/teleop_tare" \
+    "${SIM_ARGS[@]/#/--sim-arg=}" | tee "$OUT/ablation.log" | tee -a "$SUMMARY"
 fi
 
 if [ -x "$BIN/workspace_analysis" ]; then
@@ -64,6 +89,25 @@ if [ -n "$RESULTS" ]; then
       echo "## Simulated bimanual teleoperation (synchronized, \`tools/teleop_sim\`)"
       echo
       sed -n '/^### Tracking/,/^Data:/p' "$TELEOP_LOG" | grep -v '^Data:'
+    fi
+    if [ -s "$FT_LOG" ]; then
+      echo
+      echo "## F/T calibration against the tare (\`tools/ft_calibrate\`)"
+      echo
+      echo "Each simulated hand carries $UNMODELLED_LOAD kg that its URDF does not; the tasks below"
+      echo "run with these calibrations."
+      echo
+      grep -v '^written:' "$FT_LOG" | sed 's/^# /### /'
+    fi
+    for table in presets ablation; do
+      if [ -s "$OUT/ablation/$table.md" ]; then
+        echo
+        sed 's/^### /## /' "$OUT/ablation/$table.md"
+      fi
+    done
+    if [ -s "$OUT/ablation/tare.md" ]; then
+      echo
+      sed 's/^### /## /' "$OUT/ablation/tare.md"
     fi
     if [ -s "$OUT/workspace/table.md" ]; then
       echo

@@ -31,5 +31,22 @@ std::vector<std::string> parseListArgument(const std::string& flag, const std::s
   return names;
 }
 
+plant::StationSimulatorConfig::UnmodelledLoad parseUnmodelledLoadArgument(
+    const std::string& flag, const std::string& text) {
+  std::vector<std::string> parts;
+  std::stringstream list(text);
+  std::string part;
+  while (std::getline(list, part, ','))
+    parts.push_back(part);
+  if (parts.size() != 1 && parts.size() != 4)
+    throw UsageError(flag + " '" + text + "' must be M or M,X,Y,Z (kg, m in the sensor frame)");
+  plant::StationSimulatorConfig::UnmodelledLoad load;
+  load.mass_kg = parseNumberArgument(flag, parts[0], 0.0, 5.0);
+  load.com_in_sensor_m = Eigen::Vector3d(0.03, 0.0, 0.04);
+  for (std::size_t i = 1; i < parts.size(); ++i)
+    load.com_in_sensor_m[static_cast<int>(i) - 1] = parseNumberArgument(flag, parts[i], -0.25, 0.25);
+  return load;
+}
+
 }  // namespace system
 }  // namespace avatar_telemanip

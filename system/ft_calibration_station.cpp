@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "avatar_telemanip/station/wrist_sensor.h"
 #include "avatar_telemanip/system/ft_calibration_file.h"
 
 namespace avatar_telemanip {
@@ -191,12 +192,44 @@ FtStationCalibration calibrateStationToFiles(plant::StationSimulator& sim,
   return calibration;
 }
 
+std::array<control::FtCalibrationResult, plant::kNumSides> tareStation(plant::StationSimulator& sim,
+                                                                       int samples) {
+  // The arms are not commanded meanwhile: they stay on their brakes, as a station's robot does
+  // until its controller's tare is done.
+  const plant::StationSimulatorConfig& config = sim.config();
+  std::vector<std::unique_ptr<station::WristSensor>> sensors;
+  for (Side side : kSides) {
+    sensors.push_back(std::make_unique<station::WristSensor>(
+        config.urdf_xml, stationArmModel(config, side), armPrefix(config, side) + "/ft_sensor",
+        samples));
+  }
+  std::array<bool, plant::kNumSides> done{};
+  const std::int64_t max_ticks = static_cast<std::int64_t>(std::ceil(10.0 / kControlPeriodS));
+  for (std::int64_t tick = 0; tick < max_ticks && !(done[0] && done[1]); ++tick) {
+    for (Side side : kSides) {
+      const int i = static_cast<int>(side);
+      if (!done[i] && sim.ftSampleReady(side))
+        done[i] = sensors[i]->addTareSample(sim.ftSample(side), sim.armState(side).q);
+    }
+    sim.step();
+  }
+  std::array<control::FtCalibrationResult, plant::kNumSides> out{};
+  for (Side side : kSides) {
+    const int i = static_cast<int>(side);
+    if (!done[i])
+      throw std::runtime_error(armPrefix(config, side) + ": the F/T tare did not finish in 10 s");
+    out[i] = sensors[i]->tare().result();
+  }
+  return out;
+}
+
 std::array<FreeMotionWrench, plant::kNumSides> measureFreeMotionWrench(
     plant::StationSimulator& sim,
     const FtStationCalibration& calibration,
     int segments,
     double speed_rad_per_s,
-    double settle_s) {
+    double settle_s,
+    const std::array<control::FtCalibrationResult, plant::kNumSides>* tare) {
   const plant::StationSimulatorConfig& config = sim.config();
   std::array<FreeMotionWrench, plant::kNumSides> out{};
   std::vector<std::unique_ptr<JointImpedanceController>> controllers;
@@ -223,6 +256,9 @@ std::array<FreeMotionWrench, plant::kNumSides> measureFreeMotionWrench(
   const control::FtCalibration corrections[] = {
       control::FtCalibration(calibration.sensors[0].result),
       control::FtCalibration(calibration.sensors[1].result)};
+  const control::FtCalibration tares[] = {
+      control::FtCalibration(tare != nullptr ? (*tare)[0] : calibration.sensors[0].result),
+      control::FtCalibration(tare != nullptr ? (*tare)[1] : calibration.sensors[1].result)};
   // The arms first hold still for settle_s: the new load in their gravity compensation is a
   // step in the joint torques, not free motion.
   const std::int64_t start_tick = sim.tick();
@@ -257,6 +293,12 @@ std::array<FreeMotionWrench, plant::kNumSides> measureFreeMotionWrench(
           w.max_noise_free_corrected_force_n =
               std::max(w.max_noise_free_corrected_force_n,
                        corrections[i].correct(noise_free, gravity_in_sensor).head<3>().norm());
+          Vector6d tared;
+          if (tare != nullptr && tares[i].correct(sim.ftSample(side), gravity_in_sensor, tared)) {
+            w.tare.max_force_n = std::max(w.tare.max_force_n, tared.head<3>().norm());
+            w.tare.rms_force_n += tared.head<3>().squaredNorm();
+            w.tare.max_torque_nm = std::max(w.tare.max_torque_nm, tared.tail<3>().norm());
+          }
           const double raw = sim.ftSample(side).head<3>().norm();
           w.min_raw_force_n = std::min(w.min_raw_force_n, raw);
           w.max_raw_force_n = std::max(w.max_raw_force_n, raw);
@@ -273,8 +315,10 @@ std::array<FreeMotionWrench, plant::kNumSides> measureFreeMotionWrench(
       break;
     sim.step();
   }
-  for (FreeMotionWrench& w : out)
+  for (FreeMotionWrench& w : out) {
     w.rms_corrected_force_n = w.samples > 0 ? std::sqrt(w.rms_corrected_force_n / w.samples) : 0.0;
+    w.tare.rms_force_n = w.samples > 0 ? std::sqrt(w.tare.rms_force_n / w.samples) : 0.0;
+  }
   return out;
 }
 

@@ -147,6 +147,8 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
   for (int s = 0; s < kNumSides; ++s) {
     avatar_config.arm[s].friction_enabled = config_.avatar_friction;
     operator_config.arm[s].friction_enabled = config_.operator_friction;
+    avatar_config.unmodelled_load[s] = config_.avatar_unmodelled_load[s];
+    operator_config.unmodelled_load[s] = config_.operator_unmodelled_load[s];
   }
   if (config_.avatar_integrator)
     avatar_config.integrator = *config_.avatar_integrator;

@@ -7,10 +7,14 @@
 // cleared of objects.
 //
 // Prints a table of the simulated truth against the identified values, the residuals and the
-// wrench left after correction in slow free motion (raw readings beside it).
+// wrench left after correction in slow free motion (raw readings beside it), and what the
+// stations' start-up tare (taken first, at the start pose) leaves in the same motion.
 //
 // Usage: ft_calibrate --station avatar|operator --source-dir DIR --urdf-dir DIR
 //        [--output-dir DIR] [--poses FILE] [--write-poses FILE] [--free-motion-speed RAD_PER_S]
+//        [--unmodelled-load KG[,X,Y,Z]]
+// --unmodelled-load: each simulated hand also carries a mass the URDF does not have (at X, Y, Z
+// [m] of the sensor frame; default 0.03, 0, 0.04), as a real one carries cables and screws.
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -19,6 +23,7 @@
 
 #include "avatar_telemanip/control/ft_calibration.h"
 #include "avatar_telemanip/plant/station_simulator.h"
+#include "avatar_telemanip/system/command_line.h"
 #include "avatar_telemanip/system/ft_calibration_file.h"
 #include "avatar_telemanip/system/ft_calibration_station.h"
 
@@ -35,13 +40,15 @@ struct Options {
   std::string poses_file;
   std::string write_poses_file;
   double free_motion_speed_rad_per_s = 0.2;
+  at::plant::StationSimulatorConfig::UnmodelledLoad unmodelled_load;  // on both hands
 };
 
 [[noreturn]] void usage(const std::string& message) {
   std::cerr << "ft_calibrate: " << message << "\n"
             << "usage: ft_calibrate --station avatar|operator --source-dir DIR --urdf-dir DIR\n"
                "       [--output-dir DIR] [--poses FILE] [--write-poses FILE]\n"
-               "       [--free-motion-speed RAD_PER_S]  (peak joint speed of the check, 0.2)\n";
+               "       [--free-motion-speed RAD_PER_S]  (peak joint speed of the check, 0.2)\n"
+               "       [--unmodelled-load KG[,X,Y,Z]]  (on each hand, not in the URDF)\n";
   std::exit(2);
 }
 
@@ -66,7 +73,13 @@ Options parse(int argc, char** argv) {
       o.poses_file = value();
     else if (arg == "--write-poses")
       o.write_poses_file = value();
-    else if (arg == "--free-motion-speed")
+    else if (arg == "--unmodelled-load") {
+      try {
+        o.unmodelled_load = at::system::parseUnmodelledLoadArgument(arg, value());
+      } catch (const at::system::UsageError& e) {
+        usage(e.what());
+      }
+    } else if (arg == "--free-motion-speed")
       o.free_motion_speed_rad_per_s = std::stod(value());
     else if (arg == "--help" || arg == "-h")
       usage("help");
@@ -101,10 +114,13 @@ int main(int argc, char** argv) {
       arm.load_mass_kg = 0.0;
       arm.load_com_in_sensor_m.setZero();
     }
+    config.unmodelled_load = {o.unmodelled_load, o.unmodelled_load};
     config.human_attached = false;  // operator: the hands are out of the glove adapters
     config.objects.clear();         // avatar: the table is cleared
     at::plant::StationSimulator sim(config);
 
+    // The start-up tare the arm stations take without a calibration file, at the start pose.
+    const auto tare = at::system::tareStation(sim);
     at::system::FtStationCalibrationOptions options;
     if (!o.poses_file.empty())
       options.poses = at::system::loadFtCalibrationPoses(o.poses_file);
@@ -115,7 +131,8 @@ int main(int argc, char** argv) {
           o.write_poses_file, {calibration.sensors[0].poses, calibration.sensors[1].poses});
     }
     const auto free_motion =
-        at::system::measureFreeMotionWrench(sim, calibration, 3, o.free_motion_speed_rad_per_s);
+        at::system::measureFreeMotionWrench(sim, calibration, 3, o.free_motion_speed_rad_per_s,
+                                            0.5, &tare);
 
     std::printf(
         "# F/T calibration, %s station (simulated, %.1f s, largest contact force %.3f N)\n\n",
@@ -149,6 +166,11 @@ int main(int argc, char** argv) {
           name.c_str(), w.max_joint_speed_rad_per_s, w.samples, w.min_raw_force_n,
           w.max_raw_force_n, w.max_corrected_force_n, w.rms_corrected_force_n,
           w.max_noise_free_corrected_force_n, w.max_corrected_torque_nm);
+      std::printf(
+          "| %s | the same motion, tare instead (bias at the start pose, URDF load %.4f kg) | | "
+          "corrected force max %.3f N (rms %.3f N), torque max %.4f Nm | |\n",
+          name.c_str(), tare[i].mass_kg, w.tare.max_force_n, w.tare.rms_force_n,
+          w.tare.max_torque_nm);
     }
     std::printf("\nrobot load (ArmInterface::setLoad):");
     for (const auto& sensor : calibration.sensors)

@@ -14,7 +14,8 @@
 //
 // Usage: teleop_sim --source-dir DIR --urdf-dir DIR [--output-dir DIR]
 //        [--controller paper|tuned|FILE.yaml] [--scenarios a,b,...] [--delay-ms D]
-//        [--lead-in-s S] [--no-force-feedback] [--no-csv]
+//        [--lead-in-s S] [--no-force-feedback] [--no-csv] [--ft-calibration DIR]
+//        [--unmodelled-load KG[,X,Y,Z]]
 //        [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]
 //        [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]
 //        [--feedback-cutoff-hz F]
@@ -26,6 +27,9 @@
 //        V]
 //        [--no-avatar-prediction] [--no-avatar-alpha-on-command]
 //        [--avatar-integrator semi_explicit_euler2|semi_explicit_euler]
+// --ft-calibration: every arm corrects its sensor with <station>_<side>_ft_calibration.yaml of
+// DIR (tools/ft_calibrate) instead of its start-up tare; --unmodelled-load: every simulated hand
+// carries a mass its URDF does not (see ft_calibrate).
 // --controller: the arm controllers' preset (config/controllers/; default: the station files'
 // `controller`, tuned); the other flags change it. The feed-forward shares (0..1) of the avatar
 // impedance: 0 and 0 is Eq. (10).
@@ -47,6 +51,7 @@
 #include "avatar_telemanip/control/avatar_arm_controller.h"
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/system/command_line.h"
+#include "avatar_telemanip/system/ft_calibration_file.h"
 #include "avatar_telemanip/system/teleop_system.h"
 
 namespace at = avatar_telemanip;
@@ -60,6 +65,8 @@ struct Options {
   std::string output_dir = "output/teleop";
   std::string controller;  // preset name or .yaml; empty: the station files'
   bool write_csv = true;    // the 1 kHz <task>.csv files
+  std::string ft_calibration_dir;  // the four sensors' calibration files (tools/ft_calibrate)
+  at::plant::StationSimulatorConfig::UnmodelledLoad unmodelled_load;  // on every hand
   std::vector<std::string> scenarios{"puzzle", "handshake", "high_five", "explore_artifact",
                                      "vase_place_harsh"};
   double delay_ms = 1.0;  // one way
@@ -95,7 +102,8 @@ struct Options {
       << "teleop_sim: " << message << "\n"
       << "usage: teleop_sim --source-dir DIR --urdf-dir DIR [--output-dir DIR]\n"
          "       [--controller paper|tuned|FILE.yaml] [--scenarios a,b,...] [--delay-ms D]\n"
-         "       [--lead-in-s S] [--no-force-feedback] [--no-csv]\n"
+         "       [--lead-in-s S] [--no-force-feedback] [--no-csv] [--ft-calibration DIR]\n"
+         "       [--unmodelled-load KG[,X,Y,Z]]\n"
          "       [--velocity-feedforward V] [--acceleration-feedforward A] [--max-shift-ms M]\n"
          "       [--stiffness N_PER_M] [--rotational-stiffness NM_PER_RAD] [--diff-cutoff-hz F]\n"
          "       [--feedback-cutoff-hz F]\n"
@@ -133,6 +141,14 @@ Options parse(int argc, char** argv) {
       o.urdf_dir = value();
     } else if (a == "--output-dir") {
       o.output_dir = value();
+    } else if (a == "--ft-calibration") {
+      o.ft_calibration_dir = value();
+    } else if (a == "--unmodelled-load") {
+      try {
+        o.unmodelled_load = at::system::parseUnmodelledLoadArgument(a, value());
+      } catch (const at::system::UsageError& e) {
+        usage(e.what());
+      }
     } else if (a == "--no-csv") {
       o.write_csv = false;
     } else if (a == "--controller") {
@@ -219,6 +235,13 @@ void makeDirs(const std::string& path) {
     partial += part + "/";
     ::mkdir(partial.c_str(), 0755);
   }
+}
+
+/// The calibration of one sensor from --ft-calibration's folder.
+at::control::FtCalibrationResult calibrationFile(const Options& o, const char* station, Side side) {
+  return at::system::loadFtCalibrationFile(
+      o.ft_calibration_dir + "/" +
+      at::system::ftCalibrationFileName(station, at::plant::toString(side)));
 }
 
 /// One tick of one arm.
@@ -355,7 +378,8 @@ int run(const Options& o);
 }  // namespace
 
 // A scenario, station or URDF file that cannot be used ends the run with its message (which
-// names the file and the field) instead of an uncaught exception.
+// names the file and the field) instead of an uncaught exception. A task in which the simulator
+// fails is reported and ends there; the others run, and the exit status is then 3.
 int main(int argc, char** argv) {
   const Options o = parse(argc, argv);
   try {
@@ -387,6 +411,8 @@ int run(const Options& o) {
   std::array<long long, 2> side_ticks{};
   std::array<int, 2> side_tasks{};
   std::string controller;  // the presets the stations ran
+  std::vector<std::string> failed_tasks;  // the simulator failed during these
+  std::vector<double> failed_at_s;        // [s] of the scenario
   // summary.json: the figures above per task and arm, and over the run (scripts/ablation.py).
   std::ostringstream rows_json;
   double sum_effort = 0.0, min_beta = 1.0;
@@ -404,7 +430,11 @@ int run(const Options& o) {
     config.force_feedback = o.force_feedback;
     config.controller = o.controller;
     // The flags below act after the controller preset and the station files.
-    config.adjust_avatar_arm = [&o](Side, at::station::AvatarArmStationParameters& p) {
+    config.avatar_unmodelled_load = {o.unmodelled_load, o.unmodelled_load};
+    config.operator_unmodelled_load = {o.unmodelled_load, o.unmodelled_load};
+    config.adjust_avatar_arm = [&o](Side side, at::station::AvatarArmStationParameters& p) {
+      if (!o.ft_calibration_dir.empty())
+        p.calibration = calibrationFile(o, "avatar", side);
       at::control::AvatarArmParameters& a = p.controller;
       if (o.velocity_feedforward >= 0.0)
         a.velocity_feedforward = o.velocity_feedforward;
@@ -415,7 +445,9 @@ int run(const Options& o) {
       if (o.rotational_stiffness_nm_per_rad > 0.0)
         a.tuning.rotational_stiffness_nm_per_rad = o.rotational_stiffness_nm_per_rad;
     };
-    config.adjust_operator_arm = [&o](Side, at::station::OperatorArmStationParameters& p) {
+    config.adjust_operator_arm = [&o](Side side, at::station::OperatorArmStationParameters& p) {
+      if (!o.ft_calibration_dir.empty())
+        p.calibration = calibrationFile(o, "operator", side);
       at::control::OperatorArmControllerParams& c = p.controller;
       if (o.feedback_cutoff_hz >= 0.0)
         c.force_feedback.sensor_cutoff_hz = o.feedback_cutoff_hz;
@@ -488,7 +520,17 @@ int run(const Options& o) {
     }
     const auto wall_start = std::chrono::steady_clock::now();
     for (std::int64_t k = 0; k < ticks; ++k) {
-      system.step();
+      try {
+        system.step();
+      } catch (const std::exception& e) {
+        // The simulator cannot go on (Simbody's integrator refuses a diverged state): the task
+        // ends here, reported with what was recorded until then, and the run goes on.
+        std::cout << "   " << name << ": the simulation failed at t = " << system.timeS()
+                  << " s: " << e.what() << std::endl;
+        failed_tasks.push_back(name);
+        failed_at_s.push_back(system.timeS() - o.lead_in_s);
+        break;
+      }
       const double t = system.timeS();
       for (int i = 0; i < avatar_world.objectCount(); ++i)
         object_max_rise[i] =
@@ -652,6 +694,9 @@ int run(const Options& o) {
     }
     std::cout << ".\n";
   }
+  for (std::size_t i = 0; i < failed_tasks.size(); ++i)
+    std::cout << "The simulation failed in " << failed_tasks[i] << " at " << failed_at_s[i]
+              << " s of the task: its figures cover the task until then.\n";
   std::cout << "Safety stops in all tasks (Table 3): torque " << stops_total[0] << ", velocity "
             << stops_total[1] << ", force " << stops_total[2] << ", communication "
             << stops_total[3] << ", other " << stops_total[4]
@@ -671,9 +716,13 @@ int run(const Options& o) {
           << stops_total[1] << ", \"force\": " << stops_total[2]
           << ", \"communication\": " << stops_total[3] << ", \"other\": " << stops_total[4]
           << "},\n  \"operator_reflexes\": " << operator_reflexes_total
-          << ",\n  \"rows\": [\n" << rows_json.str() << "\n  ]\n}\n";
+          << ",\n  \"failed_tasks\": [";
+  for (std::size_t i = 0; i < failed_tasks.size(); ++i)
+    summary << (i > 0 ? ", " : "") << "{\"task\": \"" << failed_tasks[i]
+            << "\", \"at_s\": " << failed_at_s[i] << "}";
+  summary << "],\n  \"rows\": [\n" << rows_json.str() << "\n  ]\n}\n";
   if (!summary)
     throw std::runtime_error("cannot write '" + o.output_dir + "/summary.json'");
-  return 0;
+  return failed_tasks.empty() ? 0 : 3;
 }
 }  // namespace

@@ -45,6 +45,23 @@ TEST(CommandLine, ListsDropEmptyNamesAndNeedOne) {
   }
 }
 
+TEST(CommandLine, AnUnmodelledLoadIsAMassOrAMassAndItsPoint) {
+  const auto mass_only = parseUnmodelledLoadArgument("--unmodelled-load", "0.15");
+  EXPECT_DOUBLE_EQ(mass_only.mass_kg, 0.15);
+  EXPECT_TRUE(mass_only.com_in_sensor_m.isApprox(Eigen::Vector3d(0.03, 0.0, 0.04)));
+  const auto with_point = parseUnmodelledLoadArgument("--unmodelled-load", "0.2,0,0.01,0.1");
+  EXPECT_DOUBLE_EQ(with_point.mass_kg, 0.2);
+  EXPECT_TRUE(with_point.com_in_sensor_m.isApprox(Eigen::Vector3d(0.0, 0.01, 0.1)));
+  for (const std::string bad : {"", "0.1,0", "-0.1", "6", "0.1,0,0,0.3", "0.1,a,0,0"}) {
+    try {
+      parseUnmodelledLoadArgument("--unmodelled-load", bad);
+      ADD_FAILURE() << "'" << bad << "' was taken";
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("--unmodelled-load"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace system
 }  // namespace avatar_telemanip

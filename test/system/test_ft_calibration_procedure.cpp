@@ -63,22 +63,29 @@ int filesIn(const std::string& dir) {
 
 struct StationRun {
   std::unique_ptr<plant::StationSimulator> sim;
+  std::array<control::FtCalibrationResult, plant::kNumSides> tare{};  // taken first
   FtStationCalibration calibration;
-  std::array<FreeMotionWrench, plant::kNumSides> free_motion{};
+  std::array<FreeMotionWrench, plant::kNumSides> free_motion{};  // with the tare's beside it
   std::string output_dir;
 };
+
+std::unique_ptr<StationRun> calibrate(plant::StationSimulatorConfig config,
+                                      const std::string& name) {
+  auto r = std::make_unique<StationRun>();
+  r->sim = std::make_unique<plant::StationSimulator>(config);
+  r->output_dir = freshDirectory(name);
+  r->tare = tareStation(*r->sim);
+  r->calibration = calibrateStationToFiles(*r->sim, FtStationCalibrationOptions(), r->output_dir);
+  r->free_motion = measureFreeMotionWrench(*r->sim, r->calibration, 2, 0.2, 0.5, &r->tare);
+  return r;
+}
 
 // One calibration per station, shared by the tests that inspect it.
 const StationRun& run(StationKind kind) {
   static std::unique_ptr<StationRun> runs[2];
   std::unique_ptr<StationRun>& r = runs[kind == StationKind::kAvatar ? 0 : 1];
-  if (!r) {
-    r = std::make_unique<StationRun>();
-    r->sim = std::make_unique<plant::StationSimulator>(uncalibratedConfig(kind));
-    r->output_dir = freshDirectory(r->sim->config().station);
-    r->calibration = calibrateStationToFiles(*r->sim, FtStationCalibrationOptions(), r->output_dir);
-    r->free_motion = measureFreeMotionWrench(*r->sim, r->calibration, 2, 0.2);
-  }
+  if (!r)
+    r = calibrate(uncalibratedConfig(kind), kind == StationKind::kAvatar ? "avatar" : "operator");
   return *r;
 }
 
@@ -148,6 +155,37 @@ TEST(FtCalibrationProcedure, AvatarCorrectedWrenchInSlowFreeMotionStaysUnder0p3N
 
 TEST(FtCalibrationProcedure, OperatorCorrectedWrenchInSlowFreeMotionStaysUnder0p3N) {
   expectCorrectedInFreeMotion(StationKind::kOperator);
+}
+
+// Where the URDF has the mounted load right (the simulation's own), the start-up tare corrects as
+// well as the calibration; where the hand carries 0.15 kg the URDF does not (a cable loom 3 cm
+// beside the hand), the tare takes it for bias at the start pose and leaves its weight's turn in
+// the reading as the hand turns, while the calibration finds the load.
+TEST(FtCalibrationProcedure, WithAnUnmodelledLoadOnlyTheCalibrationCorrectsInFreeMotion) {
+  for (Side side : kSides) {
+    const FreeMotionWrench& w = run(StationKind::kAvatar).free_motion[static_cast<int>(side)];
+    EXPECT_LT(w.tare.max_force_n, 0.4) << "tare, URDF load right";
+  }
+  plant::StationSimulatorConfig config = uncalibratedConfig(StationKind::kAvatar);
+  for (auto& load : config.unmodelled_load) {
+    load.mass_kg = 0.15;
+    load.com_in_sensor_m = Eigen::Vector3d(0.03, 0.0, 0.04);
+  }
+  const std::unique_ptr<StationRun> r = calibrate(config, "avatar_unmodelled");
+  for (Side side : kSides) {
+    const int i = static_cast<int>(side);
+    const FreeMotionWrench& w = r->free_motion[i];
+    const double true_mass = r->sim->endEffectorMassKg(side);
+    EXPECT_NEAR(true_mass - r->tare[i].mass_kg, 0.15, 1e-9) << "the tare's URDF load";
+    EXPECT_LT(std::abs(r->calibration.sensors[i].result.mass_kg - true_mass) / true_mass, 0.02);
+    ASSERT_GT(w.samples, 1000);
+    EXPECT_LT(w.max_corrected_force_n, 0.3) << "calibrated";
+    EXPECT_GT(w.tare.rms_force_n, 1.0) << "tared";
+    std::printf("FIGURE: avatar/%s/ft_sensor with 0.15 kg unmodelled, slow free motion: "
+                "calibrated |f| max %.3f N rms %.3f N; tared |f| max %.3f N rms %.3f N\n",
+                plant::toString(side), w.max_corrected_force_n, w.rms_corrected_force_n,
+                w.tare.max_force_n, w.tare.rms_force_n);
+  }
 }
 
 TEST(FtCalibrationProcedure, PosesKeepClearOfTheTableAndTheJointLimits) {

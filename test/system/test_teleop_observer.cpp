@@ -23,12 +23,18 @@
 //    where the predicted avatar's alpha (avatar_alpha_scales_command) takes up to a quarter of
 //    the operator's assistance and the ring stays at 410-480, below the upper clamp: these runs
 //    leave the assistance whole (it rings at 650-700), the loop the observer is there for.
+//  - The paper's preset at the paper's bin (config/scenarios/press_down_hold.yaml, a firm hand of
+//    600 N/m): the palm pressing on a fixed object, the contact loop rings at 2.5-3.5 Hz, not
+//    near bin 3 (5.86 Hz); the observer at the paper's settings sees that ring's leakage into
+//    its bin, and beta falls, but not to 0.2 (doc/deviations.md, the observer's frequency).
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "teleop_test_support.h"
 
@@ -173,6 +179,97 @@ TEST(TeleopObserver, TheObserverStopsTheVaseLiftsLoopOscillationWithinTwoSeconds
 TEST(TeleopObserver, TheObserverStopsTheGripsLoopOscillationWithinTwoSecondsOfContact) {
   const Comparison c = compare("handshake grip", "handshake", 0.0, Start::kContact);
   expectTheObserverStopsTheRing(c, 300.0);
+}
+
+// The paper's preset in contact, with a firm hand: where its loop rings.
+struct ContactRing {
+  double first_contact_s = -1.0;
+  double peak_hz = 0.0;        // largest amplitude of the fed-back force, 1-10 Hz
+  double peak_n = 0.0;         // its amplitude [N]
+  double observer_band_n = 0.0;  // the largest amplitude in 4.9-6.8 Hz (around bin 3) [N]
+  double min_beta = 1.0;
+  std::uint64_t stops = 0;
+};
+
+/// Amplitude [N] of the Hann-windowed samples x (1 kHz) at f [Hz], as a sinusoid's.
+double amplitudeAt(const std::vector<double>& x, double f_hz) {
+  double re = 0.0, im = 0.0, mean = 0.0;
+  for (double v : x)
+    mean += v / static_cast<double>(x.size());
+  const double n = static_cast<double>(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const double w = 0.5 - 0.5 * std::cos(2.0 * M_PI * static_cast<double>(k) / (n - 1.0));
+    const double phase = 2.0 * M_PI * f_hz * static_cast<double>(k) * kControlPeriodS;
+    re += w * (x[k] - mean) * std::cos(phase);
+    im -= w * (x[k] - mean) * std::sin(phase);
+  }
+  return 4.0 * std::hypot(re, im) / n;  // the Hann window's gain is 1/2
+}
+
+ContactRing paperContactRing(bool observer) {
+  TeleopSystemConfig c = baseConfig();
+  c.controller = "paper";
+  plant::SimulatedHumanParameters hand;
+  hand.stiffness_n_per_m = 600.0;  // a firm grip (co-contraction: 500-800 N/m)
+  hand.damping_n_s_per_m = 10.0;
+  c.operator_human = hand;
+  if (!observer) {
+    c.adjust_operator_arm = [](Side, station::OperatorArmStationParameters& p) {
+      p.controller.observer.amplitude_max = 1e6;
+      p.controller.observer.amplitude_min = 1e6 - 1.0;
+    };
+  }
+  const plant::Scenario motion = scenario("press_down_hold");
+  TeleopSystem s(c, &motion);
+  s.setScenario(&motion, kLeadInS);
+  ContactRing r;
+  std::vector<double> force;
+  const auto ticks = static_cast<std::int64_t>((kLeadInS + motion.durationS()) / kControlPeriodS);
+  for (std::int64_t k = 0; k < ticks; ++k) {
+    s.step();
+    const double contact_n = s.avatarStation().handContactForceInWorld(Side::kRight).norm();
+    if (r.first_contact_s < 0.0 && contact_n > 3.0)
+      r.first_contact_s = s.timeS();
+    if (r.first_contact_s < 0.0)
+      continue;
+    if (s.timeS() - r.first_contact_s >= kWithinS)
+      break;
+    force.push_back(s.avatarArm(Side::kRight).feedback().sensor_wrench_in_hand.head<3>().norm());
+    r.min_beta = std::min(r.min_beta, s.operatorArm(Side::kRight).output().telemetry.beta);
+  }
+  for (double f = 1.0; f <= 10.0 + 1e-9; f += 0.05) {
+    const double a = amplitudeAt(force, f);
+    if (a > r.peak_n) {
+      r.peak_n = a;
+      r.peak_hz = f;
+    }
+    if (f >= 4.9 && f <= 6.8)
+      r.observer_band_n = std::max(r.observer_band_n, a);
+  }
+  r.stops = s.avatarArm(Side::kRight).feedback().safety_stops.total();
+  std::cout << "FIGURE: paper preset, press_down_hold, hand 600 N/m, observer "
+            << (observer ? "on (bin 3)" : "off") << ": first contact at "
+            << r.first_contact_s - kLeadInS << " s; the fed-back force within " << kWithinS
+            << " s rings at " << r.peak_hz << " Hz, " << r.peak_n << " N; in 4.9-6.8 Hz at most "
+            << r.observer_band_n << " N; min beta " << r.min_beta << ", avatar stops " << r.stops
+            << std::endl;
+  return r;
+}
+
+TEST(TeleopObserver, ThePaperPresetsContactRingsNearThreeHertzAndThePapersBinDoesNotTakeBetaTo0p2) {
+  const ContactRing off = paperContactRing(false);
+  const ContactRing on = paperContactRing(true);
+  for (const ContactRing* r : {&off, &on}) {
+    ASSERT_GT(r->first_contact_s, kLeadInS);
+    EXPECT_GE(r->peak_hz, 2.3);
+    EXPECT_LE(r->peak_hz, 3.5);
+    EXPECT_GT(r->peak_n, 1.5) << "the contact rings";
+    EXPECT_LT(r->observer_band_n, 0.3 * r->peak_n) << "not near bin 3";
+    EXPECT_EQ(r->stops, 0u);
+  }
+  EXPECT_EQ(off.min_beta, 1.0);
+  EXPECT_LT(on.min_beta, 0.8) << "the observer sees the ring's leakage into bin 3";
+  EXPECT_GT(on.min_beta, 0.2) << "but not the paper's fall to 0.2 or less";
 }
 
 }  // namespace

@@ -174,6 +174,16 @@ struct StationSimulatorConfig {
   /// perfect F/T calibration); false keeps arm[side].load_*.
   bool arm_load_from_end_effector = true;
   std::array<FtSensorParameters, kNumSides> ft{};
+  /// What a real robot carries beyond its F/T sensor that its URDF does not (a cable loom, an
+  /// adapter's screws): a point mass [kg], [0, 5], at a point of the sensor frame [m], within
+  /// 0.5 m. It is part of the simulated end-effector (endEffectorMassKg(), the sensor's reading)
+  /// but not of the URDF that the controllers' models and the start-up tare read; the F/T
+  /// calibration (tools/ft_calibrate) identifies it. None by default.
+  struct UnmodelledLoad {
+    double mass_kg = 0.0;
+    Eigen::Vector3d com_in_sensor_m = Eigen::Vector3d::Zero();
+  };
+  std::array<UnmodelledLoad, kNumSides> unmodelled_load{};
   ContactParameters contact;
   FingerServoParameters finger_servo;
   /// The hands' coupled joints (`coupled` in config/hands/<hand>.yaml, the URDF's <mimic>).

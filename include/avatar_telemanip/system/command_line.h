@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "avatar_telemanip/plant/station_simulator.h"
+
 namespace avatar_telemanip {
 namespace system {
 
@@ -21,6 +23,11 @@ double parseNumberArgument(const std::string& flag, const std::string& text, dou
 /// `text` (the value of `flag`) split at commas, empty names dropped; throws UsageError when no
 /// name is left.
 std::vector<std::string> parseListArgument(const std::string& flag, const std::string& text);
+
+/// `text` (the value of `flag`): "M" or "M,X,Y,Z", a mass [kg] in [0, 5] and its point in the
+/// sensor frame [m] (default (0.03, 0, 0.04): a cable loom beside the hand); throws UsageError.
+plant::StationSimulatorConfig::UnmodelledLoad parseUnmodelledLoadArgument(const std::string& flag,
+                                                                          const std::string& text);
 
 }  // namespace system
 }  // namespace avatar_telemanip

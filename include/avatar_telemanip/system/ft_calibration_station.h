@@ -73,8 +73,24 @@ FtStationCalibration calibrateStationToFiles(plant::StationSimulator& sim,
                                              const FtStationCalibrationOptions& options,
                                              const std::string& output_dir);
 
+/// The start-up tare of both sensors as the arm stations take it (station::WristSensor: the
+/// bias from `samples` raw readings at the current pose, the load's mass and centre of mass from
+/// the URDF), the arms held still meanwhile. Throws std::runtime_error naming the side when a
+/// sensor cannot be tared (a refused reading, or no result within 10 s).
+std::array<control::FtCalibrationResult, plant::kNumSides> tareStation(plant::StationSimulator& sim,
+                                                                       int samples = 100);
+
+/// What a correction (the calibration's, or the tare's) leaves in slow free motion.
+struct CorrectedWrench {
+  double max_force_n = 0.0;    // max |corrected force| over the motion [N]
+  double rms_force_n = 0.0;    // rms of |corrected force| [N]
+  double max_torque_nm = 0.0;  // max |corrected torque| [Nm]
+};
+
 /// What the calibration leaves in slow free motion, per side.
 struct FreeMotionWrench {
+  /// The same motion's samples corrected by the tare (when measureFreeMotionWrench is given one).
+  CorrectedWrench tare;
   double max_corrected_force_n = 0.0;    // max |corrected force| over the motion [N]
   double rms_corrected_force_n = 0.0;    // rms of |corrected force| [N]
   double max_corrected_torque_nm = 0.0;  // max |corrected torque| [Nm]
@@ -90,12 +106,14 @@ struct FreeMotionWrench {
 /// Holds both arms for `settle_s` [s], then moves them slowly back along their last `segments`
 /// calibration poses (peak joint speed `speed_rad_per_s`) and measures the raw and the
 /// corrected wrench at every sensor sample of the motion.
+/// With `tare`, the same samples are also corrected by it (FreeMotionWrench::tare).
 std::array<FreeMotionWrench, plant::kNumSides> measureFreeMotionWrench(
     plant::StationSimulator& sim,
     const FtStationCalibration& calibration,
     int segments = 3,
     double speed_rad_per_s = 0.2,
-    double settle_s = 0.5);
+    double settle_s = 0.5,
+    const std::array<control::FtCalibrationResult, plant::kNumSides>* tare = nullptr);
 
 }  // namespace system
 }  // namespace avatar_telemanip

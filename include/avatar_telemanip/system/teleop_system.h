@@ -120,6 +120,10 @@ struct TeleopSystemConfig {
   /// Simulator changes applied after StationSimulatorConfig::load() (tests).
   bool avatar_friction = true;
   bool operator_friction = true;
+  /// What each simulated hand carries beyond its URDF (StationSimulatorConfig::unmodelled_load),
+  /// per side (evaluations of the F/T calibration).
+  std::array<plant::StationSimulatorConfig::UnmodelledLoad, kNumSides> avatar_unmodelled_load{};
+  std::array<plant::StationSimulatorConfig::UnmodelledLoad, kNumSides> operator_unmodelled_load{};
   /// The avatar simulator's integrator instead of the station file's (evaluations).
   std::optional<plant::StationSimulatorConfig::Integrator> avatar_integrator;
   /// Objects added to the avatar world after those of objects_from (by name, at these poses;
