@@ -114,8 +114,13 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
         config_.source_dir + "/config/stations/" + station_name + ".yaml");
     std::string& name = station_name == "avatar" ? avatar_controller_ : operator_controller_;
     name = station::controllerPresetName(config_.controller, station_file);
-    return station::YamlParameterSource::fromFile(
-        station::controllerPresetPath(config_.source_dir, name));
+    try {
+      return station::YamlParameterSource::fromFile(
+          station::controllerPresetPath(config_.source_dir, name));
+    } catch (const station::ParameterError& e) {
+      throw station::ParameterError("the " + station_name + " station's controller preset '" +
+                                    name + "': " + e.what());
+    }
   };
   const station::YamlParameterSource avatar_preset = preset("avatar");
   const station::YamlParameterSource operator_preset = preset("operator");

@@ -52,6 +52,7 @@
 #include "avatar_telemanip/plant/scenario.h"
 #include "avatar_telemanip/system/command_line.h"
 #include "avatar_telemanip/system/ft_calibration_file.h"
+#include "avatar_telemanip/system/run_evaluation.h"
 #include "avatar_telemanip/system/teleop_system.h"
 
 namespace at = avatar_telemanip;
@@ -118,12 +119,18 @@ struct Options {
   std::exit(2);
 }
 
-double parseNumber(const std::string& flag, const std::string& text, double lo, double hi) {
+/// parse()'s value, or the usage with the parser's message.
+template <typename Parse>
+auto orUsage(Parse parse) -> decltype(parse()) {
   try {
-    return at::system::parseNumberArgument(flag, text, lo, hi);
+    return parse();
   } catch (const at::system::UsageError& e) {
     usage(e.what());
   }
+}
+
+double parseNumber(const std::string& flag, const std::string& text, double lo, double hi) {
+  return orUsage([&] { return at::system::parseNumberArgument(flag, text, lo, hi); });
 }
 
 Options parse(int argc, char** argv) {
@@ -144,21 +151,15 @@ Options parse(int argc, char** argv) {
     } else if (a == "--ft-calibration") {
       o.ft_calibration_dir = value();
     } else if (a == "--unmodelled-load") {
-      try {
-        o.unmodelled_load = at::system::parseUnmodelledLoadArgument(a, value());
-      } catch (const at::system::UsageError& e) {
-        usage(e.what());
-      }
+      const std::string text = value();
+      o.unmodelled_load = orUsage([&] { return at::system::parseUnmodelledLoadArgument(a, text); });
     } else if (a == "--no-csv") {
       o.write_csv = false;
     } else if (a == "--controller") {
       o.controller = value();
     } else if (a == "--scenarios") {
-      try {
-        o.scenarios = at::system::parseListArgument(a, value());
-      } catch (const at::system::UsageError& e) {
-        usage(e.what());
-      }
+      const std::string text = value();
+      o.scenarios = orUsage([&] { return at::system::parseListArgument(a, text); });
     } else if (a == "--delay-ms") {
       o.delay_ms = parseNumber(a, value(), 0.0, 1000.0);
     } else if (a == "--lead-in-s") {
@@ -242,133 +243,6 @@ at::control::FtCalibrationResult calibrationFile(const Options& o, const char* s
   return at::system::loadFtCalibrationFile(
       o.ft_calibration_dir + "/" +
       at::system::ftCalibrationFileName(station, at::plant::toString(side)));
-}
-
-/// One tick of one arm.
-struct Sample {
-  double t = 0.0;
-  bool evaluated = false;  // scenario running and the avatar following
-  Eigen::Vector3d command = Eigen::Vector3d::Zero();
-  Eigen::Vector3d actual = Eigen::Vector3d::Zero();
-  int avatar_state = 0;
-  double beta = 1.0;
-  Eigen::Vector3d amplitudes = Eigen::Vector3d::Zero();
-  double effort_n = 0.0;
-  double feedback_force_n = 0.0;
-  at::Vector7d q_predicted = at::Vector7d::Zero();
-  at::Vector7d q_measured = at::Vector7d::Zero();
-  double alpha_avatar_min = 1.0;
-  double contact_hand_n = 0.0;    // ground truth: contact force on the avatar hand
-  double contact_arm_n = 0.0;     // ground truth: contact force on the avatar lower arm
-  double estimate_force_n = 0.0;  // the avatar arm's own external-force estimate
-  // Operator torque terms of Eq. (1) as applied [Nm] (norms over the joints).
-  double tau_cmd_nm = 0.0, tau_f_nm = 0.0, tau_lo_nm = 0.0, tau_la_nm = 0.0;
-  // Angle between the commanded and the measured avatar hand orientation [rad].
-  double rotation_error_rad = 0.0;
-  at::Vector7d operator_qd = at::Vector7d::Zero();  // operator arm joint velocities [rad/s]
-  at::Vector7d avatar_qd = at::Vector7d::Zero();    // avatar arm joint velocities [rad/s]
-};
-
-struct ArmResult {
-  double mean_error_mm = std::numeric_limits<double>::quiet_NaN();
-  double min_error_mm = std::numeric_limits<double>::quiet_NaN();
-  int latency_ms = -1;
-  std::vector<double> error_by_shift_mm;
-  double max_prediction_error_rad = 0.0;
-  double mean_effort_n = 0.0;
-  double min_beta = 1.0;
-  std::size_t evaluated = 0;
-};
-
-/// Mean |command(t - shift) - actual(t)| over the evaluated ticks.
-ArmResult evaluate(const std::vector<Sample>& s, int max_shift) {
-  ArmResult r;
-  r.error_by_shift_mm.assign(static_cast<std::size_t>(max_shift) + 1,
-                             std::numeric_limits<double>::quiet_NaN());
-  double effort = 0.0;
-  for (int shift = 0; shift <= max_shift; ++shift) {
-    double sum = 0.0;
-    std::size_t n = 0;
-    for (std::size_t i = static_cast<std::size_t>(shift); i < s.size(); ++i) {
-      if (!s[i].evaluated)
-        continue;
-      sum += (s[i - static_cast<std::size_t>(shift)].command - s[i].actual).norm();
-      ++n;
-    }
-    if (n > 0)
-      r.error_by_shift_mm[static_cast<std::size_t>(shift)] = 1000.0 * sum / static_cast<double>(n);
-    if (shift == 0)
-      r.evaluated = n;
-  }
-  r.mean_error_mm = r.error_by_shift_mm[0];
-  for (int shift = 0; shift <= max_shift; ++shift) {
-    const double e = r.error_by_shift_mm[static_cast<std::size_t>(shift)];
-    if (std::isfinite(e) && (!std::isfinite(r.min_error_mm) || e < r.min_error_mm)) {
-      r.min_error_mm = e;
-      r.latency_ms = shift;
-    }
-  }
-  std::size_t n = 0;
-  for (const Sample& x : s) {
-    if (!x.evaluated)
-      continue;
-    r.max_prediction_error_rad =
-        std::max(r.max_prediction_error_rad, (x.q_predicted - x.q_measured).cwiseAbs().maxCoeff());
-    effort += x.effort_n;
-    r.min_beta = std::min(r.min_beta, x.beta);
-    ++n;
-  }
-  r.mean_effort_n = n > 0 ? effort / static_cast<double>(n) : 0.0;
-  return r;
-}
-
-void writeCsv(const std::string& path,
-              const std::vector<Sample>& left,
-              const std::vector<Sample>& right) {
-  std::ofstream out(path);
-  if (!out)
-    throw std::runtime_error("cannot write '" + path + "'");
-  out << "side,t,evaluated,cmd_x,cmd_y,cmd_z,act_x,act_y,act_z,avatar_state,beta,amp_x,amp_y,"
-         "amp_z,effort_n,feedback_force_n,alpha_avatar_min,contact_hand_n,contact_arm_n,"
-         "estimate_force_n,tau_cmd_nm,tau_f_nm,tau_lo_nm,tau_la_nm";
-  for (int j = 1; j <= 7; ++j)
-    out << ",q" << j << "_predicted";
-  for (int j = 1; j <= 7; ++j)
-    out << ",q" << j << "_measured";
-  out << ",rotation_error_rad";
-  for (int j = 1; j <= 7; ++j)
-    out << ",operator_qd" << j;
-  for (int j = 1; j <= 7; ++j)
-    out << ",avatar_qd" << j;
-  out << "\n";
-  out.precision(7);
-  auto rows = [&](const char* side, const std::vector<Sample>& v) {
-    for (const Sample& x : v) {
-      out << side << ',' << x.t << ',' << (x.evaluated ? 1 : 0);
-      for (int k = 0; k < 3; ++k)
-        out << ',' << x.command[k];
-      for (int k = 0; k < 3; ++k)
-        out << ',' << x.actual[k];
-      out << ',' << x.avatar_state << ',' << x.beta;
-      for (int k = 0; k < 3; ++k)
-        out << ',' << x.amplitudes[k];
-      out << ',' << x.effort_n << ',' << x.feedback_force_n << ',' << x.alpha_avatar_min << ','
-          << x.contact_hand_n << ',' << x.contact_arm_n << ',' << x.estimate_force_n << ','
-          << x.tau_cmd_nm << ',' << x.tau_f_nm << ',' << x.tau_lo_nm << ',' << x.tau_la_nm;
-      for (int j = 0; j < 7; ++j)
-        out << ',' << x.q_predicted[j];
-      for (int j = 0; j < 7; ++j)
-        out << ',' << x.q_measured[j];
-      out << ',' << x.rotation_error_rad;
-      for (int j = 0; j < 7; ++j)
-        out << ',' << x.operator_qd[j];
-      for (int j = 0; j < 7; ++j)
-        out << ',' << x.avatar_qd[j];
-      out << '\n';
-    }
-  };
-  rows("left", left);
-  rows("right", right);
 }
 
 }  // namespace
@@ -504,7 +378,7 @@ int run(const Options& o) {
 
     const double end_s = o.lead_in_s + scenario.durationS() + o.tail_s;
     const auto ticks = static_cast<std::int64_t>(std::lround(end_s / at::kControlPeriodS));
-    std::array<std::vector<Sample>, 2> samples;
+    std::array<std::vector<at::system::TickSample>, 2> samples;
     for (auto& v : samples)
       v.reserve(static_cast<std::size_t>(ticks));
     std::cout << "-- " << name << ": " << scenario.description() << " (" << scenario.durationS()
@@ -541,7 +415,7 @@ int run(const Options& o) {
         const at::system::SideRecord& rec = system.record(side);
         const at::control::OperatorArmOutput& op = system.operatorArm(side).output();
         const at::control::AvatarArmController& av = system.avatarArm(side);
-        Sample x;
+        at::system::TickSample x;
         x.t = t;
         if (rec.pose_sent)
           x.command = rec.pose_sent_command.position_torso_hand_m;
@@ -607,10 +481,10 @@ int run(const Options& o) {
         std::cout << "   " << avatar_world.objectName(i) << " lifted " << object_max_rise[i]
                   << " m at most" << std::endl;
     if (o.write_csv)
-      writeCsv(o.output_dir + "/" + name + ".csv", samples[0], samples[1]);
+      at::system::writeTickCsv(o.output_dir + "/" + name + ".csv", samples[0], samples[1]);
     for (int s = 0; s < 2; ++s) {
       const Side side = static_cast<Side>(s);
-      const ArmResult r = evaluate(samples[s], o.max_shift_ms);
+      const at::system::ArmEvaluation r = at::system::evaluateArm(samples[s], o.max_shift_ms);
       const at::control::SafetyStopCounters& stops = system.avatarArm(side).feedback().safety_stops;
       for (int k = 0; k < at::control::kSafetyStopKindCount; ++k)
         stops_total[k] += stops.by_kind[k];

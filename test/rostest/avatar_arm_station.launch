@@ -22,6 +22,8 @@
     <rosparam command="load" ns="station"
               file="$(find avatar_telemanip)/config/stations/avatar.yaml"/>
     <rosparam command="load" file="$(find avatar_telemanip)/config/nodelets/avatar.yaml"/>
+    <rosparam command="load" ns="controllers/tuned"
+              file="$(find avatar_telemanip)/config/controllers/tuned.yaml"/>
     <param name="real_time/policy" value="$(arg real_time_policy)"/>
     <node pkg="nodelet" type="nodelet" name="manager" args="manager" output="$(arg output)"
           launch-prefix="$(arg manager_prefix)">
