@@ -113,6 +113,20 @@ foreach(src ${TOOL_SOURCES})
   install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 
+# evaluate_bag: the main job's figures of a recorded run (it reads bags: rosbag).
+if(NODELET_SOURCES)
+  find_package(rosbag REQUIRED)
+  add_executable(evaluate_bag tools/ros/evaluate_bag.cpp)
+  target_include_directories(evaluate_bag PRIVATE include)
+  target_include_directories(evaluate_bag SYSTEM PRIVATE ${catkin_INCLUDE_DIRS}
+    ${rosbag_INCLUDE_DIRS})
+  target_link_libraries(evaluate_bag ${AT_TOP_LIBRARY} ${catkin_LIBRARIES} ${rosbag_LIBRARIES})
+  add_dependencies(evaluate_bag ${${PROJECT_NAME}_EXPORTED_TARGETS} avatar_telemanip_urdfs)
+  target_compile_definitions(evaluate_bag PRIVATE
+    AVATAR_TELEMANIP_URDF_DIR="${AVATAR_TELEMANIP_URDF_OUT}")
+  install(TARGETS evaluate_bag RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()
+
 # ---------------------------------------------------------------- benchmarks
 # Google Benchmark and orocos KDL (the reference the Simbody models are measured against) are
 # test dependencies: the benchmarks build with the tests, and no library links them.

@@ -31,6 +31,7 @@
   <depend>yaml-cpp</depend>
   <depend>boost</depend>
   <depend>rosgraph_msgs</depend>
+  <depend>rosbag</depend>
   <build_depend>message_generation</build_depend>
   <!-- the reference implementation that tests and benchmarks compare the Simbody models with,
        and the benchmarks' library: only tests and benchmarks use them -->

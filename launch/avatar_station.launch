@@ -12,6 +12,8 @@
   <arg name="scenario_start" default="4.0" doc="[s] simulated time of the scenario's t = 0 (the controllers tare their F/T sensors and fade in first)"/>
   <arg name="scenario" default="" doc="a name of config/scenarios/*.yaml (empty: none): the avatar world holds the objects it places"/>
   <arg name="controller" default="" doc="the arm controllers' preset: tuned (the paper's laws with the package's additions) or paper (as published); empty: the station file's (config/stations/avatar.yaml: controller)"/>
+  <arg name="record" default="false" doc="record this station's contract topics, its arm states, diagnostics and tf into a bag (sim.launch record:=true records both stations in one)"/>
+  <arg name="bag_prefix" default="$(env HOME)/.ros/avatar_telemanip_avatar_$(arg scenario)" doc="the bag's path up to the date rosbag appends"/>
   <arg name="manager" default="manager"/>
   <arg name="manager_prefix" default="" doc="launch-prefix of the manager, e.g. 'taskset -c 1 chrt -r 80' (SCHED_RR on a core of its own, as a station computer runs its 1 kHz loops; SCHED_FIFO can hang roscpp's shutdown, doc/performance.md)"/>
   <arg name="num_worker_threads" default="4"/>
@@ -80,4 +82,11 @@
     <node pkg="nodelet" type="nodelet" name="right_hand" output="$(arg output)"
           args="load avatar_telemanip/AvatarHand $(arg manager)"/>
   </group>
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record_avatar" output="$(arg output)"
+        args="-o $(arg bag_prefix) --lz4
+              /avatar/left/feedback /avatar/right/feedback
+              /avatar/left/hand_pose_command /avatar/right/hand_pose_command
+              /avatar/left/arm_state /avatar/right/arm_state
+              /avatar/left/finger_brakes /avatar/right/finger_brakes
+              /diagnostics /tf /tf_static"/>
 </launch>

@@ -16,6 +16,8 @@
   <arg name="mode" default="1" doc="operator mode of the user study: 1 force feedback on; 2 force feedback off; 3 VR controller (rviz interactive markers instead of the operator arms and gloves)"/>
   <arg name="vr" value="$(eval arg('mode') == 3)"/>
   <arg name="controller" default="" doc="the arm controllers' preset: tuned (the paper's laws with the package's additions) or paper (as published); empty: the station file's (config/stations/operator.yaml: controller)"/>
+  <arg name="record" default="false" doc="record this station's contract topics, its arm states, diagnostics and tf into a bag (sim.launch record:=true records both stations in one)"/>
+  <arg name="bag_prefix" default="$(env HOME)/.ros/avatar_telemanip_operator_$(arg scenario)" doc="the bag's path up to the date rosbag appends"/>
   <arg name="manager" default="manager"/>
   <arg name="manager_prefix" default="" doc="launch-prefix of the manager, e.g. 'taskset -c 1 chrt -r 80' (SCHED_RR on a core of its own, as a station computer runs its 1 kHz loops; SCHED_FIFO can hang roscpp's shutdown, doc/performance.md)"/>
   <arg name="num_worker_threads" default="4"/>
@@ -102,4 +104,11 @@
     <node if="$(arg vr)" pkg="nodelet" type="nodelet" name="vr_controller" output="$(arg output)"
           args="load avatar_telemanip/VrController $(arg manager)"/>
   </group>
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record_operator" output="$(arg output)"
+        args="-o $(arg bag_prefix) --lz4
+              /operator/left/arm_state /operator/right/arm_state
+              /operator/left/telemetry /operator/right/telemetry
+              $(arg avatar_ns)/left/hand_pose_command $(arg avatar_ns)/right/hand_pose_command
+              $(arg avatar_ns)/left/feedback $(arg avatar_ns)/right/feedback
+              /diagnostics /tf /tf_static"/>
 </launch>

@@ -18,6 +18,8 @@
   <arg name="mode" default="1" doc="operator mode: 1 force feedback on; 2 off; 3 VR controller (rviz interactive markers; real time)"/>
   <arg name="controller" default="" doc="the arm controllers' preset of both stations: tuned or paper (config/controllers/); empty: the station files'"/>
   <arg name="output" default="screen"/>
+  <arg name="record" default="false" doc="record both station contracts, the arm states, the operator telemetry, diagnostics and tf into a bag (evaluate_bag reads it)"/>
+  <arg name="bag_prefix" default="$(env HOME)/.ros/avatar_telemanip_$(arg scenario)" doc="the bag's path up to the date rosbag appends (PREFIX_YYYY-MM-DD-HH-MM-SS.bag)"/>
   <!-- Each station's StationStop (~stop, ~release): by default in real time. Not in the
        synchronized simulation by default: with it, 2 of 7 synchronized runs of sim_sync.test did
        not repeat (the arm trajectories differed from tick 725 or 2699 by up to 5e-5 rad), without
@@ -65,4 +67,13 @@
     <arg name="station_stop" value="$(arg station_stop)"/>
   </include>
   <include if="$(arg rviz)" file="$(find avatar_telemanip)/launch/rviz.launch"/>
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="$(arg output)"
+        args="-o $(arg bag_prefix) --lz4
+              /avatar/left/feedback /avatar/right/feedback
+              /avatar/left/hand_pose_command /avatar/right/hand_pose_command
+              /avatar/left/arm_state /avatar/right/arm_state
+              /operator/left/arm_state /operator/right/arm_state
+              /operator/left/telemetry /operator/right/telemetry
+              /avatar/left/finger_brakes /avatar/right/finger_brakes
+              /diagnostics /tf /tf_static"/>
 </launch>

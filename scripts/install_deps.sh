@@ -18,10 +18,11 @@ PKGS=(
   python3-sensor-msgs python3-std-msgs python3-geometry-msgs python3-diagnostic-msgs python3-std-srvs
   liburdfdom-tools
   libgtest-dev libgmock-dev libbenchmark-dev
-  libyaml-cpp-dev
+  libyaml-cpp-dev librosbag-dev python3-rosbag
   python3-numpy python3-matplotlib python3-yaml
   rviz tf2-tools xvfb libgl1-mesa-dri python3-pil
   libinteractive-markers-dev python3-interactive-markers python3-visualization-msgs
+  slurm-wlm slurm-client munge
 )
 
 missing=()
