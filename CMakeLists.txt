@@ -113,6 +113,27 @@ foreach(src ${TOOL_SOURCES})
   install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 
+# ---------------------------------------------------------------- rviz panel
+# avatar_telemanip/TuningPanel (rviz/): registered through the package.xml export, not the ament
+# index (which would hide rviz's own displays from Debian's pluginlib).
+if(NODELET_SOURCES)
+  find_package(rviz REQUIRED)
+  find_package(Qt5 REQUIRED COMPONENTS Widgets)
+  set(CMAKE_AUTOMOC ON)
+  add_library(avatar_telemanip_rviz rviz/tuning_panel.cpp
+    include/avatar_telemanip/rviz/tuning_panel.h)
+  target_include_directories(avatar_telemanip_rviz PUBLIC include)
+  target_include_directories(avatar_telemanip_rviz SYSTEM PUBLIC ${catkin_INCLUDE_DIRS}
+    ${rviz_INCLUDE_DIRS})
+  target_link_libraries(avatar_telemanip_rviz ${catkin_LIBRARIES} ${rviz_LIBRARIES} Qt5::Widgets)
+  add_dependencies(avatar_telemanip_rviz ${${PROJECT_NAME}_EXPORTED_TARGETS})
+  set(CMAKE_AUTOMOC OFF)
+  install(TARGETS avatar_telemanip_rviz
+    ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+  install(FILES rviz_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+endif()
+
 # evaluate_bag: the main job's figures of a recorded run (it reads bags: rosbag).
 if(NODELET_SOURCES)
   find_package(rosbag REQUIRED)
@@ -191,9 +212,15 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(${name} ${${PROJECT_NAME}_EXPORTED_TARGETS})
   endforeach()
   file(GLOB ROSTESTS CONFIGURE_DEPENDS test/rostest/*.test)
+  # The rviz panel's test is a gtest node of its own (Qt, off screen).
+  list(REMOVE_ITEM ROSTESTS ${CMAKE_CURRENT_SOURCE_DIR}/test/rostest/tuning_panel.test)
   foreach(t ${ROSTESTS})
     add_rostest(${t})
   endforeach()
+  add_rostest_gtest(test_tuning_panel test/rostest/tuning_panel.test
+    test/rviz/test_tuning_panel.cpp)
+  target_link_libraries(test_tuning_panel avatar_telemanip_rviz ${catkin_LIBRARIES}
+    Qt5::Widgets)
   file(GLOB SCRIPT_TESTS CONFIGURE_DEPENDS test/scripts/test_*.py)
   foreach(t ${SCRIPT_TESTS})
     get_filename_component(name ${t} NAME_WE)

@@ -32,6 +32,7 @@
   <depend>boost</depend>
   <depend>rosgraph_msgs</depend>
   <depend>rosbag</depend>
+  <depend>rviz</depend>
   <build_depend>message_generation</build_depend>
   <!-- the reference implementation that tests and benchmarks compare the Simbody models with,
        and the benchmarks' library: only tests and benchmarks use them -->
@@ -42,12 +43,12 @@
   <test_depend>roslaunch</test_depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
-  <exec_depend>rviz</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>rosunit</test_depend>
 
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+    <rviz plugin="${prefix}/rviz_plugins.xml"/>
   </export>
 </package>

@@ -20,7 +20,7 @@ PKGS=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev librosbag-dev python3-rosbag
   python3-numpy python3-matplotlib python3-yaml
-  rviz tf2-tools xvfb libgl1-mesa-dri python3-pil
+  rviz librviz-dev tf2-tools xvfb libgl1-mesa-dri python3-pil
   libinteractive-markers-dev python3-interactive-markers python3-visualization-msgs
   slurm-wlm slurm-client munge
 )

@@ -10,7 +10,8 @@ hands in rviz's fixed frame. The test then takes screenshots of the X screen unt
 view stops changing, and counts the pixels that are neither rviz's background nor its grid
 (both colours read from the .rviz file) in the left and in the right half of the view: the
 operator station is drawn on the left, the avatar station on the right, and each must cover at
-least MIN_ROBOT_SHARE of its half.
+least MIN_ROBOT_SHARE of its half. The shipped configuration's panel of the package
+(avatar_telemanip/TuningPanel) must load (no pluginlib error for it in rviz's log).
 
 Usage: /usr/bin/python3 test/scripts/test_rviz_screenshot.py --junit FILE [--build-dir DIR]
        [--write-doc] [--blank] [--keep]
@@ -317,6 +318,18 @@ def run(build_dir, cases, args):
             os.makedirs(os.path.dirname(DOC_IMAGE), exist_ok=True)
             shutil.copyfile(shot, DOC_IMAGE)
             print("wrote", DOC_IMAGE)
+
+        # The package's own panel (avatar_telemanip/TuningPanel) is in the shipped config: rviz
+        # logs a pluginlib error when it cannot load it, and draws an error text in its place.
+        case = Case("the_packages_rviz_panel_loads")
+        cases.append(case)
+        log = procs.log("roslaunch", 200000)
+        failed = [l for l in log.splitlines()
+                  if "PluginlibFactory" in l and "'%s/" % PACKAGE in l]
+        if failed:
+            case.failure = "rviz could not load the package's panel:\n" + "\n".join(failed)
+        else:
+            case.output = "no pluginlib error for %s's classes in rviz's log\n" % PACKAGE
     finally:
         procs.stop()
         if any(c.failure for c in cases):
