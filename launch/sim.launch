@@ -66,7 +66,9 @@
     <arg name="controller" value="$(arg controller)"/>
     <arg name="station_stop" value="$(arg station_stop)"/>
   </include>
-  <include if="$(arg rviz)" file="$(find avatar_telemanip)/launch/rviz.launch"/>
+  <include if="$(arg rviz)" file="$(find avatar_telemanip)/launch/rviz.launch">
+    <arg name="mode" value="$(arg mode)"/>
+  </include>
   <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="$(arg output)"
         args="-o $(arg bag_prefix) --lz4
               /avatar/left/feedback /avatar/right/feedback

@@ -11,7 +11,10 @@ view stops changing, and counts the pixels that are neither rviz's background no
 (both colours read from the .rviz file) in the left and in the right half of the view: the
 operator station is drawn on the left, the avatar station on the right, and each must cover at
 least MIN_ROBOT_SHARE of its half. The shipped configuration's panel of the package
-(avatar_telemanip/TuningPanel) must load (no pluginlib error for it in rviz's log).
+(avatar_telemanip/TuningPanel) must load (no pluginlib error for it in rviz's log). Then the
+same with rviz.launch mode:=3 (the VR controller: no operator arm runs, scripts/rviz_mode.py
+turns the operator station's model off): the operator's half as blank as the blank reference
+(at most MAX_BLANK_SHARE), the avatar's drawn.
 
 Usage: /usr/bin/python3 test/scripts/test_rviz_screenshot.py --junit FILE [--build-dir DIR]
        [--write-doc] [--blank] [--keep]
@@ -48,6 +51,7 @@ SCREEN = "1280x800x24"  # the window geometry of the shipped .rviz file
 #   no joint states (fixed links only: torso, mounts, table, no arms):  0.0049, 0.0393.
 # The threshold sits at less than half the smaller share drawn and 50 times the blank one.
 MIN_ROBOT_SHARE = 0.010
+MAX_BLANK_SHARE = 0.003  # mode 3: the operator station's half, its model off
 COLOUR_TOLERANCE = 8  # [0..255] per channel: a pixel this close to a reference colour matches it
 MIN_VIEW_SHARE_OF_BACKGROUND = 0.3  # a row or column of the 3D view is mostly background
 
@@ -178,7 +182,7 @@ def start_xvfb(procs, work):
     return ":" + text.decode().strip()
 
 
-def launch_file(work, blank):
+def launch_file(work, blank, mode=1):
     stations = "" if blank else "".join(
         '  <include file="$(find %s)/launch/description.launch">\n'
         '    <arg name="station" value="%s"/>\n  </include>\n' % (PACKAGE, s)
@@ -186,8 +190,8 @@ def launch_file(work, blank):
     path = os.path.join(work, "rviz_screenshot.launch")
     with open(path, "w") as f:
         f.write('<launch>\n%s  <include file="$(find %s)/launch/rviz.launch">\n'
-                '    <arg name="config" value="%s"/>\n  </include>\n</launch>\n'
-                % (stations, PACKAGE, RVIZ_CONFIG))
+                '    <arg name="config" value="%s"/>\n    <arg name="mode" value="%d"/>\n'
+                '  </include>\n</launch>\n' % (stations, PACKAGE, RVIZ_CONFIG, mode))
     return path
 
 
@@ -246,12 +250,15 @@ def wait_until_drawn(display, background, deadline, procs):
                                "(%s)\n%s" % (DRAW_TIMEOUT_S, error, procs.log("roslaunch")))
 
 
-def run(build_dir, cases, args):
+def run(build_dir, cases, args, mode=1):
+    """mode 3: rviz.launch mode:=3, the operator station's model off (scripts/rviz_mode.py): its
+    half of the view must then be as blank as the blank reference's, the avatar's drawn."""
     work = tempfile.mkdtemp(prefix="avatar_telemanip_rviz_")
+    suffix = "" if mode == 1 else "_in_mode_%d" % mode
     procs = Processes(work)
     keep = args.keep
     try:
-        case = Case("xvfb_master_and_tf_start")
+        case = Case("xvfb_master_and_tf_start" + suffix)
         cases.append(case)
         t0 = time.time()
         display = start_xvfb(procs, work)
@@ -273,7 +280,7 @@ def run(build_dir, cases, args):
             case.failure = "the master did not start on port %d:\n%s" % (port,
                                                                          procs.log("roscore"))
             return
-        procs.start("roslaunch", ["roslaunch", launch_file(work, args.blank)], env)
+        procs.start("roslaunch", ["roslaunch", launch_file(work, args.blank, mode)], env)
         with open(RVIZ_CONFIG) as f:
             fixed_frame = yaml.safe_load(f)["Visualization Manager"]["Global Options"][
                 "Fixed Frame"]
@@ -290,7 +297,8 @@ def run(build_dir, cases, args):
         case.seconds = time.time() - t0
         case.output = "display %s, master port %d\n" % (display, port)
 
-        case = Case("both_stations_robots_drawn")
+        case = Case("both_stations_robots_drawn" if mode == 1 else
+                    "the_avatar_drawn_and_the_operators_arms_not" + suffix)
         cases.append(case)
         t0 = time.time()
         background, grid = rviz_colours(RVIZ_CONFIG)
@@ -309,6 +317,14 @@ def run(build_dir, cases, args):
                        "right half (avatar) %.4f (minimum %.4f); screenshot %s\n"
                        % (x1 - x0, y1 - y0, x0, y0, left, right, MIN_ROBOT_SHARE, shot))
         print(case.output, end="")
+        if mode == 3:
+            # No operator arm runs: its model is off (a blank half: 0.0002 in the reference).
+            if left > MAX_BLANK_SHARE or right < MIN_ROBOT_SHARE:
+                case.failure = ("mode 3: the operator's half covers %.4f (at most %.4f), the "
+                                "avatar's %.4f (at least %.4f); screenshot %s"
+                                % (left, MAX_BLANK_SHARE, right, MIN_ROBOT_SHARE, shot))
+                keep = True
+            return
         if left < MIN_ROBOT_SHARE or right < MIN_ROBOT_SHARE:
             case.failure = ("a station's robots are not drawn: robot pixels cover %.4f of the "
                             "left half (operator) and %.4f of the right half (avatar), minimum "
@@ -355,7 +371,10 @@ def main():
     cases = []
     t0 = time.time()
     try:
-        run(args.build_dir or find_build_dir(args.junit), cases, args)
+        build_dir = args.build_dir or find_build_dir(args.junit)
+        run(build_dir, cases, args)
+        if not args.blank:
+            run(build_dir, cases, args, mode=3)
     except Exception as e:  # reported as a failure of the running case
         if not cases:
             cases.append(Case("xvfb_master_and_tf_start"))
