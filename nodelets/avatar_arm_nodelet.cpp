@@ -16,7 +16,10 @@
 // (std_srvs/Trigger, served: a person's recover after max_contact_stops contact stops);
 // ~hand_over (std_srvs/Trigger, served: the next publisher of hand_pose_command commands the arm;
 // without it another publisher is refused however long the first one has been silent);
-// station_stop (in, std_msgs/Bool, StationStop's: the arm holds while it is true).
+// station_stop (in, std_msgs/Bool, StationStop's: the arm holds while it is true); for rviz, at
+// 50 Hz: <side>/hand_goal (geometry_msgs/PoseStamped in avatar/<side>/link0: the goal the hand
+// follows) and <side>/wrench_hand (geometry_msgs/WrenchStamped in avatar/<side>/hand: the
+// fed-back sensor wrench, bias and load removed).
 //
 // Start-up: the F/T sensor is tared first (the arm stands braked: the plant holds it until the
 // first command): the bias is the mean raw reading minus the weight of the end-effector known from
@@ -49,6 +52,7 @@
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/server.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <nodelet/nodelet.h>
 #include <ros/ros.h>
@@ -130,6 +134,15 @@ class AvatarArmNodelet : public nodelet::Nodelet {
     command_pub_ = nh.advertise<ArmCommand>(side_ + "/arm_command", 10);
     feedback_pub_.init(nh.advertise<AvatarFeedback>(side_ + "/feedback", 10), 32,
                        feedback_prototype, publishing_, !inputs_.threaded());
+    // For rviz: the goal the hand follows and the fed-back sensor wrench, at kVisualRateHz.
+    geometry_msgs::PoseStamped goal_prototype;
+    goal_prototype.header.frame_id = "avatar/" + side_ + "/link0";
+    goal_pub_.init(nh.advertise<geometry_msgs::PoseStamped>(side_ + "/hand_goal", 10), 8,
+                   goal_prototype, publishing_, !inputs_.threaded());
+    geometry_msgs::WrenchStamped wrench_prototype;
+    wrench_prototype.header.frame_id = "avatar/" + side_ + "/hand";
+    wrench_pub_.init(nh.advertise<geometry_msgs::WrenchStamped>(side_ + "/wrench_hand", 10), 8,
+                     wrench_prototype, publishing_, !inputs_.threaded());
     const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
     state_sub_ =
         state_nh.subscribe(side_ + "/arm_state", 10, &AvatarArmNodelet::onState, this, fast);
@@ -200,6 +213,25 @@ class AvatarArmNodelet : public nodelet::Nodelet {
       feedback->last_command_seq = f.last_command_sequence;
     }
     feedback_pub_.publish(std::move(feedback));
+
+    if (++visual_counter_ >= kVisualEveryTicks) {
+      visual_counter_ = 0;
+      const control::AvatarArmOutput& o = station_->controller().output();
+      boost::shared_ptr<geometry_msgs::PoseStamped> goal = goal_pub_.acquire();
+      goal->header.stamp.fromNSec(static_cast<std::uint64_t>(fb.stamp_ns));
+      goal->pose.position.x = o.goal_position_in_base_m.x();
+      goal->pose.position.y = o.goal_position_in_base_m.y();
+      goal->pose.position.z = o.goal_position_in_base_m.z();
+      goal->pose.orientation.w = o.goal_orientation_in_base.w();
+      goal->pose.orientation.x = o.goal_orientation_in_base.x();
+      goal->pose.orientation.y = o.goal_orientation_in_base.y();
+      goal->pose.orientation.z = o.goal_orientation_in_base.z();
+      goal_pub_.publish(std::move(goal));
+      boost::shared_ptr<geometry_msgs::WrenchStamped> wrench = wrench_pub_.acquire();
+      wrench->header.stamp.fromNSec(static_cast<std::uint64_t>(fb.stamp_ns));
+      wrenchToMsg(fb.sensor_wrench_in_hand, wrench->wrench);
+      wrench_pub_.publish(std::move(wrench));
+    }
   }
 
   // --- subscriber threads ----------------------------------------------------------------
@@ -357,6 +389,10 @@ class AvatarArmNodelet : public nodelet::Nodelet {
   ros::Publisher command_pub_;
   MessagePool<ArmCommand> command_pool_;
   DeferredPublisher<AvatarFeedback> feedback_pub_;
+  DeferredPublisher<geometry_msgs::PoseStamped> goal_pub_;
+  DeferredPublisher<geometry_msgs::WrenchStamped> wrench_pub_;
+  static constexpr int kVisualEveryTicks = 20;  // 50 Hz: hand_goal, wrench_hand
+  int visual_counter_ = 0;
   PublishingThread publishing_;  // after the streams it publishes
   plant::RobotState state_scratch_;
   control::PoseCommand command_scratch_;

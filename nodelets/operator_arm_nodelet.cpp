@@ -17,7 +17,8 @@
 // <side>/arm_command (out, one per state), <avatar_ns>/<side>/hand_pose_command
 // (out, 1 kHz: the operator's hand frame in the torso frame, stamped with the robot's sample time,
 // seq +1 per pose), <side>/telemetry (std_msgs/Float64MultiArray, rate-gated; the layout's label
-// names the fields).
+// names the fields), predicted_avatar_arm (visualization_msgs/Marker at the telemetry rate, for
+// rviz: the predicted avatar arm's link origins in avatar/<side>/link0, namespace per side).
 //
 // station_stop (in, std_msgs/Bool, StationStop's): while true the arm is held where it is (the
 // command term faded out as for a stale sensor).
@@ -44,6 +45,7 @@
 #include <chrono>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/server.h>
@@ -53,6 +55,7 @@
 #include <std_msgs/Bool.h>
 #include <std_srvs/Trigger.h>
 #include <std_msgs/Float64MultiArray.h>
+#include <visualization_msgs/Marker.h>
 #include <pluginlib/class_list_macros.hpp>
 
 #include "avatar_telemanip/ArmCommand.h"
@@ -75,6 +78,7 @@
 #include "avatar_telemanip/nodelets/ros_parameter_source.h"
 #include "avatar_telemanip/nodelets/source_rule.h"
 #include "avatar_telemanip/nodelets/tuning_in_force.h"
+#include "avatar_telemanip/plant/arm_model.h"
 #include "avatar_telemanip/station/operator_arm_station.h"
 #include "avatar_telemanip/station/rate_meter.h"
 #include "avatar_telemanip/station/tick_cost_histogram.h"
@@ -129,6 +133,12 @@ class OperatorArmNodelet : public nodelet::Nodelet {
         p.calibration =
             loadCalibration(pnh, calibration_file, "operator/" + side_ + "/ft_sensor");
       }
+      // The predicted avatar arm drawn in rviz: the chain's link origins at the predicted joints.
+      const std::string av = "avatar/" + side_ + "/";
+      predicted_model_ = std::make_unique<plant::ArmModel>(avatar_xml, av + "link0", av + "hand");
+      const std::vector<std::string>& links = predicted_model_->linkNames();
+      for (std::size_t i = 0; i < links.size(); ++i)
+        predicted_links_.push_back(static_cast<int>(i));
       station_ = std::make_unique<station::OperatorArmStation>(
           operator_xml, avatar_xml, side_ == "left" ? plant::Side::kLeft : plant::Side::kRight,
           operator_home, avatar_home, p);
@@ -156,6 +166,21 @@ class OperatorArmNodelet : public nodelet::Nodelet {
                    pose_prototype, publishing_, direct);
     telemetry_pub_.init(nh.advertise<std_msgs::Float64MultiArray>(side_ + "/telemetry", 10), 8,
                         telemetry_prototype, publishing_, direct);
+    visualization_msgs::Marker arm_prototype;
+    arm_prototype.header.frame_id = "avatar/" + side_ + "/link0";
+    arm_prototype.ns = "predicted avatar " + side_ + " arm";
+    arm_prototype.type = visualization_msgs::Marker::LINE_STRIP;
+    arm_prototype.action = visualization_msgs::Marker::ADD;
+    arm_prototype.pose.orientation.w = 1.0;
+    arm_prototype.scale.x = 0.02;  // [m] line width
+    arm_prototype.color.r = 1.0;
+    arm_prototype.color.g = 0.6;
+    arm_prototype.color.a = 0.8;
+    arm_prototype.lifetime = ros::Duration(0.5);  // gone when the arm stops answering
+    arm_prototype.points.resize(predicted_links_.size());
+    predicted_arm_pub_.init(
+        nh.advertise<visualization_msgs::Marker>("predicted_avatar_arm", 10), 8, arm_prototype,
+        publishing_, direct);
     const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
     state_sub_ =
         state_nh.subscribe(side_ + "/arm_state", 10, &OperatorArmNodelet::onState, this, fast);
@@ -239,6 +264,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       d[10] = static_cast<double>(t.prediction_status);
       d[11] = static_cast<double>(t.ik_iterations);
       telemetry_pub_.publish(std::move(msg_out));
+      publishPredictedArm(t.q_avatar_predicted_rad, state.stamp_ns);
       // The diagnostics thread reads these scalars.
       beta_.store(t.beta, std::memory_order_relaxed);
       ft_share_.store(station_out.ft_share, std::memory_order_relaxed);
@@ -284,6 +310,22 @@ class OperatorArmNodelet : public nodelet::Nodelet {
     const int stopped = static_cast<int>(AvatarFeedback::STATE_STOPPED);
     f.state = static_cast<control::AvatarArmState>(std::min(static_cast<int>(msg->state), stopped));
     station_->submitFeedback(f);
+  }
+
+  /// The predicted avatar arm for rviz (the robot's thread, telemetry rate): allocation-free
+  /// (the model's state and the pooled marker's points are sized at start).
+  void publishPredictedArm(const Vector7d& q_rad, std::int64_t stamp_ns) {
+    if (predicted_model_->setState(q_rad, Vector7d::Zero(), false) != plant::StateStatus::kOk)
+      return;
+    boost::shared_ptr<visualization_msgs::Marker> m = predicted_arm_pub_.acquire();
+    m->header.stamp.fromNSec(static_cast<std::uint64_t>(stamp_ns));
+    for (std::size_t i = 0; i < predicted_links_.size(); ++i) {
+      const Eigen::Vector3d p = predicted_model_->linkPose(predicted_links_[i]).translation();
+      m->points[i].x = p.x();
+      m->points[i].y = p.y();
+      m->points[i].z = p.z();
+    }
+    predicted_arm_pub_.publish(std::move(m));
   }
 
   /// The station stop (StationStop): the arm is held while it is set.
@@ -407,6 +449,9 @@ class OperatorArmNodelet : public nodelet::Nodelet {
   MessagePool<ArmCommand> command_pool_;
   DeferredPublisher<HandPoseCommand> pose_pub_;
   DeferredPublisher<std_msgs::Float64MultiArray> telemetry_pub_;
+  DeferredPublisher<visualization_msgs::Marker> predicted_arm_pub_;
+  std::unique_ptr<plant::ArmModel> predicted_model_;  // the robot's thread
+  std::vector<int> predicted_links_;
   PublishingThread publishing_;  // after the streams it publishes
   control::OperatorRobotState state_scratch_;
   control::AvatarFeedback feedback_scratch_;
