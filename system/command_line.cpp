@@ -7,6 +7,26 @@
 namespace avatar_telemanip {
 namespace system {
 
+bool ArgumentWalker::next() {
+  if (i_ + 1 >= argc_)
+    return false;
+  arg_ = argv_[++i_];
+  return true;
+}
+
+std::string ArgumentWalker::value() {
+  if (i_ + 1 >= argc_)
+    throw UsageError(arg_ + " needs a value");
+  return argv_[++i_];
+}
+
+double ArgumentWalker::number(double lo, double hi) {
+  const std::string flag = arg_;
+  return parseNumberArgument(flag, value(), lo, hi);
+}
+
+void ArgumentWalker::unknown() const { throw UsageError("unknown argument '" + arg_ + "'"); }
+
 double parseNumberArgument(const std::string& flag, const std::string& text, double lo,
                            double hi) {
   char* end = nullptr;

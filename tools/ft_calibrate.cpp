@@ -54,37 +54,32 @@ struct Options {
 
 Options parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc)
-        usage(arg + " needs a value");
-      return argv[++i];
-    };
-    if (arg == "--station")
-      o.station = value();
-    else if (arg == "--source-dir")
-      o.source_dir = value();
-    else if (arg == "--urdf-dir")
-      o.urdf_dir = value();
-    else if (arg == "--output-dir")
-      o.output_dir = value();
-    else if (arg == "--poses")
-      o.poses_file = value();
-    else if (arg == "--write-poses")
-      o.write_poses_file = value();
-    else if (arg == "--unmodelled-load") {
-      try {
-        o.unmodelled_load = at::system::parseUnmodelledLoadArgument(arg, value());
-      } catch (const at::system::UsageError& e) {
-        usage(e.what());
-      }
-    } else if (arg == "--free-motion-speed")
-      o.free_motion_speed_rad_per_s = std::stod(value());
-    else if (arg == "--help" || arg == "-h")
-      usage("help");
-    else
-      usage("unknown argument " + arg);
+  at::system::ArgumentWalker args(argc, argv);
+  try {
+    while (args.next()) {
+      if (args.is("--station"))
+        o.station = args.value();
+      else if (args.is("--source-dir"))
+        o.source_dir = args.value();
+      else if (args.is("--urdf-dir"))
+        o.urdf_dir = args.value();
+      else if (args.is("--output-dir"))
+        o.output_dir = args.value();
+      else if (args.is("--poses"))
+        o.poses_file = args.value();
+      else if (args.is("--write-poses"))
+        o.write_poses_file = args.value();
+      else if (args.is("--unmodelled-load"))
+        o.unmodelled_load = at::system::parseUnmodelledLoadArgument(args.arg(), args.value());
+      else if (args.is("--free-motion-speed"))
+        o.free_motion_speed_rad_per_s = args.number(0.01, 2.0);
+      else if (args.is("--help") || args.is("-h"))
+        usage("help");
+      else
+        args.unknown();
+    }
+  } catch (const at::system::UsageError& e) {
+    usage(e.what());
   }
   if (o.station != "avatar" && o.station != "operator")
     usage("--station must be avatar or operator");

@@ -83,48 +83,34 @@ struct Options {
   std::exit(2);
 }
 
-double parseNumber(const std::string& flag, const std::string& text, double lo, double hi) {
-  try {
-    return at::system::parseNumberArgument(flag, text, lo, hi);
-  } catch (const at::system::UsageError& e) {
-    usage(e.what());
-  }
-}
-
 Options parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc)
-        usage(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--source-dir") {
-      o.source_dir = value();
-    } else if (a == "--urdf-dir") {
-      o.urdf_dir = value();
-    } else if (a == "--world") {
-      o.world = value();
-    } else if (a == "--out") {
-      o.out_csv = value();
-    } else if (a == "--sim-hours") {
-      o.sim_hours = parseNumber(a, value(), 1e-3, 1000.0);
-    } else if (a == "--baseline-s") {
-      o.baseline_s = parseNumber(a, value(), 1.0, 36000.0);
-    } else if (a == "--report-s") {
-      o.report_s = parseNumber(a, value(), 1.0, 36000.0);
-    } else if (a == "--delay-ms") {
-      o.delay_ms = static_cast<int>(parseNumber(a, value(), 0.0, 1000.0));
-    } else if (a == "--scenarios") {
-      try {
-        o.scenarios = at::system::parseListArgument(a, value());
-      } catch (const at::system::UsageError& e) {
-        usage(e.what());
-      }
-    } else {
-      usage("unknown argument '" + a + "'");
+  at::system::ArgumentWalker args(argc, argv);
+  try {
+    while (args.next()) {
+      if (args.is("--source-dir"))
+        o.source_dir = args.value();
+      else if (args.is("--urdf-dir"))
+        o.urdf_dir = args.value();
+      else if (args.is("--world"))
+        o.world = args.value();
+      else if (args.is("--out"))
+        o.out_csv = args.value();
+      else if (args.is("--sim-hours"))
+        o.sim_hours = args.number(1e-3, 1000.0);
+      else if (args.is("--baseline-s"))
+        o.baseline_s = args.number(1.0, 36000.0);
+      else if (args.is("--report-s"))
+        o.report_s = args.number(1.0, 36000.0);
+      else if (args.is("--delay-ms"))
+        o.delay_ms = static_cast<int>(args.number(0.0, 1000.0));
+      else if (args.is("--scenarios"))
+        o.scenarios = at::system::parseListArgument(args.arg(), args.value());
+      else
+        args.unknown();
     }
+  } catch (const at::system::UsageError& e) {
+    usage(e.what());
   }
   if (o.source_dir.empty() || o.urdf_dir.empty())
     usage("--source-dir and --urdf-dir are required");

@@ -119,105 +119,91 @@ struct Options {
   std::exit(2);
 }
 
-/// parse()'s value, or the usage with the parser's message.
-template <typename Parse>
-auto orUsage(Parse parse) -> decltype(parse()) {
-  try {
-    return parse();
-  } catch (const at::system::UsageError& e) {
-    usage(e.what());
-  }
-}
-
-double parseNumber(const std::string& flag, const std::string& text, double lo, double hi) {
-  return orUsage([&] { return at::system::parseNumberArgument(flag, text, lo, hi); });
-}
-
 Options parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc)
-        usage(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--source-dir") {
-      o.source_dir = value();
-    } else if (a == "--urdf-dir") {
-      o.urdf_dir = value();
-    } else if (a == "--output-dir") {
-      o.output_dir = value();
-    } else if (a == "--ft-calibration") {
-      o.ft_calibration_dir = value();
-    } else if (a == "--unmodelled-load") {
-      const std::string text = value();
-      o.unmodelled_load = orUsage([&] { return at::system::parseUnmodelledLoadArgument(a, text); });
-    } else if (a == "--no-csv") {
-      o.write_csv = false;
-    } else if (a == "--controller") {
-      o.controller = value();
-    } else if (a == "--scenarios") {
-      const std::string text = value();
-      o.scenarios = orUsage([&] { return at::system::parseListArgument(a, text); });
-    } else if (a == "--delay-ms") {
-      o.delay_ms = parseNumber(a, value(), 0.0, 1000.0);
-    } else if (a == "--lead-in-s") {
-      o.lead_in_s = parseNumber(a, value(), 3.5, 60.0);
-    } else if (a == "--max-shift-ms") {
-      o.max_shift_ms = static_cast<int>(parseNumber(a, value(), 10.0, 2000.0));
-    } else if (a == "--velocity-feedforward") {
-      o.velocity_feedforward = parseNumber(a, value(), 0.0, 1.0);
-    } else if (a == "--stiffness") {
-      o.stiffness_n_per_m = parseNumber(a, value(), 100.0, 4000.0);
-    } else if (a == "--rotational-stiffness") {
-      o.rotational_stiffness_nm_per_rad = parseNumber(a, value(), 5.0, 300.0);
-    } else if (a == "--feedback-cutoff-hz") {
-      o.feedback_cutoff_hz = parseNumber(a, value(), 0.0, 100.0);
-    } else if (a == "--diff-cutoff-hz") {
-      o.diff_cutoff_hz = parseNumber(a, value(), 0.1, 100.0);
-    } else if (a == "--no-lower-arm-feedback") {
-      o.lower_arm_feedback = false;
-    } else if (a == "--command-gain") {
-      o.command_gain = parseNumber(a, value(), 0.0, 10.0);
+  at::system::ArgumentWalker args(argc, argv);
+  try {
+    while (args.next()) {
+      const std::string& a = args.arg();
+      if (a == "--source-dir") {
+        o.source_dir = args.value();
+      } else if (a == "--urdf-dir") {
+        o.urdf_dir = args.value();
+      } else if (a == "--output-dir") {
+        o.output_dir = args.value();
+      } else if (a == "--ft-calibration") {
+        o.ft_calibration_dir = args.value();
+      } else if (a == "--unmodelled-load") {
+        const std::string text = args.value();
+        o.unmodelled_load = at::system::parseUnmodelledLoadArgument(a, text);
+      } else if (a == "--no-csv") {
+        o.write_csv = false;
+      } else if (a == "--controller") {
+        o.controller = args.value();
+      } else if (a == "--scenarios") {
+        const std::string text = args.value();
+        o.scenarios = at::system::parseListArgument(a, text);
+      } else if (a == "--delay-ms") {
+        o.delay_ms = args.number(0.0, 1000.0);
+      } else if (a == "--lead-in-s") {
+        o.lead_in_s = args.number(3.5, 60.0);
+      } else if (a == "--max-shift-ms") {
+        o.max_shift_ms = static_cast<int>(args.number(10.0, 2000.0));
+      } else if (a == "--velocity-feedforward") {
+        o.velocity_feedforward = args.number(0.0, 1.0);
+      } else if (a == "--stiffness") {
+        o.stiffness_n_per_m = args.number(100.0, 4000.0);
+      } else if (a == "--rotational-stiffness") {
+        o.rotational_stiffness_nm_per_rad = args.number(5.0, 300.0);
+      } else if (a == "--feedback-cutoff-hz") {
+        o.feedback_cutoff_hz = args.number(0.0, 100.0);
+      } else if (a == "--diff-cutoff-hz") {
+        o.diff_cutoff_hz = args.number(0.1, 100.0);
+      } else if (a == "--no-lower-arm-feedback") {
+        o.lower_arm_feedback = false;
+      } else if (a == "--command-gain") {
+        o.command_gain = args.number(0.0, 10.0);
 
-    } else if (a == "--feedback-max-torque-nm") {
-      o.feedback_max_torque_nm = parseNumber(a, value(), 1e-6, 100.0);
-    } else if (a == "--acceleration-feedforward") {
-      o.acceleration_feedforward = parseNumber(a, value(), 0.0, 1.0);
-    } else if (a == "--no-force-feedback") {
-      o.force_feedback = false;
-    } else if (a == "--feedback-gain") {
-      o.feedback_gain = parseNumber(a, value(), 0.0, 10.0);
-    } else if (a == "--torque-feedback-scale") {
-      o.torque_feedback_scale = parseNumber(a, value(), 0.0, 1.0);
-    } else if (a == "--observer-off") {
-      o.observer = false;
-    } else if (a == "--observer-bin") {
-      o.observer_bin = static_cast<int>(parseNumber(a, value(), 1.0, 255.0));
-    } else if (a == "--human-stiffness") {
-      o.human_stiffness_n_per_m = parseNumber(a, value(), 0.0, 5000.0);
-    } else if (a == "--human-damping") {
-      o.human_damping_n_s_per_m = parseNumber(a, value(), 0.0, 500.0);
-    } else if (a == "--operator-limit-gain-scale") {
-      o.operator_limit_gain_scale = parseNumber(a, value(), 0.0, 10.0);
-    } else if (a == "--avatar-limit-gain-scale") {
-      o.avatar_limit_gain_scale = parseNumber(a, value(), 0.0, 10.0);
-    } else if (a == "--avatar-velocity-threshold") {
-      o.avatar_velocity_threshold = parseNumber(a, value(), 0.01, 2.0);
-    } else if (a == "--no-avatar-prediction") {
-      o.avatar_prediction = false;
-    } else if (a == "--no-avatar-alpha-on-command") {
-      o.avatar_alpha_on_command = false;
-    } else if (a == "--avatar-integrator") {
-      try {
-        o.avatar_integrator = at::plant::StationSimulatorConfig::parseIntegrator(value());
-      } catch (const std::invalid_argument& e) {
-        usage(std::string("--avatar-integrator: ") + e.what());
+      } else if (a == "--feedback-max-torque-nm") {
+        o.feedback_max_torque_nm = args.number(1e-6, 100.0);
+      } else if (a == "--acceleration-feedforward") {
+        o.acceleration_feedforward = args.number(0.0, 1.0);
+      } else if (a == "--no-force-feedback") {
+        o.force_feedback = false;
+      } else if (a == "--feedback-gain") {
+        o.feedback_gain = args.number(0.0, 10.0);
+      } else if (a == "--torque-feedback-scale") {
+        o.torque_feedback_scale = args.number(0.0, 1.0);
+      } else if (a == "--observer-off") {
+        o.observer = false;
+      } else if (a == "--observer-bin") {
+        o.observer_bin = static_cast<int>(args.number(1.0, 255.0));
+      } else if (a == "--human-stiffness") {
+        o.human_stiffness_n_per_m = args.number(0.0, 5000.0);
+      } else if (a == "--human-damping") {
+        o.human_damping_n_s_per_m = args.number(0.0, 500.0);
+      } else if (a == "--operator-limit-gain-scale") {
+        o.operator_limit_gain_scale = args.number(0.0, 10.0);
+      } else if (a == "--avatar-limit-gain-scale") {
+        o.avatar_limit_gain_scale = args.number(0.0, 10.0);
+      } else if (a == "--avatar-velocity-threshold") {
+        o.avatar_velocity_threshold = args.number(0.01, 2.0);
+      } else if (a == "--no-avatar-prediction") {
+        o.avatar_prediction = false;
+      } else if (a == "--no-avatar-alpha-on-command") {
+        o.avatar_alpha_on_command = false;
+      } else if (a == "--avatar-integrator") {
+        try {
+          o.avatar_integrator = at::plant::StationSimulatorConfig::parseIntegrator(args.value());
+        } catch (const std::invalid_argument& e) {
+          usage(std::string("--avatar-integrator: ") + e.what());
+        }
+      } else {
+        args.unknown();
       }
-    } else {
-      usage("unknown argument '" + a + "'");
     }
+  } catch (const at::system::UsageError& e) {
+    usage(e.what());
   }
   if (o.source_dir.empty() || o.urdf_dir.empty())
     usage("--source-dir and --urdf-dir are required");

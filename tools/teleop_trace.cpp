@@ -36,27 +36,24 @@ int main(int argc, char** argv) {
   std::string source_dir, urdf_dir, scenario_name, output;
   double scenario_start_s = 0.0, delay_ms = 1.0, ticks = 3000.0;
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string flag = argv[i];
-      if (i + 1 >= argc)
-        throw at::system::UsageError("teleop_trace: " + flag + " needs a value");
-      const std::string value = argv[++i];
-      if (flag == "--source-dir")
-        source_dir = value;
-      else if (flag == "--urdf-dir")
-        urdf_dir = value;
-      else if (flag == "--scenario")
-        scenario_name = value;
-      else if (flag == "--output")
-        output = value;
-      else if (flag == "--scenario-start")
-        scenario_start_s = at::system::parseNumberArgument(flag, value, 0.0, 3600.0);
-      else if (flag == "--delay-ms")
-        delay_ms = at::system::parseNumberArgument(flag, value, 1.0, 10000.0);
-      else if (flag == "--ticks")
-        ticks = at::system::parseNumberArgument(flag, value, 1.0, 1e8);
+    at::system::ArgumentWalker args(argc, argv);
+    while (args.next()) {
+      if (args.is("--source-dir"))
+        source_dir = args.value();
+      else if (args.is("--urdf-dir"))
+        urdf_dir = args.value();
+      else if (args.is("--scenario"))
+        scenario_name = args.value();
+      else if (args.is("--output"))
+        output = args.value();
+      else if (args.is("--scenario-start"))
+        scenario_start_s = args.number(0.0, 3600.0);
+      else if (args.is("--delay-ms"))
+        delay_ms = args.number(1.0, 10000.0);
+      else if (args.is("--ticks"))
+        ticks = args.number(1.0, 1e8);
       else
-        throw at::system::UsageError("teleop_trace: unknown flag " + flag);
+        args.unknown();
     }
     if (source_dir.empty() || urdf_dir.empty() || scenario_name.empty() || output.empty())
       throw at::system::UsageError(
@@ -74,7 +71,7 @@ int main(int argc, char** argv) {
     system.setScenario(&scenario, scenario_start_s);
     std::FILE* out = std::fopen(output.c_str(), "w");
     if (out == nullptr)
-      throw std::runtime_error("teleop_trace: cannot write " + output);
+      throw std::runtime_error("cannot write " + output);
     const char* names[2][2] = {{"avatar/left", "avatar/right"},
                                {"operator/left", "operator/right"}};
     for (std::int64_t k = 0; k < static_cast<std::int64_t>(ticks); ++k) {
@@ -86,9 +83,9 @@ int main(int argc, char** argv) {
       }
     }
     if (std::fclose(out) != 0)
-      throw std::runtime_error("teleop_trace: cannot write " + output);
+      throw std::runtime_error("cannot write " + output);
   } catch (const std::exception& e) {
-    std::cerr << e.what() << "\n";
+    std::cerr << "teleop_trace: " << e.what() << "\n";
     return 2;
   }
   return 0;

@@ -62,6 +62,34 @@ TEST(CommandLine, AnUnmodelledLoadIsAMassOrAMassAndItsPoint) {
   }
 }
 
+TEST(CommandLine, TheWalkerGivesEachFlagItsValueAndNamesWhatIsWrong) {
+  const char* argv[] = {"tool", "--out", "a.csv", "--delay-ms", "30", "--flag"};
+  ArgumentWalker args(6, const_cast<char**>(argv));
+  ASSERT_TRUE(args.next());
+  EXPECT_TRUE(args.is("--out"));
+  EXPECT_EQ(args.value(), "a.csv");
+  ASSERT_TRUE(args.next());
+  EXPECT_DOUBLE_EQ(args.number(0.0, 100.0), 30.0);
+  ASSERT_TRUE(args.next());
+  EXPECT_EQ(args.arg(), "--flag");
+  try {
+    args.value();
+    ADD_FAILURE() << "a flag without its value was taken";
+  } catch (const UsageError& e) {
+    EXPECT_STREQ(e.what(), "--flag needs a value");
+  }
+  try {
+    args.unknown();
+  } catch (const UsageError& e) {
+    EXPECT_STREQ(e.what(), "unknown argument '--flag'");
+  }
+  EXPECT_FALSE(args.next());
+  const char* out_of_range[] = {"tool", "--delay-ms", "3000"};
+  ArgumentWalker bad(3, const_cast<char**>(out_of_range));
+  ASSERT_TRUE(bad.next());
+  EXPECT_THROW(bad.number(0.0, 1000.0), UsageError);
+}
+
 }  // namespace
 }  // namespace system
 }  // namespace avatar_telemanip

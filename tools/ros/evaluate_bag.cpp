@@ -66,39 +66,30 @@ struct Options {
 
 Options parse(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc)
-        usage(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--output-dir") {
-      o.output_dir = value();
-    } else if (a == "--urdf") {
-      o.urdf = value();
-    } else if (a == "--name") {
-      o.name = value();
-    } else if (a == "--from-s" || a == "--to-s") {
-      try {
-        (a == "--from-s" ? o.from_s : o.to_s) = at::system::parseNumberArgument(a, value(), 0.0, 1e12);
-      } catch (const at::system::UsageError& e) {
-        usage(e.what());
-      }
-    } else if (a == "--max-shift-ms") {
-      try {
-        o.max_shift_ms =
-            static_cast<int>(at::system::parseNumberArgument(a, value(), 10.0, 2000.0));
-      } catch (const at::system::UsageError& e) {
-        usage(e.what());
-      }
-    } else if (!a.empty() && a[0] == '-') {
-      usage("unknown argument '" + a + "'");
-    } else if (o.bag.empty()) {
-      o.bag = a;
-    } else {
-      usage("one bag at a time ('" + a + "')");
+  at::system::ArgumentWalker args(argc, argv);
+  try {
+    while (args.next()) {
+      if (args.is("--output-dir"))
+        o.output_dir = args.value();
+      else if (args.is("--urdf"))
+        o.urdf = args.value();
+      else if (args.is("--name"))
+        o.name = args.value();
+      else if (args.is("--from-s"))
+        o.from_s = args.number(0.0, 1e12);
+      else if (args.is("--to-s"))
+        o.to_s = args.number(0.0, 1e12);
+      else if (args.is("--max-shift-ms"))
+        o.max_shift_ms = static_cast<int>(args.number(10.0, 2000.0));
+      else if (!args.arg().empty() && args.arg()[0] == '-')
+        args.unknown();
+      else if (o.bag.empty())
+        o.bag = args.arg();
+      else
+        throw at::system::UsageError("one bag at a time ('" + args.arg() + "')");
     }
+  } catch (const at::system::UsageError& e) {
+    usage(e.what());
   }
   if (o.bag.empty())
     usage("a bag is required");

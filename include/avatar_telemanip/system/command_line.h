@@ -17,6 +17,35 @@ class UsageError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+/// Walks a tool's arguments, each flag with its value:
+///   ArgumentWalker args(argc, argv);
+///   while (args.next()) {
+///     if (args.is("--output-dir")) o.output_dir = args.value();
+///     else if (args.is("--delay-ms")) o.delay_ms = args.number(0.0, 1000.0);
+///     else args.unknown();
+///   }
+/// Every refusal is a UsageError naming the flag (the tool prints it with its usage).
+class ArgumentWalker {
+ public:
+  ArgumentWalker(int argc, char** argv) : argc_(argc), argv_(argv) {}
+  /// Advances to the next argument; false after the last.
+  bool next();
+  const std::string& arg() const { return arg_; }
+  bool is(const char* flag) const { return arg_ == flag; }
+  /// The current flag's value: the next argument.
+  std::string value();
+  /// The value as a finite number in [lo, hi] (parseNumberArgument).
+  double number(double lo, double hi);
+  /// Throws UsageError: "unknown argument '<arg>'".
+  [[noreturn]] void unknown() const;
+
+ private:
+  int argc_;
+  char** argv_;
+  int i_ = 0;
+  std::string arg_;
+};
+
 /// `text` (the value of `flag`) as a finite number in [lo, hi]; throws UsageError otherwise.
 double parseNumberArgument(const std::string& flag, const std::string& text, double lo, double hi);
 
