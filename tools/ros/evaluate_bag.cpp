@@ -14,8 +14,9 @@
 //
 // Usage: evaluate_bag BAG [--output-dir DIR] [--urdf FILE] [--name NAME] [--max-shift-ms M]
 //                    [--from-s S] [--to-s S]
-//   --from-s, --to-s: the window evaluated, in seconds of the stamps (synchronized runs: simulated
-//   time from 0, e.g. a task's scenario_start and its end);
+//   --from-s, --to-s: the window evaluated [s]: simulated time as stamped (synchronized runs, from
+//   0: e.g. a task's scenario_start and its end), or, for wall-clock stamps, seconds since the
+//   run's first feedback; the CSV's t is the same;
 //   --urdf: the avatar station's URDF (default: the build's generated avatar.urdf);
 //   --name: the task's name in the table (default: the bag's file name).
 #include <rosbag/bag.h>
@@ -29,6 +30,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -106,6 +108,8 @@ const char* kSides[] = {"left", "right"};
 /// A command stamped this long before a tick is the one of that tick (the operator sends one per
 /// tick): 2 ticks of slack [ns].
 constexpr std::int64_t kCommandRecordedWithinNs = 2000000;
+/// Stamps from 2001 on are a wall clock's, earlier ones simulated time [ns].
+constexpr std::int64_t kWallClockStampNs = 1000000000LL * 1000000000LL;
 
 struct Command {
   std::int64_t stamp_ns;
@@ -167,6 +171,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "\n");
     bag.close();
 
+    std::int64_t first_stamp_ns = std::numeric_limits<std::int64_t>::max();
+    for (const ArmRecord& arm : arms)
+      for (const auto& f : arm.feedback)
+        first_stamp_ns = std::min(first_stamp_ns, static_cast<std::int64_t>(f->header.stamp.toNSec()));
     const std::string urdf_xml = slurp(o.urdf);
     ::mkdir(o.output_dir.c_str(), 0755);
     std::array<std::vector<at::system::TickSample>, 2> samples;
@@ -192,6 +200,9 @@ int main(int argc, char** argv) {
       });
       std::array<std::uint64_t, at::control::kSafetyStopKindCount> stops{};
       const std::int64_t t0 = static_cast<std::int64_t>(arm.feedback.front()->header.stamp.toNSec());
+      // The times of the window and of the CSV: simulated time as it is (it starts at 0),
+      // wall-clock stamps from the run's first feedback of either arm.
+      const std::int64_t origin_ns = first_stamp_ns < kWallClockStampNs ? 0 : first_stamp_ns;
       std::size_t next_command = 0, next_beta = 0;
       bool has_command = false;
       std::int64_t command_stamp_ns = 0;
@@ -209,7 +220,7 @@ int main(int argc, char** argv) {
         }
         while (next_beta < arm.beta.size() && arm.beta[next_beta].first <= t_ns)
           beta = arm.beta[next_beta++].second;
-        const double t_s = 1e-9 * static_cast<double>(t_ns);
+        const double t_s = 1e-9 * static_cast<double>(t_ns - origin_ns);
         if (f->state == at::AvatarFeedback::STATE_STOPPED &&
             previous_state != at::AvatarFeedback::STATE_STOPPED && t_s >= o.from_s && t_s <= o.to_s)
           ++stops[static_cast<std::size_t>(
@@ -221,7 +232,7 @@ int main(int argc, char** argv) {
           q[j] = f->q[static_cast<std::size_t>(j)];
         if (model.setState(q, at::Vector7d::Zero(), false) != at::plant::StateStatus::kOk)
           continue;
-        x.t = 1e-9 * static_cast<double>(t_ns);
+        x.t = t_s;
         x.actual = torso_base * model.tipPose().translation();
         x.command = has_command ? command : x.actual;
         x.avatar_state = f->state;
