@@ -8,7 +8,7 @@
 # Usage: scripts/record_evaluate.sh
 # Environment: DURATION (60 s), SCENARIO (free_motion), LAUNCH_ARGS (more sim.launch arguments,
 # e.g. "sync:=true"), OUT_DIR (a fresh /tmp folder: the bag, the evaluation, the ROS logs),
-# RESULTS_FILE.
+# RESULTS_FILE, BAG (a bag this script recorded before: evaluate it instead of recording).
 set -euo pipefail
 # shellcheck disable=SC1091
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
@@ -31,8 +31,9 @@ export ROS_HOME="$OUT_DIR/ros" ROS_LOG_DIR="$OUT_DIR/ros/log"
 PORT="$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
 export ROS_MASTER_URI="http://127.0.0.1:$PORT" ROS_IP=127.0.0.1
 
+if [[ -z "${BAG:-}" ]]; then
 # shellcheck disable=SC2086
-setsid roslaunch --disable-title -p "$PORT" avatar_telemanip sim.launch scenario:="$SCENARIO" \
+  setsid roslaunch --disable-title -p "$PORT" avatar_telemanip sim.launch scenario:="$SCENARIO" \
   record:=true bag_prefix:="$OUT_DIR/run" output:=log $LAUNCH_ARGS > "$OUT_DIR/launch.log" 2>&1 &
 LAUNCH=$!
 echo "record_evaluate.sh: recording $SCENARIO for $DURATION s into $OUT_DIR"
@@ -48,6 +49,7 @@ if [[ -z "$BAG" ]]; then
   echo "record_evaluate.sh: no closed bag in $OUT_DIR (see $OUT_DIR/launch.log)" >&2
   exit 1
 fi
+fi
 "$EVALUATE" "$BAG" --output-dir "$OUT_DIR/eval" --name "$SCENARIO" 2>"$OUT_DIR/evaluate.log" |
   tee "$OUT_DIR/table.md"
 
@@ -62,8 +64,13 @@ if [[ -n "$RESULTS_FILE" ]]; then
       "the lead-in, the task and the rest after it; how to read it: [running](running.md))." \
       "A run replaces this page."
     echo
-    sed -e "s|$OUT_DIR/||g" -e 's|^### Tracking, latency and safety stops of .*|## Tracking, latency and safety stops|' \
-      "$OUT_DIR/table.md" | grep -v '^Data:'
+    echo "## Tracking, latency and safety stops"
+    echo
+    grep '^|' "$OUT_DIR/table.md"
+    echo
+    echo "Times are seconds since the run's first feedback."
+    echo
+    grep '^   ' "$OUT_DIR/table.md" | sed 's/^   /- /' || true
     echo
     echo "Bag: $(du -h "$BAG" | cut -f1) for $DURATION s."
   } > "$RESULTS_FILE"

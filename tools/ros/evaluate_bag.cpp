@@ -222,9 +222,13 @@ int main(int argc, char** argv) {
           beta = arm.beta[next_beta++].second;
         const double t_s = 1e-9 * static_cast<double>(t_ns - origin_ns);
         if (f->state == at::AvatarFeedback::STATE_STOPPED &&
-            previous_state != at::AvatarFeedback::STATE_STOPPED && t_s >= o.from_s && t_s <= o.to_s)
-          ++stops[static_cast<std::size_t>(
-              at::control::safetyStopKind(at::nodelets::fromMsgReflex(f->stop_reason)))];
+            previous_state != at::AvatarFeedback::STATE_STOPPED && t_s >= o.from_s &&
+            t_s <= o.to_s) {
+          const at::plant::ReflexReason reason = at::nodelets::fromMsgReflex(f->stop_reason);
+          ++stops[static_cast<std::size_t>(at::control::safetyStopKind(reason))];
+          std::printf("   %s arm: safety stop at t = %.3f s: %s\n", kSides[s], t_s,
+                      at::plant::toString(reason));
+        }
         previous_state = f->state;
         at::system::TickSample x;
         at::Vector7d q;
