@@ -3,6 +3,7 @@ cases, each with a name, a duration, an optional failure text and captured outpu
 folder above the result file, a free port for a test's own ROS master, the devel space's
 environment for that master, child processes in their own process groups, a test case with
 its notes, and the forward kinematics of a URDF chain."""
+import argparse
 import math
 import os
 import signal
@@ -110,6 +111,19 @@ class Processes:
     def stop(self):
         for _, p in reversed(self.procs):
             self.end(p)
+
+
+def script_arguments(doc, needs_build_dir=True):
+    """A script test's arguments: --junit FILE (required) and --build-dir DIR (default: the build
+    folder above FILE). Returns (junit path, build folder; None when not needs_build_dir)."""
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("--junit", required=True)
+    if needs_build_dir:
+        parser.add_argument("--build-dir")
+    args = parser.parse_args()
+    if not needs_build_dir:
+        return args.junit, None
+    return args.junit, args.build_dir or find_build_dir(args.junit)
 
 
 def run_cases(junit_path, suite_name, named_checks):

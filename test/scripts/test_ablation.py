@@ -13,7 +13,6 @@ itself; the checks:
 
     /usr/bin/python3 test/scripts/test_ablation.py --junit FILE
 """
-import argparse
 import json
 import os
 import subprocess
@@ -23,7 +22,7 @@ import tempfile
 import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from script_test_support import run_cases  # noqa: E402
+from script_test_support import run_cases, script_arguments  # noqa: E402
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 CONTROLLERS = os.path.join(ROOT, "config", "controllers")
@@ -132,10 +131,8 @@ def a_failed_task_is_reported_and_a_failed_run_stops_the_ablation(case):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--junit", required=True)
-    args = parser.parse_args()
-    return run_cases(args.junit, "ablation",
+    junit, _ = script_arguments(__doc__, needs_build_dir=False)
+    return run_cases(junit, "ablation",
                      [("each_addition_is_taken_back_alone", each_addition_is_taken_back_alone),
                       ("a_failed_task_is_reported_and_a_failed_run_stops_the_ablation",
                        a_failed_task_is_reported_and_a_failed_run_stops_the_ablation)])

@@ -19,14 +19,13 @@ A self-check runs the same rules on a small made-up page and source, where each 
 
     /usr/bin/python3 test/scripts/test_node_api.py --junit FILE
 """
-import argparse
 import glob
 import os
 import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from script_test_support import run_cases  # noqa: E402
+from script_test_support import run_cases, script_arguments  # noqa: E402
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 PAGE = os.path.join(ROOT, "doc", "nodes.md")
@@ -145,10 +144,8 @@ def check_package(case):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--junit", required=True)
-    args = parser.parse_args()
-    return run_cases(args.junit, "node_api",
+    junit, _ = script_arguments(__doc__, needs_build_dir=False)
+    return run_cases(junit, "node_api",
                      [("the_check_fires_on_a_made_up_page", self_check),
                       ("the_node_api_page_lists_what_the_nodelets_read", check_package)])
 

@@ -11,7 +11,6 @@ within 3 ms of teleop_sim's, no stop; the 1 kHz CSV and summary.json written.
 
     /usr/bin/python3 test/scripts/test_record_evaluate.py --junit FILE [--build-dir DIR]
 """
-import argparse
 import glob
 import json
 import os
@@ -21,8 +20,8 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from script_test_support import (Processes, devel_env, find_build_dir, free_port,  # noqa: E402
-                                 run_cases)
+from script_test_support import (Processes, devel_env, free_port, run_cases,  # noqa: E402
+                                 script_arguments)
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 TASK = "free_motion"
@@ -116,12 +115,8 @@ def check(case, build_dir):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--junit", required=True)
-    parser.add_argument("--build-dir")
-    args = parser.parse_args()
-    build_dir = args.build_dir or find_build_dir(args.junit)
-    return run_cases(args.junit, "record_evaluate",
+    junit, build_dir = script_arguments(__doc__)
+    return run_cases(junit, "record_evaluate",
                      [("a_recorded_run_gives_the_synchronized_figures",
                        lambda case: check(case, build_dir))])
 

@@ -15,7 +15,6 @@ target's own flags from the build), and fails on
 
     /usr/bin/python3 test/scripts/test_ros_free_layers.py --junit FILE [--build-dir DIR]
 """
-import argparse
 import glob
 import os
 import re
@@ -24,7 +23,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from script_test_support import find_build_dir, run_cases  # noqa: E402
+from script_test_support import run_cases, script_arguments  # noqa: E402
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 LAYERS = {"plant": ["plant"], "control": ["plant", "control"],
@@ -125,12 +124,8 @@ def self_check(build_dir, case):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--junit", required=True)
-    parser.add_argument("--build-dir")
-    args = parser.parse_args()
-    build_dir = args.build_dir or find_build_dir(args.junit)
-    return run_cases(args.junit, "ros_free_layers",
+    junit, build_dir = script_arguments(__doc__)
+    return run_cases(junit, "ros_free_layers",
                      [("the_check_sees_ros_and_upward_includes", lambda c: self_check(build_dir, c))] +
                      [("%s_is_ros_free_and_includes_no_layer_above" % layer,
                        (lambda l: lambda c: check_layer(build_dir, l, c))(layer))
