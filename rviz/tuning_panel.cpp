@@ -226,7 +226,8 @@ void TuningPanel::apply() {
       onOperatorConfig(c);
   }
   if (!sent) {
-    result_->setText(QString::fromStdString("not sent: " + arm_ + "'s tuning server does not answer"));
+    result_->setText(
+        QString::fromStdString("not sent: " + arm_ + "'s tuning server does not answer"));
     requested_.clear();
     return;
   }

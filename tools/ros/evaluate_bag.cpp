@@ -174,7 +174,8 @@ int main(int argc, char** argv) {
     std::int64_t first_stamp_ns = std::numeric_limits<std::int64_t>::max();
     for (const ArmRecord& arm : arms)
       for (const auto& f : arm.feedback)
-        first_stamp_ns = std::min(first_stamp_ns, static_cast<std::int64_t>(f->header.stamp.toNSec()));
+        first_stamp_ns =
+            std::min(first_stamp_ns, static_cast<std::int64_t>(f->header.stamp.toNSec()));
     const std::string urdf_xml = slurp(o.urdf);
     ::mkdir(o.output_dir.c_str(), 0755);
     std::array<std::vector<at::system::TickSample>, 2> samples;
@@ -199,7 +200,7 @@ int main(int argc, char** argv) {
         return a->header.stamp < b->header.stamp;
       });
       std::array<std::uint64_t, at::control::kSafetyStopKindCount> stops{};
-      const std::int64_t t0 = static_cast<std::int64_t>(arm.feedback.front()->header.stamp.toNSec());
+      const auto t0 = static_cast<std::int64_t>(arm.feedback.front()->header.stamp.toNSec());
       // The times of the window and of the CSV: simulated time as it is (it starts at 0),
       // wall-clock stamps from the run's first feedback of either arm.
       const std::int64_t origin_ns = first_stamp_ns < kWallClockStampNs ? 0 : first_stamp_ns;
@@ -271,7 +272,8 @@ int main(int argc, char** argv) {
                << '\n';
       char line[400];
       std::snprintf(line, sizeof(line),
-                    "| %s | %s | %.2f | %.2f | %d | %.2f | %.2f | %llu/%llu/%llu/%llu/%llu | %zu |\n",
+                    "| %s | %s | %.2f | %.2f | %d | %.2f | %.2f | %llu/%llu/%llu/%llu/%llu | "
+                    "%zu |\n",
                     o.name.c_str(), kSides[s], r.mean_error_mm, r.min_error_mm, r.latency_ms,
                     r.evaluated ? force_sum / static_cast<double>(r.evaluated) : 0.0, r.min_beta,
                     static_cast<unsigned long long>(stops[0]),
@@ -302,7 +304,8 @@ int main(int argc, char** argv) {
         stops_total[k] += stops[k];
     }
     if (samples[0].empty() && samples[1].empty())
-      throw std::runtime_error("'" + o.bag + "' holds no /avatar/<side>/feedback: nothing to evaluate");
+      throw std::runtime_error("'" + o.bag +
+                               "' holds no /avatar/<side>/feedback: nothing to evaluate");
     at::system::writeTickCsv(o.output_dir + "/" + o.name + ".csv", samples[0], samples[1]);
     std::ofstream summary(o.output_dir + "/summary.json");
     summary << "{\n  \"bag\": \"" << o.bag << "\",\n  \"stops\": {\"torque\": " << stops_total[0]
