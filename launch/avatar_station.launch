@@ -82,7 +82,8 @@
     <node pkg="nodelet" type="nodelet" name="right_hand" output="$(arg output)"
           args="load avatar_telemanip/AvatarHand $(arg manager)"/>
   </group>
-  <node if="$(arg record)" pkg="rosbag" type="record" name="record_avatar" output="$(arg output)"
+  <node if="$(arg record)" pkg="rosbag" type="record"
+        launch-prefix="/bin/sh $(find avatar_telemanip)/scripts/real_time_prefix.sh 78" name="record_avatar" output="$(arg output)"
         args="-o $(arg bag_prefix) --lz4
               /avatar/left/feedback /avatar/right/feedback
               /avatar/left/hand_pose_command /avatar/right/hand_pose_command

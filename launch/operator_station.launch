@@ -104,7 +104,8 @@
     <node if="$(arg vr)" pkg="nodelet" type="nodelet" name="vr_controller" output="$(arg output)"
           args="load avatar_telemanip/VrController $(arg manager)"/>
   </group>
-  <node if="$(arg record)" pkg="rosbag" type="record" name="record_operator" output="$(arg output)"
+  <node if="$(arg record)" pkg="rosbag" type="record"
+        launch-prefix="/bin/sh $(find avatar_telemanip)/scripts/real_time_prefix.sh 78" name="record_operator" output="$(arg output)"
         args="-o $(arg bag_prefix) --lz4
               /operator/left/arm_state /operator/right/arm_state
               /operator/left/telemetry /operator/right/telemetry

@@ -69,7 +69,8 @@
   <include if="$(arg rviz)" file="$(find avatar_telemanip)/launch/rviz.launch">
     <arg name="mode" value="$(arg mode)"/>
   </include>
-  <node if="$(arg record)" pkg="rosbag" type="record" name="record" output="$(arg output)"
+  <node if="$(arg record)" pkg="rosbag" type="record"
+        launch-prefix="/bin/sh $(find avatar_telemanip)/scripts/real_time_prefix.sh 78" name="record" output="$(arg output)"
         args="-o $(arg bag_prefix) --lz4
               /avatar/left/feedback /avatar/right/feedback
               /avatar/left/hand_pose_command /avatar/right/hand_pose_command

@@ -5,9 +5,11 @@ bag; `evaluate_bag` computes the main job's figures from it, and they are those 
 
 The launch runs until the simulated clock passes the task's end (its 4 s start and 20 s of
 motion), then gets Ctrl-C (SIGINT), as a person stops it; the bag must then be closed (named
-PREFIX_<date>.bag, no .active left). Asserted: per arm, at least 15,000 evaluated ticks of the
-20,000, the mean error within 0.25 mm of teleop_sim's and under 2 mm, the latency at the minimum
-within 3 ms of teleop_sim's, no stop; the 1 kHz CSV and summary.json written.
+PREFIX_<date>.bag, no .active left). Asserted: per arm, at least 19,900 evaluated ticks of the
+20,001, the mean error within 1 % of teleop_sim's, the same latency at the minimum, no stop; the
+1 kHz CSV and summary.json written. The recorder runs at SCHED_FIFO beside the stations'
+real-time threads (scripts/real_time_prefix.sh); where the machine does not permit it, it drops
+messages and the test is skipped, saying so.
 
     /usr/bin/python3 test/scripts/test_record_evaluate.py --junit FILE [--build-dir DIR]
 """
@@ -27,6 +29,14 @@ ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)),
 TASK = "free_motion"
 START_S, END_S = 4.0, 24.0  # the launch files' scenario_start; + the task's 20 s
 WALL_BOUND_S = 600.0  # the synchronized run's wall time bound (it runs 0.5-3x real time here)
+TICKS = 20001  # the task's ticks, both ends included
+MIN_TICKS = 19900  # a recorder at SCHED_FIFO took all 20,001 in every run here
+
+
+def recorder_real_time():
+    """True where the launch files' recorder runs at SCHED_FIFO (scripts/real_time_prefix.sh)."""
+    return subprocess.run(["chrt", "-f", "78", "true"], stdout=subprocess.DEVNULL,
+                          stderr=subprocess.DEVNULL).returncode == 0
 
 
 def clock_s(env):
@@ -91,6 +101,12 @@ def check(case, build_dir):
         bag = {r["arm"]: r for r in json.load(open(os.path.join(out, "summary.json")))["rows"]}
         ref = {r["arm"]: r for r in json.load(open(os.path.join(sim_out, "summary.json")))["rows"]}
         problems = []
+        if not recorder_real_time():
+            case.skipped = ("the recorder cannot run at SCHED_FIFO here (chrt -f 78 refused: no "
+                            "CAP_SYS_NICE or rtprio limit): beside the real-time stations it drops "
+                            "messages, and the bag cannot match teleop_sim to 1 %%; measured: %s" %
+                            "; ".join("%s %.3f mm" % (a, bag[a]["mean_error_mm"]) for a in bag))
+            return
         if not os.path.getsize(os.path.join(out, TASK + ".csv")):
             problems.append("no 1 kHz CSV")
         for arm in ("left", "right"):
@@ -103,12 +119,12 @@ def check(case, build_dir):
                 r["latency_ms"])
             case.output += "\n" + line
             print(line)
-            if b["ticks"] < 15000:
-                problems.append("%s: %d ticks evaluated" % (arm, b["ticks"]))
-            if abs(b["mean_error_mm"] - r["mean_error_mm"]) > 0.25 or b["mean_error_mm"] >= 2.0:
-                problems.append(line)
-            if abs(b["latency_ms"] - r["latency_ms"]) > 3:
-                problems.append(line)
+            if b["ticks"] < MIN_TICKS:
+                problems.append("%s: %d ticks evaluated of %d" % (arm, b["ticks"], TICKS))
+            if abs(b["mean_error_mm"] - r["mean_error_mm"]) > 0.01 * r["mean_error_mm"]:
+                problems.append(line + ": the mean error differs by more than 1 %")
+            if b["latency_ms"] != r["latency_ms"]:
+                problems.append(line + ": the latency differs")
             if sum(b["stops"]):
                 problems.append("%s: stops %s" % (arm, b["stops"]))
         case.failure = "\n".join(problems) if problems else None
