@@ -36,7 +36,7 @@ catkin_package(
             avatar_telemanip_system
   CATKIN_DEPENDS roscpp roslib nodelet pluginlib std_msgs std_srvs geometry_msgs sensor_msgs
                  visualization_msgs dynamic_reconfigure diagnostic_updater tf2_ros
-                 rosgraph_msgs message_runtime
+                 rosgraph_msgs message_runtime rviz
   DEPENDS EIGEN3 Simbody urdfdom)
 
 # ---------------------------------------------------------------- ROS-free cores

@@ -219,13 +219,7 @@ class AvatarArmNodelet : public nodelet::Nodelet {
       const control::AvatarArmOutput& o = station_->controller().output();
       boost::shared_ptr<geometry_msgs::PoseStamped> goal = goal_pub_.acquire();
       goal->header.stamp.fromNSec(static_cast<std::uint64_t>(fb.stamp_ns));
-      goal->pose.position.x = o.goal_position_in_base_m.x();
-      goal->pose.position.y = o.goal_position_in_base_m.y();
-      goal->pose.position.z = o.goal_position_in_base_m.z();
-      goal->pose.orientation.w = o.goal_orientation_in_base.w();
-      goal->pose.orientation.x = o.goal_orientation_in_base.x();
-      goal->pose.orientation.y = o.goal_orientation_in_base.y();
-      goal->pose.orientation.z = o.goal_orientation_in_base.z();
+      poseToMsg(o.goal_position_in_base_m, o.goal_orientation_in_base, goal->pose);
       goal_pub_.publish(std::move(goal));
       boost::shared_ptr<geometry_msgs::WrenchStamped> wrench = wrench_pub_.acquire();
       wrench->header.stamp.fromNSec(static_cast<std::uint64_t>(fb.stamp_ns));

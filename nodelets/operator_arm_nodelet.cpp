@@ -235,13 +235,7 @@ class OperatorArmNodelet : public nodelet::Nodelet {
       boost::shared_ptr<HandPoseCommand> pose = pose_pub_.acquire();
       pose->header.stamp.fromNSec(static_cast<std::uint64_t>(c.stamp_ns));
       pose->seq = c.sequence;
-      pose->pose_torso_hand.position.x = c.position_torso_hand_m.x();
-      pose->pose_torso_hand.position.y = c.position_torso_hand_m.y();
-      pose->pose_torso_hand.position.z = c.position_torso_hand_m.z();
-      pose->pose_torso_hand.orientation.w = c.orientation_torso_hand.w();
-      pose->pose_torso_hand.orientation.x = c.orientation_torso_hand.x();
-      pose->pose_torso_hand.orientation.y = c.orientation_torso_hand.y();
-      pose->pose_torso_hand.orientation.z = c.orientation_torso_hand.z();
+      poseToMsg(c.position_torso_hand_m, c.orientation_torso_hand, pose->pose_torso_hand);
       pose_pub_.publish(std::move(pose));
     }
 

@@ -73,9 +73,9 @@ std::map<std::string, double> values(const std::vector<Tunable<Config>>& tunable
 }
 
 /// The diagnostics keys shown per arm, in order (the arm nodelets' names for them).
-const char* kStatusKeys[] = {"state",           "status",         "controller",
+const char* kStatusKeys[] = {"state",          "status", "controller",
                              "last stop reason", "loop rate [Hz]", "beta",
-                             "F/T share",       "F/T age [ms]",   "feedback age [ms]"};
+                             "F/T share",      "F/T sample age median [us]", "feedback fade"};
 
 }  // namespace
 

@@ -109,10 +109,9 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
       station::YamlParameterSource::fromFile(config_.source_dir +
                                              "/config/nodelets/operator.yaml");
   // Each station's controller preset, applied before the nodelets' own keys, as they do.
-  auto preset = [&](const std::string& station_name) {
+  auto preset = [&](const std::string& station_name, std::string& name) {
     const station::YamlParameterSource station_file = station::YamlParameterSource::fromFile(
         config_.source_dir + "/config/stations/" + station_name + ".yaml");
-    std::string& name = station_name == "avatar" ? avatar_controller_ : operator_controller_;
     name = station::controllerPresetName(config_.controller, station_file);
     try {
       return station::YamlParameterSource::fromFile(
@@ -122,8 +121,8 @@ TeleopSystem::TeleopSystem(const TeleopSystemConfig& config, const plant::Scenar
                                     name + "': " + e.what());
     }
   };
-  const station::YamlParameterSource avatar_preset = preset("avatar");
-  const station::YamlParameterSource operator_preset = preset("operator");
+  const station::YamlParameterSource avatar_preset = preset("avatar", avatar_controller_);
+  const station::YamlParameterSource operator_preset = preset("operator", operator_controller_);
   std::array<station::AvatarHandStationParameters, kNumSides> avatar_hand;
   for (int s = 0; s < kNumSides; ++s) {
     const std::string name = plant::toString(static_cast<Side>(s));

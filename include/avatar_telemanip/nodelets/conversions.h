@@ -1,9 +1,12 @@
 // Message <-> struct conversions the arm nodelets share: wrenches (geometry_msgs/Wrench, force
-// then torque), the robot state's joints and the command that answers a state. Allocation-free
+// then torque), poses (geometry_msgs/Pose), the robot state's joints and the command that answers
+// a state. Allocation-free
 // (the 1 kHz path uses them), but for the command's pool prototype.
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <geometry_msgs/Pose.h>
 #include <geometry_msgs/Wrench.h>
 
 #include "avatar_telemanip/ArmCommand.h"
@@ -29,6 +32,17 @@ inline void wrenchToMsg(const Eigen::Ref<const Vector6d>& w, geometry_msgs::Wren
 }
 
 /// The state's joint positions [rad] and velocities [rad/s].
+inline void poseToMsg(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation,
+                      geometry_msgs::Pose& msg) {
+  msg.position.x = position.x();
+  msg.position.y = position.y();
+  msg.position.z = position.z();
+  msg.orientation.w = orientation.w();
+  msg.orientation.x = orientation.x();
+  msg.orientation.y = orientation.y();
+  msg.orientation.z = orientation.z();
+}
+
 inline void jointsFromMsg(const ArmState& msg, Vector7d& q_rad, Vector7d& qd_rad_per_s) {
   for (int j = 0; j < kArmDof; ++j) {
     q_rad[j] = msg.q[j];
